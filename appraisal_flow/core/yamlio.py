@@ -1,0 +1,108 @@
+"""Safe YAML loading that remembers where every key and item came from.
+
+PyYAML keeps the last of two equal keys without a word; here a duplicate key is an
+error, and every mapping and list knows the line and column of each of its entries,
+so validation can point at the exact place a user has to fix.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from appraisal_flow.core.errors import Location, Problem, Problems, UserError
+
+
+class YamlMap(dict):
+    """A dict with the location of itself (``where``) and of each key (``at(key)``)."""
+
+    where: Location
+
+    def at(self, key: Any) -> Location:
+        return self._locations.get(key, self.where)
+
+    def value_at(self, key: Any) -> Location:
+        return self._value_locations.get(key, self.at(key))
+
+
+class YamlList(list):
+    """A list with the location of itself and of each item (``at(index)``)."""
+
+    where: Location
+
+    def at(self, index: int) -> Location:
+        return self._locations[index] if 0 <= index < len(self._locations) else self.where
+
+
+def location_of(value: Any, default: Location) -> Location:
+    """The location of a loaded mapping or list, else ``default``."""
+    return getattr(value, "where", default)
+
+
+def _mark(file: str, node: yaml.Node) -> Location:
+    return Location(file, node.start_mark.line + 1, node.start_mark.column + 1)
+
+
+def _build(node: yaml.Node, file: str, loader: yaml.SafeLoader, problems: Problems) -> Any:
+    if isinstance(node, yaml.MappingNode):
+        out = YamlMap()
+        out.where = _mark(file, node)
+        out._locations, out._value_locations = {}, {}
+        for key_node, value_node in node.value:
+            key = _build(key_node, file, loader, problems)
+            if isinstance(key, (YamlMap, YamlList)):
+                problems.add(_mark(file, key_node), "a key must be a plain value")
+                continue
+            if key in out:
+                problems.add(
+                    _mark(file, key_node),
+                    f"duplicate key {key!r} (first at line {out.at(key).line})",
+                )
+                continue
+            out[key] = _build(value_node, file, loader, problems)
+            out._locations[key] = _mark(file, key_node)
+            out._value_locations[key] = _mark(file, value_node)
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        out = YamlList(_build(item, file, loader, problems) for item in node.value)
+        out.where = _mark(file, node)
+        out._locations = [_mark(file, item) for item in node.value]
+        return out
+    return loader.construct_object(node, deep=True)
+
+
+def parse_yaml(text: str, file: str) -> Any:
+    """Parse one YAML document; raise ``UserError`` naming the place of any fault."""
+    problems = Problems()
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        data = _build(node, file, loader, problems)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = Location(file, mark.line + 1, mark.column + 1) if mark else Location(file)
+        problems.add(where, f"YAML syntax error: {exc.problem or exc.context}")
+        data = None
+    except (yaml.YAMLError, ValueError, TypeError, OverflowError) as exc:
+        problems.add(Location(file, 1, 1), f"YAML error: {exc}")
+        data = None
+    finally:
+        loader.dispose()
+    problems.raise_if_any(UserError)
+    return data
+
+
+def load_yaml(path: Path | str) -> Any:
+    """Read and parse a YAML file; a missing or unreadable file is a ``UserError``."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UserError(Problem(Location(str(path)), "file not found")) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(Problem(Location(str(path)), f"cannot read file: {exc}")) from None
+    return parse_yaml(text, str(path))
