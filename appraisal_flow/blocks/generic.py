@@ -1,0 +1,175 @@
+"""Generic signal blocks: sources, arithmetic, memory and probes, for any graph."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+
+from appraisal_flow.core.block import Block, BlockParams, In, Out, block
+from appraisal_flow.core.ports import Event, Like, PortType, Scalar, Signal, Vector
+
+
+@block("constant")
+class Constant(Block):
+    """A fixed value, scalar or vector.
+
+    out out: float or float[n]   the value
+    """
+
+    class Params(BlockParams):
+        value: float | list[float] = Field(0.0, description="the value (a list makes a vector)")
+
+    out = Out(Signal())
+
+    def resolve_outputs(self, inputs):
+        value = self.params.value
+        return {"out": Scalar() if isinstance(value, float) else Vector(len(value))}
+
+    def reset(self, rng):
+        value = self.params.value
+        self.value = value if isinstance(value, float) else np.array(value, dtype=np.float64)
+
+    def step(self):
+        return self.value
+
+
+@block("gain")
+class Gain(Block):
+    """Multiply a signal by a constant.
+
+    in  in:  float or float[n]
+    out out: like in            k * in
+    """
+
+    class Params(BlockParams):
+        k: float = Field(1.0, description="the factor")
+
+    in_ = In(Signal())
+    out = Out(Like("in"))
+
+    def reset(self, rng):
+        self.k = self.params.k
+
+    def step(self, x):
+        return self.k * x
+
+
+@block("sum")
+class Sum(Block):
+    """Weighted sum of two signals of one shape.
+
+    in  a, b: float or float[n]
+    out out:  like a            wa * a + wb * b
+    """
+
+    class Params(BlockParams):
+        wa: float = Field(1.0, description="weight of a")
+        wb: float = Field(1.0, description="weight of b")
+
+    a = In(Signal())
+    b = In(Signal())
+    out = Out(Like("a"))
+
+    def reset(self, rng):
+        self.wa, self.wb = self.params.wa, self.params.wb
+
+    def step(self, a, b):
+        return self.wa * a + self.wb * b
+
+
+@block("hold")
+class Hold(Block):
+    """Sample and hold: take the input when ``when`` is true, else keep the last sample.
+
+    in  in:   float or float[n]
+    in  when: bool              sample on this step (default: always)
+    out out:  like in           the held sample (initial until the first sample)
+    """
+
+    class Params(BlockParams):
+        initial: float = Field(0.0, description="output before the first sample")
+
+    in_ = In(Signal())
+    when = In(Event(), default=True)
+    out = Out(Like("in"))
+
+    def reset(self, rng):
+        shape = self.inputs["in"].shape
+        self.held = np.full(shape, self.params.initial) if shape else float(self.params.initial)
+
+    def step(self, x, when):
+        if when:
+            self.held = x
+        return self.held
+
+    def state_dict(self):
+        return {"held": np.asarray(self.held, dtype=np.float64)}
+
+    def load_state(self, state):
+        held = state["held"]
+        self.held = held.copy() if held.shape else float(held)
+
+
+@block("threshold")
+class Threshold(Block):
+    """True where the signal is above (or, with ``above: false``, below) a level.
+
+    in  in:  float or float[n]
+    out out: bool or bool[n]
+    """
+
+    class Params(BlockParams):
+        level: float = Field(0.0, description="the level compared with")
+        above: bool = Field(True, description="true: in > level; false: in < level")
+
+    in_ = In(Signal())
+    out = Out(Event())
+
+    def resolve_outputs(self, inputs):
+        shape = inputs["in"].shape
+        return {"out": PortType("bool", shape)}
+
+    def reset(self, rng):
+        self.level, self.above = self.params.level, self.params.above
+
+    def step(self, x):
+        result = x > self.level if self.above else x < self.level
+        return bool(result) if isinstance(result, (bool, np.bool_)) else result
+
+
+@block("probe")
+class Probe(Block):
+    """Keep the last ``depth`` values of a signal, to inspect from Python or a checkpoint.
+
+    in in: float or float[n]
+    """
+
+    class Params(BlockParams):
+        depth: int = Field(1000, ge=1, le=10_000_000, description="values kept")
+
+    in_ = In(Signal())
+
+    def reset(self, rng):
+        shape = self.inputs["in"].shape
+        self.values = np.zeros((self.params.depth, *shape))
+        self.count = 0
+
+    def step(self, x):
+        self.values[self.count % self.params.depth] = x
+        self.count += 1
+
+    def history(self) -> np.ndarray:
+        """The kept values, oldest first."""
+        n, depth = self.count, self.params.depth
+        if n <= depth:
+            return self.values[:n].copy()
+        return np.roll(self.values, -(n % depth), axis=0)
+
+    def state_dict(self):
+        return {"values": self.history()}
+
+    def load_state(self, state):
+        values = state["values"]
+        self.reset(None)
+        for v in values:
+            self.step(v)

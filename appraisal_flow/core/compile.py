@@ -1,0 +1,131 @@
+"""Compilation: a validated graph becomes a flat plan, one Python function that steps it.
+
+The plan is the graph written out as straight-line code: each block's bound ``step``
+called in topological order on local variables (one per output port), delayed values
+kept in locals and committed at the end of the step, recorded ports written into
+preallocated buffers. This is what a hand-written loop would do, so the framework
+costs little more than one: see ``benchmarks/bench_engine.py``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from appraisal_flow.core.ports import PortType
+from appraisal_flow.core.validate import Graph
+
+PLAN_FILE = "<appraisal-flow plan>"
+
+
+@dataclass
+class Slot:
+    """One output port's value, a local variable ``x{index}`` in the plan."""
+
+    index: int
+    endpoint: str
+    type: PortType
+
+
+@dataclass
+class Delay:
+    """A delayed connection: ``depth`` past values of a slot, oldest read first."""
+
+    index: int
+    slot: int
+    depth: int
+    initial: Any
+    type: PortType
+
+
+@dataclass
+class Plan:
+    """The compiled graph: source, the names it needs, and a line -> block map."""
+
+    source: str
+    slots: dict[str, Slot]
+    delays: list[Delay]
+    constants: list[Any]
+    order: list[str]
+    recorded: list[str]
+    line_to_block: dict[int, str] = field(default_factory=dict)
+
+    def build(self, namespace: dict[str, Any]):
+        code = compile(self.source, PLAN_FILE, "exec")
+        exec(code, namespace)  # noqa: S102 - our own generated code, no user text in it
+        return namespace["run"]
+
+
+def compile_graph(graph: Graph, record: list[str], with_environment: bool, timed: bool = False) -> Plan:
+    """Write the plan for ``graph``; ``record`` lists the output endpoints to trace."""
+    slots: dict[str, Slot] = {}
+    for name in graph.order:
+        for port, t in graph.blocks[name].outputs.items():
+            endpoint = f"{name}.{port}"
+            slots[endpoint] = Slot(len(slots), endpoint, t)
+
+    delays: list[Delay] = []
+    constants: list[Any] = []
+    body: list[tuple[str, str | None]] = []  # (line, block it steps)
+    delay_of: dict[tuple[str, str], Delay] = {}
+    for c in graph.feeds.values():
+        if c.delay:
+            slot = slots[c.source]
+            d = Delay(len(delays), slot.index, c.delay, c.initial, slot.type)
+            delays.append(d)
+            delay_of[(c.dst, c.dst_port)] = d
+
+    for i, name in enumerate(graph.order):
+        block = graph.blocks[name]
+        args = []
+        for port, declared in block.input_ports.items():
+            c = graph.feeds.get((name, port))
+            if c is None:
+                constants.append(declared.default)
+                args.append(f"c{len(constants) - 1}")
+            elif c.delay:
+                d = delay_of[(name, port)]
+                args.append(f"d{d.index}_{d.depth - 1}")
+            else:
+                args.append(f"x{slots[c.source].index}")
+        outs = [f"x{slots[f'{name}.{p}'].index}" for p in block.outputs]
+        call = f"f{i}({', '.join(args)})"
+        if not outs:
+            body.append((call, name))
+        elif len(outs) == 1:
+            body.append((f"{outs[0]} = {call}", name))
+        else:
+            body.append((f"{', '.join(outs)} = {call}", name))
+
+    recorded = [e for e in record if e in slots]
+    lines = ["def run(n, buffers, state, values, delays, timing):"]
+    lines += [f"    x{s.index} = values[{s.index}]" for s in slots.values()]
+    for d in delays:
+        lines += [f"    d{d.index}_{k} = delays[{d.index}][{k}]" for k in range(d.depth)]
+    lines += [f"    r{k} = buffers[{k}]" for k in range(len(recorded))]
+    lines += ["    done = 0", "    try:", "        for i in range(n):"]
+    indent = "            "
+    if with_environment:
+        lines += [indent + "t0 = clock()"] if timed else []
+        lines.append(indent + "sense()")
+        lines += [indent + "t1 = clock()"] if timed else []
+    line_to_block: dict[int, str] = {}
+    for text, name in body:
+        lines.append(indent + text)
+        line_to_block[len(lines)] = name
+    lines += [f"{indent}r{k}[i] = x{slots[e].index}" for k, e in enumerate(recorded)]
+    for d in delays:
+        lines += [f"{indent}d{d.index}_{k} = d{d.index}_{k - 1}" for k in range(d.depth - 1, 0, -1)]
+        lines.append(f"{indent}d{d.index}_0 = x{d.slot}")
+    if with_environment:
+        lines += [indent + "t2 = clock()"] if timed else []
+        lines.append(indent + "act()")
+        if timed:
+            lines += [indent + "timing[0] += t1 - t0 + clock() - t2", indent + "timing[1] += t2 - t1"]
+    lines += [indent + "done += 1", "    finally:"]
+    lines += [f"        values[{s.index}] = x{s.index}" for s in slots.values()]
+    for d in delays:
+        lines += [f"        delays[{d.index}][{k}] = d{d.index}_{k}" for k in range(d.depth)]
+    lines += ["        state[0] += done", "    return done"]
+    source = "\n".join(lines) + "\n"
+    return Plan(source, slots, delays, constants, list(graph.order), recorded, line_to_block)

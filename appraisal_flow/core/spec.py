@@ -1,0 +1,466 @@
+"""Graph specs: the declared graph, loaded from YAML (with ``extends`` and ``include``
+resolved) or built in Python, and dumped back to the same YAML.
+
+The YAML format::
+
+    name: demo
+    description: one line
+    dt: 0.032
+    world: arena              # optional
+    extends: base.yaml        # optional; blocks/params below override the base
+    blocks:
+      src:  {type: constant, params: {value: 1.0}}
+      gain: {type: gain, params: {k: 0.5}}
+      seq:  {include: sec.yaml, params: {novelty: {threshold: 0.2}}}   # a subgraph
+      old:  null                                # in a derived graph: remove a base block
+    connections:
+      - src.out -> gain.in
+      - {from: gain.out, to: sum.b, delay: 1}
+    inputs:  {stimulus: [novelty.stimulus]}     # a subgraph's ports, for ``include``
+    outputs: {significance: goal.significance}
+    record: [gain.out]                          # ports written to the trace
+    metrics: {window: 1000, columns: {...}}     # per-window summaries of recorded ports
+
+A loaded spec is flat: included blocks carry dotted names (``seq.novelty``) and every
+connection names real block ports. Nothing here checks block types or ports; that is
+validation's job (``appraisal_flow.core.validate``).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from appraisal_flow.core.errors import GraphError, Location, Problem, Problems, UserError
+from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml, parse_yaml
+
+NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+ENDPOINT = re.compile(r"^\s*([A-Za-z_][\w.]*)\.([A-Za-z_]\w*)\s*$")
+ARROW = re.compile(r"^(.*?)->(.*)$")
+TOP_KEYS = {
+    "name", "description", "dt", "world", "extends", "blocks", "connections",
+    "inputs", "outputs", "record", "metrics",
+}  # fmt: skip
+HERE = Location("<python>")
+
+
+@dataclass
+class BlockSpec:
+    """One block of a graph: its type, its params, and where each was written."""
+
+    type: str
+    params: dict[str, Any] = field(default_factory=dict)
+    where: Location = HERE
+    type_where: Location = HERE
+    param_where: dict[str, Location] = field(default_factory=dict)
+
+    def param_location(self, name: str) -> Location:
+        return self.param_where.get(name, self.where)
+
+
+@dataclass
+class Connection:
+    """``src.src_port -> dst.dst_port``, read ``delay`` steps later (0: the same step)."""
+
+    src: str
+    src_port: str
+    dst: str
+    dst_port: str
+    delay: int = 0
+    initial: Any = None
+    where: Location = HERE
+
+    @property
+    def source(self) -> str:
+        return f"{self.src}.{self.src_port}"
+
+    @property
+    def target(self) -> str:
+        return f"{self.dst}.{self.dst_port}"
+
+    def to_yaml(self) -> Any:
+        if self.delay == 0 and self.initial is None:
+            return f"{self.source} -> {self.target}"
+        out: dict[str, Any] = {"from": self.source, "to": self.target, "delay": self.delay}
+        if self.initial is not None:
+            out["initial"] = self.initial
+        return out
+
+
+@dataclass
+class GraphSpec:
+    """A flat graph: blocks by (dotted) name, connections, and run settings."""
+
+    name: str = "graph"
+    description: str = ""
+    dt: float = 0.032
+    world: str | None = None
+    blocks: dict[str, BlockSpec] = field(default_factory=dict)
+    connections: list[Connection] = field(default_factory=list)
+    record: list[str] = field(default_factory=list)
+    metrics: dict[str, Any] = field(default_factory=dict)
+    inputs: dict[str, list[str]] = field(default_factory=dict)
+    outputs: dict[str, str] = field(default_factory=dict)
+    source: str = "<python>"
+    where: dict[str, Location] = field(default_factory=dict)  # top-level keys
+
+    # -- building in Python ----------------------------------------------------
+    def add(self, name: str, type: str, **params: Any) -> GraphSpec:
+        """Add a block; returns the spec so calls can be chained."""
+        self.blocks[name] = BlockSpec(type, dict(params))
+        return self
+
+    def connect(self, source: str, target: str, delay: int = 0, initial: Any = None) -> GraphSpec:
+        """Connect ``"block.port"`` to ``"block.port"``."""
+        src, src_port = _split_endpoint(source)
+        dst, dst_port = _split_endpoint(target)
+        self.connections.append(Connection(src, src_port, dst, dst_port, delay, initial))
+        return self
+
+    def set_param(self, dotted: str, value: Any, where: Location = HERE) -> None:
+        """Override ``block.param`` (block names may be dotted), as ``--set`` does."""
+        block_name, _, param = dotted.rpartition(".")
+        if block_name not in self.blocks:
+            raise GraphError(Problem(where, f"--set {dotted}: no block {block_name!r}"))
+        spec = self.blocks[block_name]
+        spec.params[param] = value
+        spec.param_where[param] = where
+
+    # -- dumping -----------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as plain data, in the YAML format (flat: no extends or include)."""
+        out: dict[str, Any] = {"name": self.name}
+        if self.description:
+            out["description"] = self.description
+        out["dt"] = self.dt
+        if self.world is not None:
+            out["world"] = self.world
+        out["blocks"] = {
+            name: {"type": b.type, **({"params": dict(b.params)} if b.params else {})}
+            for name, b in self.blocks.items()
+        }
+        out["connections"] = [c.to_yaml() for c in self.connections]
+        for key in ("inputs", "outputs", "record", "metrics"):
+            if getattr(self, key):
+                out[key] = _plain(getattr(self, key))
+        return out
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(_plain(self.to_dict()), sort_keys=False, default_flow_style=None)
+
+    def dump(self, path: Path | str) -> None:
+        Path(path).write_text(self.to_yaml(), encoding="utf-8")
+
+
+# -- loading -----------------------------------------------------------------------
+
+
+def load_graph(path: Path | str) -> GraphSpec:
+    """Load a graph file, resolving ``extends`` and ``include``; every fault is reported."""
+    problems = Problems()
+    spec = _load(Path(path), problems, stack=())
+    problems.raise_if_any()
+    assert spec is not None
+    return spec
+
+
+def parse_graph(text: str, file: str = "<string>") -> GraphSpec:
+    """Load a graph from YAML text (``extends``/``include`` relative to the cwd)."""
+    problems = Problems()
+    data = _parse_or_collect(lambda: parse_yaml(text, file), problems)
+    spec = _from_data(data, Path(file), problems, stack=()) if not problems else None
+    problems.raise_if_any()
+    assert spec is not None
+    return spec
+
+
+def _parse_or_collect(read, problems: Problems) -> Any:
+    try:
+        return read()
+    except UserError as exc:
+        problems.items.extend(exc.problems)
+        return None
+
+
+def _load(path: Path, problems: Problems, stack: tuple[Path, ...], where: Location | None = None):
+    resolved = path.resolve()
+    if resolved in stack:
+        chain = " -> ".join(p.name for p in (*stack[stack.index(resolved):], resolved))
+        problems.add(where or Location(str(path)), f"extends/include loop: {chain}")
+        return None
+    if not path.is_file():
+        problems.add(where or Location(str(path)), f"file not found: {path}")
+        return None
+    data = _parse_or_collect(lambda: load_yaml(path), problems)
+    if data is None and problems:
+        return None
+    return _from_data(data, path, problems, (*stack, resolved))
+
+
+def _from_data(data: Any, path: Path, problems: Problems, stack: tuple[Path, ...]):
+    file = str(path)
+    top = Location(file, 1, 1)
+    if not isinstance(data, YamlMap):
+        problems.add(top, "a graph file must be a mapping with 'blocks' and 'connections'")
+        return None
+    for key in data:
+        if key not in TOP_KEYS:
+            problems.add(data.at(key), f"unknown key {key!r} (known: {', '.join(sorted(TOP_KEYS))})")
+
+    spec = GraphSpec(source=file, name=path.stem)
+    if "extends" in data:
+        base_file = data["extends"]
+        if not isinstance(base_file, str):
+            problems.add(data.value_at("extends"), "extends must be a file name")
+        else:
+            base = _load(path.parent / base_file, problems, stack, data.value_at("extends"))
+            if base is None:
+                return None
+            spec = base
+            spec.source = file
+            spec.name = path.stem
+
+    spec.where = {key: data.at(key) for key in data}
+    _read_settings(data, spec, problems)
+    removed = _read_blocks(data, spec, path, problems, stack)
+    _read_connections(data, spec, removed, problems)
+    _read_exposed(data, spec, problems)
+    _read_record(data, spec, problems)
+    return spec
+
+
+def _read_settings(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
+    for key, kind in (("name", str), ("description", str), ("world", str)):
+        if key in data:
+            value = data[key]
+            if not isinstance(value, kind) or isinstance(value, bool):
+                problems.add(data.value_at(key), f"{key} must be a string, got {value!r}")
+            else:
+                setattr(spec, key, value)
+    if "dt" in data:
+        dt = data["dt"]
+        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 0 < dt <= 10:
+            problems.add(data.value_at("dt"), f"dt must be a number of seconds in (0, 10], got {dt!r}")
+        else:
+            spec.dt = float(dt)
+    if "metrics" in data:
+        if not isinstance(data["metrics"], YamlMap):
+            problems.add(data.value_at("metrics"), "metrics must be a mapping")
+        else:
+            spec.metrics = {**spec.metrics, **data["metrics"]}
+
+
+def _read_blocks(data, spec, path, problems, stack) -> set[str]:
+    """Add, override or remove the file's blocks; returns the names removed."""
+    removed: set[str] = set()
+    blocks = data.get("blocks", YamlMap())
+    if blocks is None:
+        blocks = YamlMap()
+    if not isinstance(blocks, YamlMap):
+        problems.add(data.value_at("blocks"), "blocks must be a mapping of name -> {type, params}")
+        return removed
+    if "blocks" not in data and not spec.blocks:
+        problems.add(Location(str(path), 1, 1), "a graph needs a 'blocks' mapping")
+    for name, entry in blocks.items():
+        where = blocks.at(name)
+        if not isinstance(name, str) or not NAME.match(name):
+            problems.add(where, f"block name {name!r} must be an identifier (letters, digits, _)")
+            continue
+        if entry is None:
+            if name not in spec.blocks:
+                problems.add(where, f"cannot remove block {name!r}: the base graph has none")
+            for child in [b for b in spec.blocks if b == name or b.startswith(name + ".")]:
+                del spec.blocks[child]
+                removed.add(child)
+            continue
+        if not isinstance(entry, YamlMap):
+            problems.add(where, f"block {name!r} must be a mapping with 'type' (and 'params')")
+            continue
+        for key in entry:
+            if key not in ("type", "params", "include"):
+                problems.add(entry.at(key), f"block {name!r}: unknown key {key!r} (use type, params, include)")
+        params = entry.get("params", YamlMap())
+        if params is None:
+            params = YamlMap()
+        if not isinstance(params, YamlMap):
+            problems.add(entry.value_at("params"), f"block {name!r}: params must be a mapping")
+            continue
+        if "include" in entry:
+            _include(name, entry, params, spec, path, problems, stack)
+            continue
+        _one_block(name, entry, params, spec, problems, where)
+    return removed
+
+
+def _one_block(name, entry, params, spec, problems, where) -> None:
+    type_name = entry.get("type")
+    base = spec.blocks.get(name)
+    if type_name is None and base is None:
+        problems.add(where, f"block {name!r} has no type")
+        return
+    if type_name is not None and not isinstance(type_name, str):
+        problems.add(entry.value_at("type"), f"block {name!r}: type must be a string")
+        return
+    if base is not None and (type_name is None or type_name == base.type):
+        block_spec = base  # same type: params merge over the base's
+        if type_name is not None:
+            block_spec.where, block_spec.type_where = where, entry.value_at("type")
+    else:
+        block_spec = BlockSpec(type_name, {}, where, entry.value_at("type"))
+        spec.blocks[name] = block_spec
+    for key, value in params.items():
+        block_spec.params[key] = value
+        block_spec.param_where[key] = params.at(key)
+
+
+def _include(name, entry, params, spec, path, problems, stack) -> None:
+    target = entry["include"]
+    if not isinstance(target, str):
+        problems.add(entry.value_at("include"), f"block {name!r}: include must be a file name")
+        return
+    if "type" in entry:
+        problems.add(entry.at("type"), f"block {name!r}: give either type or include, not both")
+    sub = _load(path.parent / target, problems, stack, entry.value_at("include"))
+    if sub is None:
+        return
+    for inner, block_spec in sub.blocks.items():
+        spec.blocks[f"{name}.{inner}"] = block_spec
+    for c in sub.connections:
+        c.src, c.dst = f"{name}.{c.src}", f"{name}.{c.dst}"
+        spec.connections.append(c)
+    spec.inputs.update({f"{name}.{p}": [f"{name}.{t}" for t in ts] for p, ts in sub.inputs.items()})
+    spec.outputs.update({f"{name}.{p}": f"{name}.{s}" for p, s in sub.outputs.items()})
+    for inner, values in params.items():
+        target_name = f"{name}.{inner}"
+        if target_name not in spec.blocks or not isinstance(values, YamlMap):
+            problems.add(
+                params.at(inner),
+                f"block {name!r}: params of an include are per inner block "
+                f"({', '.join(sub.blocks)}): {{block: {{param: value}}}}",
+            )
+            continue
+        for key, value in values.items():
+            spec.blocks[target_name].params[key] = value
+            spec.blocks[target_name].param_where[key] = values.at(key)
+
+
+def _read_connections(data, spec, removed, problems) -> None:
+    if removed:
+        spec.connections = [
+            c for c in spec.connections if c.src not in removed and c.dst not in removed
+        ]
+    items = data.get("connections", YamlList())
+    if items is None:
+        return
+    if not isinstance(items, YamlList):
+        problems.add(data.value_at("connections"), "connections must be a list")
+        return
+    new: list[Connection] = []
+    for index, item in enumerate(items):
+        where = items.at(index)
+        connection = _connection(item, where, problems)
+        if connection is None:
+            continue
+        for resolved in _through_subgraphs(connection, spec, problems):
+            new.append(resolved)
+    fed_here = {c.target for c in new}
+    spec.connections = [c for c in spec.connections if c.target not in fed_here] + new
+
+
+def _connection(item: Any, where: Location, problems: Problems) -> Connection | None:
+    if isinstance(item, str):
+        match = ARROW.match(item)
+        if not match:
+            problems.add(where, f"connection {item!r} must read 'block.port -> block.port'")
+            return None
+        source, target, delay, initial = match.group(1), match.group(2), 0, None
+    elif isinstance(item, YamlMap):
+        for key in item:
+            if key not in ("from", "to", "delay", "initial"):
+                problems.add(item.at(key), f"connection: unknown key {key!r} (use from, to, delay, initial)")
+        if "from" not in item or "to" not in item:
+            problems.add(where, "connection needs 'from' and 'to'")
+            return None
+        source, target = item["from"], item["to"]
+        delay, initial = item.get("delay", 0), item.get("initial")
+        if isinstance(delay, bool) or not isinstance(delay, int) or not 0 <= delay <= 1000:
+            problems.add(item.value_at("delay"), f"delay must be a whole number of steps in 0..1000, got {delay!r}")
+            return None
+    else:
+        problems.add(where, "a connection is 'block.port -> block.port' or {from, to, delay}")
+        return None
+    ends = []
+    for end in (source, target):
+        parsed = ENDPOINT.match(end) if isinstance(end, str) else None
+        if parsed is None:
+            problems.add(where, f"endpoint {end!r} must read 'block.port'")
+            return None
+        ends.append(parsed.groups())
+    (src, src_port), (dst, dst_port) = ends
+    return Connection(src, src_port, dst, dst_port, delay, initial, where)
+
+
+def _through_subgraphs(c: Connection, spec: GraphSpec, problems: Problems) -> list[Connection]:
+    """Rewrite endpoints on an included subgraph's ports to the inner blocks' ports."""
+    src, src_port = c.src, c.src_port
+    if c.source in spec.outputs:
+        src, src_port = _split_endpoint(spec.outputs[c.source])
+    targets = spec.inputs.get(c.target, [c.target])
+    return [
+        Connection(src, src_port, *_split_endpoint(t), c.delay, c.initial, c.where) for t in targets
+    ]
+
+
+def _read_exposed(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
+    for key in ("inputs", "outputs"):
+        if key not in data:
+            continue
+        mapping = data[key]
+        if not isinstance(mapping, YamlMap):
+            problems.add(data.value_at(key), f"{key} must map a port name to block.port")
+            continue
+        for port, target in mapping.items():
+            targets = target if isinstance(target, list) else [target]
+            if not all(isinstance(t, str) and ENDPOINT.match(t) for t in targets) or (
+                key == "outputs" and len(targets) != 1
+            ):
+                problems.add(mapping.at(port), f"{key}.{port} must name block.port")
+                continue
+            if key == "inputs":
+                spec.inputs[port] = [t.strip() for t in targets]
+            else:
+                spec.outputs[port] = targets[0].strip()
+
+
+def _read_record(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
+    if "record" not in data:
+        return
+    items = data["record"]
+    if not isinstance(items, YamlList) or not all(isinstance(i, str) for i in items):
+        problems.add(data.value_at("record"), "record must be a list of block.port")
+        return
+    for index, item in enumerate(items):
+        if not ENDPOINT.match(item):
+            problems.add(items.at(index), f"record entry {item!r} must read 'block.port'")
+        elif item not in spec.record:
+            spec.record.append(item.strip())
+
+
+def _split_endpoint(text: str) -> tuple[str, str]:
+    block_name, _, port = text.strip().rpartition(".")
+    return block_name, port
+
+
+def _plain(value: Any) -> Any:
+    """Loaded YamlMap/YamlList and numpy scalars back to plain types for dumping."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        return value.item()
+    return value
