@@ -14,6 +14,8 @@ class Location:
     col: int = 0
 
     def __str__(self) -> str:
+        if not self.line:
+            return self.file
         return f"{self.file}:{self.line}:{self.col}"
 
 

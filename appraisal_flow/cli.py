@@ -1,0 +1,232 @@
+"""The ``appraisal-flow`` command: validate, render, blocks, run, world.
+
+Exit codes: 0 ok, 1 the run failed, 2 bad input (graph, world, arguments). Anything a
+user can cause is reported as ``FILE:LINE:COL: message``, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.spec import GraphSpec, load_graph
+from appraisal_flow.core.validate import Graph, validate
+from appraisal_flow.data import bundled, data_dir
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+COMMAND_LINE = "<command line>"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except UserError as exc:
+        for problem in exc.problems:
+            print(problem, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_FAILED
+
+
+# -- graphs ---------------------------------------------------------------------------
+
+
+def graph_path(name: str) -> Path:
+    """A graph file path, or the name of a bundled graph (``exp1``)."""
+    path = Path(name)
+    if path.is_file():
+        return path
+    found = bundled(name, "graphs")
+    if found is not None:
+        return found
+    names = sorted(p.stem for p in data_dir("graphs").glob("*.yaml"))
+    raise UserError(Problem(Location(name), f"no graph file or bundled graph {name!r} "
+                                            f"(bundled: {', '.join(names)})"))
+
+
+def parse_set(items: list[str]) -> list[tuple[str, Any]]:
+    """``block.param=value`` pairs; the value is read as YAML (numbers, lists, ...)."""
+    pairs = []
+    for i, item in enumerate(items, start=1):
+        where = Location(COMMAND_LINE)
+        key, sep, text = item.partition("=")
+        if not sep or "." not in key or not key.strip():
+            raise UserError(Problem(where, f"--set {item!r}: expected block.param=value"))
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            value = text
+        pairs.append((key.strip(), value))
+    return pairs
+
+
+def load(name: str, sets: list[str] | None = None) -> tuple[GraphSpec, Graph]:
+    """Load, override and validate a graph."""
+    spec = load_graph(graph_path(name))
+    for key, value in parse_set(sets or []):
+        spec.set_param(key, value, Location(COMMAND_LINE))
+    return spec, validate(spec)
+
+
+# -- commands -------------------------------------------------------------------------
+
+
+def cmd_validate(args) -> int:
+    problems: list[Problem] = []
+    for name in args.graphs:
+        try:
+            spec, graph = load(name)
+            print(f"{name}: ok ({len(graph.blocks)} blocks, {len(spec.connections)} connections)")
+        except UserError as exc:
+            problems += exc.problems
+    if problems:
+        raise UserError(problems)
+    return EXIT_OK
+
+
+def cmd_render(args) -> int:
+    from appraisal_flow.render import RENDERERS
+
+    _, graph = load(args.graph)
+    text = RENDERERS[args.format](graph)
+    if args.output:
+        Path(args.output).write_text(text, encoding="utf-8")
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+def cmd_blocks(args) -> int:
+    from appraisal_flow.core.block import registered_blocks
+
+    catalogue = [_describe(name, cls) for name, cls in registered_blocks().items()]
+    if args.json:
+        print(json.dumps(catalogue, indent=2, default=str))
+        return EXIT_OK
+    for entry in catalogue:
+        print(f"{entry['name']}: {entry['doc']}")
+        for port in entry["inputs"]:
+            print(f"    in  {port['name']}: {port['type']}")
+        for port in entry["outputs"]:
+            print(f"    out {port['name']}: {port['type']}")
+        for p in entry["params"]:
+            bounds = f" {p['bounds']}" if p["bounds"] else ""
+            print(f"    param {p['name']}: {p['type']} = {p['default']!r}{bounds}  {p['doc']}")
+    return EXIT_OK
+
+
+def _describe(name: str, cls) -> dict[str, Any]:
+    params = []
+    for pname, field in cls.Params.model_fields.items():
+        bounds = " ".join(
+            f"{type(m).__name__.lower()} {next(iter(vars(m).values()))}"
+            for m in field.metadata if type(m).__name__ in ("Ge", "Gt", "Le", "Lt")
+        )
+        default = None if field.is_required() else field.get_default(call_default_factory=True)
+        params.append({"name": pname, "type": _type_name(field.annotation), "default": default,
+                       "required": field.is_required(), "bounds": bounds,
+                       "doc": field.description or ""})
+    return {
+        "name": name,
+        "class": f"{cls.__module__}:{cls.__qualname__}",
+        "doc": (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else "",
+        "environment": cls.environment,
+        "inputs": [{"name": n, "type": p.type.describe(), "required": p.required}
+                   for n, p in cls.input_ports.items()],
+        "outputs": [{"name": n, "type": p.type.describe()} for n, p in cls.output_ports.items()],
+        "params": params,
+    }
+
+
+def _type_name(annotation: Any) -> str:
+    return getattr(annotation, "__name__", None) or str(annotation).replace("typing.", "")
+
+
+def cmd_run(args) -> int:
+    from appraisal_flow.run import RunSettings, run_graph
+
+    if args.steps < 1:
+        raise UserError(Problem(Location(COMMAND_LINE), f"--steps must be >= 1, got {args.steps}"))
+    spec, graph = load(args.graph, args.set)
+    settings = RunSettings(steps=args.steps, seed=args.seed, world=args.world, out=args.out,
+                           gui=args.gui, debug=args.debug, record=args.record or [],
+                           progress=not args.quiet)
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        result = run_graph(spec, graph, settings)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    print(result.summary)
+    return EXIT_OK if result.status == "completed" else EXIT_FAILED
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt
+
+
+def cmd_world_show(args) -> int:
+    from appraisal_flow.reports.maps import save_world_map
+    from appraisal_flow.sim.world import load_world
+
+    world = load_world(args.world)
+    save_world_map(world, Path(args.output))
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="appraisal-flow", description="Emotion-based controllers as dataflow graphs."
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("validate", help="check graphs; print FILE:LINE:COL for every problem")
+    p.add_argument("graphs", nargs="+", metavar="GRAPH")
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("render", help="draw a graph as mermaid, dot or svg")
+    p.add_argument("graph", metavar="GRAPH")
+    p.add_argument("--format", choices=["mermaid", "dot", "svg"], default="mermaid")
+    p.add_argument("-o", "--output", metavar="FILE")
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("blocks", help="list every registered block with ports and params")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_blocks)
+
+    p = sub.add_parser("run", help="run one episode and write a run directory")
+    p.add_argument("graph", metavar="GRAPH", help="a graph file or a bundled name (exp1, ...)")
+    p.add_argument("--world", metavar="NAME|FILE", help="overrides the graph's world")
+    p.add_argument("--steps", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE", default=[])
+    p.add_argument("--record", action="append", metavar="BLOCK.PORT",
+                   help="also record this output port in the trace")
+    p.add_argument("--out", type=Path, metavar="DIR")
+    p.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    p.add_argument("--debug", action="store_true", help="check every value against its port type")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("world", help="worlds: show a top-down map")
+    world_sub = p.add_subparsers(dest="world_command", required=True)
+    show = world_sub.add_parser("show", help="draw a world from above")
+    show.add_argument("world", metavar="NAME|FILE")
+    show.add_argument("-o", "--output", default="map.png")
+    show.set_defaults(func=cmd_world_show)
+    return parser
+
+
+if __name__ == "__main__":
+    sys.exit(main())

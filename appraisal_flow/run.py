@@ -1,0 +1,178 @@
+"""One run of a graph: build the environment, step the graph, write the run directory.
+
+Used by ``appraisal-flow run`` and by sweeps, so a member of a sweep is exactly a run.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from appraisal_flow import rundir
+from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.runner import BlockFailure, Runner
+from appraisal_flow.core.spec import GraphSpec
+from appraisal_flow.core.validate import Graph
+from appraisal_flow.reports.metrics import check_metrics, metric_sources, window_metrics
+
+# supervisor columns summarised in every simulator run: metric name -> (column, agg)
+SUPERVISOR_METRICS = {
+    "contacts": ("supervisor.contact_onset", "sum"),
+    "contact_steps": ("supervisor.contact", "sum"),
+    "stuck_steps": ("supervisor.stuck", "sum"),
+    "danger_entries": ("supervisor.zone_entry", "sum"),
+    "danger_steps": ("supervisor.danger", "sum"),
+    "distance_m": ("supervisor.distance", "sum"),
+}
+
+
+@dataclass
+class RunSettings:
+    steps: int
+    seed: int = 0
+    world: str | None = None
+    out: Path | None = None
+    gui: bool = False
+    debug: bool = False
+    record: list[str] = field(default_factory=list)
+    progress: bool = True
+
+
+@dataclass
+class RunResult:
+    directory: Path
+    status: str  # completed | interrupted | failed
+    steps_done: int
+    wall_time: float
+    metrics: Any  # pandas DataFrame
+    summary: str
+
+
+def run_graph(spec: GraphSpec, graph: Graph, settings: RunSettings) -> RunResult:
+    """Run ``graph`` for ``settings.steps`` steps and leave a complete run directory."""
+    env = _environment(spec, graph, settings)
+    try:
+        return _run(spec, graph, settings, env)
+    finally:
+        if env is not None:
+            env.close()
+
+
+def _environment(spec: GraphSpec, graph: Graph, settings: RunSettings):
+    if graph.environment is None:
+        return None
+    world = settings.world or spec.world
+    if world is None:
+        raise UserError(Problem(Location(spec.source, 1, 1),
+                                "the graph uses simulator blocks but names no world: "
+                                "add 'world:' or pass --world"))
+    from appraisal_flow.sim import make_environment
+
+    return make_environment(world, dt=spec.dt, gui=settings.gui)
+
+
+def _run(spec, graph, settings, env) -> RunResult:
+    metrics = dict(spec.metrics)
+    columns = dict(metrics.get("columns") or {})
+    if env is not None:
+        for name, (column, agg) in SUPERVISOR_METRICS.items():
+            columns.setdefault(name, {"of": column, "agg": agg})
+    metrics["columns"] = columns
+    ports = {f"{n}.{p}" for n, b in graph.blocks.items() for p in b.outputs}
+    supervisor = {c for c, _ in SUPERVISOR_METRICS.values()} if env is not None else set()
+    check_metrics(spec.metrics, ports | supervisor, spec.source)
+    record = list(dict.fromkeys(
+        [*spec.record, *settings.record, *(s for s in metric_sources(metrics) if s in ports)]
+    ))
+    runner = Runner(graph, env, record=record, debug=settings.debug)
+    runner.reset(settings.seed)
+
+    out = rundir.new_run_dir(settings.out, spec, settings.seed)
+    spec.dump(out / "graph.yaml")
+    info: dict[str, Any] = {
+        "graph": spec.name, "graph_hash": rundir.graph_hash(spec), "graph_file": spec.source,
+        "world": (settings.world or spec.world) if env is not None else None,
+        "seed": settings.seed, "steps": settings.steps, "dt": spec.dt,
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "versions": rundir.versions(),
+        "status": "running",
+    }
+    rundir.write_json(out / "run.json", info)
+
+    status, error = "completed", None
+    start = time.perf_counter()
+    try:
+        _step_with_progress(runner, settings)
+    except KeyboardInterrupt:
+        status = "interrupted"
+    except BlockFailure as exc:
+        status, error = "failed", str(exc)
+    except Exception as exc:  # a bug or a simulator failure: the run failed, keep what ran
+        status, error = "failed", f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"
+    wall = time.perf_counter() - start
+
+    steps = runner.steps_done
+    series = dict(runner.trace())
+    if env is not None:
+        series.update({f"supervisor.{k}": v for k, v in env.ground_truth().items()})
+    table = window_metrics(series, {**metrics, "columns": {
+        k: c for k, c in columns.items() if c["of"] in series}}, steps)
+    table.to_csv(out / "metrics.csv", index=False)
+    rundir.write_trace(out / "trace.parquet", series, steps)
+    rundir.write_state(out / "state.npz", runner.state_dict())
+    _plots(out, table, metrics, spec, env, series, steps)
+
+    info.update(status=status, steps_done=steps, wall_time_s=round(wall, 3),
+                steps_per_s=round(steps / wall, 1) if wall > 0 else None)
+    if error:
+        info["error"] = error
+    rundir.write_json(out / "run.json", info)
+    summary = _summary(spec, status, steps, wall, table, out, error)
+    return RunResult(out, status, steps, wall, table, summary)
+
+
+def _step_with_progress(runner: Runner, settings: RunSettings) -> None:
+    chunk = max(1, min(10_000, settings.steps // 100 or 1))
+    if not settings.progress:
+        runner.run(settings.steps, chunk=chunk)
+        return
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    columns = (TextColumn("[bold]{task.description}"), BarColumn(),
+               TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
+               TextColumn("{task.fields[rate]:,.0f} steps/s"), TimeRemainingColumn())
+    with Progress(*columns, transient=True) as bar:
+        task = bar.add_task(runner.graph.spec.name, total=settings.steps, rate=0.0)
+        start = time.perf_counter()
+
+        def update(done: int) -> None:
+            bar.update(task, completed=done, rate=done / max(time.perf_counter() - start, 1e-9))
+
+        runner.run(settings.steps, chunk=chunk, on_chunk=update)
+
+
+def _plots(out, table, metrics, spec, env, series, steps) -> None:
+    from appraisal_flow.reports.plots import save_metric_plots
+
+    save_metric_plots(table, metrics, out / "plots", spec.dt)
+    if env is not None and steps:
+        from appraisal_flow.reports.maps import save_trajectory
+
+        ground_truth = {k.removeprefix("supervisor."): v for k, v in series.items()
+                        if k.startswith("supervisor.")}
+        save_trajectory(env.world, ground_truth, out / "plots" / "trajectory.png")
+
+
+def _summary(spec, status, steps, wall, table, out, error) -> str:
+    rate = steps / wall if wall > 0 else 0.0
+    parts = [f"{spec.name}: {status}, {steps:,} steps in {wall:.1f} s ({rate:,.0f} steps/s)"]
+    summary_columns = [c for c in spec.metrics.get("summary", []) if c in table]
+    if len(table) and summary_columns:
+        first, last = table.iloc[0], table.iloc[-1]
+        parts += [f"{c}: first window {first[c]:g}, last window {last[c]:g}" for c in summary_columns]
+    parts.append(f"-> {out}")
+    if error:
+        parts.append(f"error: {error.splitlines()[0]}")
+    return "; ".join(parts)
