@@ -353,6 +353,7 @@ def _read_connections(data, spec, removed, problems) -> None:
         spec.connections = [
             c for c in spec.connections if c.src not in removed and c.dst not in removed
         ]
+        spec.record = [e for e in spec.record if e.rpartition(".")[0] not in removed]
     items = data.get("connections", YamlList())
     if items is None:
         return

@@ -67,18 +67,13 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems) -> dict[str, Block]:
         try:
             params = cls.Params(**block_spec.params)
         except ValidationError as exc:
+            by_param: dict[str, list[str]] = {}
             for error in exc.errors():
                 param = str(error["loc"][0]) if error["loc"] else ""
-                where = block_spec.param_location(param)
-                if error["type"] == "extra_forbidden":
-                    known = ", ".join(cls.Params.model_fields) or "none"
-                    message = f"unknown param {param!r} (params of {block_spec.type}: {known})"
-                elif error["type"] == "missing":
-                    message = f"param {param!r} is required"
-                else:
-                    detail = ".".join(map(str, error["loc"]))
-                    message = f"param {detail!r}: {error['msg']} (got {error.get('input')!r})"
-                problems.add(where, f"block {name!r}: {message}")
+                by_param.setdefault(param, []).append(_param_message(cls, param, error))
+            for param, messages in by_param.items():
+                message = " or ".join(dict.fromkeys(messages))
+                problems.add(block_spec.param_location(param), f"block {name!r}: {message}")
             continue
         try:
             blocks[name] = cls(params, name=name)
@@ -87,11 +82,23 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems) -> dict[str, Block]:
     return blocks
 
 
+def _param_message(cls, param: str, error: dict) -> str:
+    if error["type"] == "extra_forbidden":
+        known = ", ".join(cls.Params.model_fields) or "none"
+        return f"unknown param {param!r} (params of {cls.type_name}: {known})"
+    if error["type"] == "missing":
+        return f"param {param!r} is required"
+    items = [str(part) for part in error["loc"][1:] if isinstance(part, int)]
+    where = param + "".join(f"[{i}]" for i in items)
+    return f"param {where!r}: {error['msg']} (got {error.get('input')!r})"
+
+
 # -- wire ---------------------------------------------------------------------------
 
 
 def _wire(spec, blocks, problems) -> dict[tuple[str, str], Connection]:
     feeds: dict[tuple[str, str], Connection] = {}
+    named = {(c.dst, c.dst_port) for c in spec.connections}  # fed, even if by a broken edge
     for c in spec.connections:
         ok = _port_exists(c.src, c.src_port, "output", c.where, spec, blocks, problems)
         ok &= _port_exists(c.dst, c.dst_port, "input", c.where, spec, blocks, problems)
@@ -108,7 +115,7 @@ def _wire(spec, blocks, problems) -> dict[tuple[str, str], Connection]:
         feeds[(c.dst, c.dst_port)] = c
     for name, block in blocks.items():
         for port, declared in block.input_ports.items():
-            if declared.required and (name, port) not in feeds:
+            if declared.required and (name, port) not in named:
                 problems.add(spec.blocks[name].where, f"input {name}.{port} is not connected")
     return feeds
 

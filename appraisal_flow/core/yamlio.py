@@ -76,8 +76,9 @@ def _build(node: yaml.Node, file: str, loader: yaml.SafeLoader, problems: Proble
 def parse_yaml(text: str, file: str) -> Any:
     """Parse one YAML document; raise ``UserError`` naming the place of any fault."""
     problems = Problems()
-    loader = yaml.SafeLoader(text)
+    loader = None
     try:
+        loader = yaml.SafeLoader(text)
         node = loader.get_single_node()
         if node is None:
             return None
@@ -91,7 +92,8 @@ def parse_yaml(text: str, file: str) -> Any:
         problems.add(Location(file, 1, 1), f"YAML error: {exc}")
         data = None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     problems.raise_if_any(UserError)
     return data
 

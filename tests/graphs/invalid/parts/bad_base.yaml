@@ -1,0 +1,5 @@
+blocks:
+  src: {type: constant}
+  gain: {type: gain, params: {kk: 2.0}}
+connections:
+  - src.out -> gain.in
