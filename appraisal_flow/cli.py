@@ -130,8 +130,8 @@ def _describe(name: str, cls) -> dict[str, Any]:
     params = []
     for pname, field in cls.Params.model_fields.items():
         bounds = " ".join(
-            f"{type(m).__name__.lower()} {next(iter(vars(m).values()))}"
-            for m in field.metadata if type(m).__name__ in ("Ge", "Gt", "Le", "Lt")
+            f"{attr} {getattr(m, attr)}"
+            for m in field.metadata for attr in ("ge", "gt", "le", "lt") if hasattr(m, attr)
         )
         default = None if field.is_required() else field.get_default(call_default_factory=True)
         params.append({"name": pname, "type": _type_name(field.annotation), "default": default,
