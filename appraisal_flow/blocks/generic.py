@@ -22,8 +22,12 @@ class Constant(Block):
     out = Out(Signal())
 
     def resolve_outputs(self, inputs):
+        """The value's own range travels with it, so a consumer's bounds check it."""
         value = self.params.value
-        return {"out": Scalar() if isinstance(value, float) else Vector(len(value))}
+        if isinstance(value, float):
+            return {"out": Scalar(value, value)}
+        low, high = (min(value), max(value)) if value else (None, None)
+        return {"out": Vector(len(value), low, high)}
 
     def reset(self, rng):
         value = self.params.value

@@ -1,4 +1,4 @@
-# expect: 7:5: src.out (float) cannot feed hold.when (bool): kind float cannot feed bool
+# expect: 7:5: src.out (float in [0, 0]) cannot feed hold.when (bool): kind float cannot feed bool
 blocks:
   src: {type: constant}
   hold: {type: hold}
