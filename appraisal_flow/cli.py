@@ -10,7 +10,6 @@ import argparse
 import json
 import signal
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -51,15 +50,18 @@ def graph_path(name: str) -> Path:
     if found is not None:
         return found
     names = sorted(p.stem for p in data_dir("graphs").glob("*.yaml"))
-    raise UserError(Problem(Location(name), f"no graph file or bundled graph {name!r} "
-                                            f"(bundled: {', '.join(names)})"))
+    raise UserError(
+        Problem(
+            Location(name), f"no graph file or bundled graph {name!r} (bundled: {', '.join(names)})"
+        )
+    )
 
 
 def parse_set(items: list[str]) -> list[tuple[str, Any]]:
     """``block.param=value`` pairs; the value is read as YAML (numbers, lists, ...)."""
     pairs = []
-    for i, item in enumerate(items, start=1):
-        where = Location(COMMAND_LINE)
+    where = Location(COMMAND_LINE)
+    for item in items:
         key, sep, text = item.partition("=")
         if not sep or "." not in key or not key.strip():
             raise UserError(Problem(where, f"--set {item!r}: expected block.param=value"))
@@ -72,8 +74,16 @@ def parse_set(items: list[str]) -> list[tuple[str, Any]]:
 
 
 def load(name: str, sets: list[str] | None = None) -> tuple[GraphSpec, Graph]:
-    """Load, override and validate a graph."""
-    spec = load_graph(graph_path(name))
+    """Load, override and validate a graph.
+
+    Blocks named by import path (``my_blocks:Leaky``) are found beside the graph file
+    or in the current directory, as a user who keeps both together expects.
+    """
+    path = graph_path(name)
+    for folder in (str(path.resolve().parent), str(Path.cwd())):
+        if folder not in sys.path:
+            sys.path.append(folder)
+    spec = load_graph(path)
     for key, value in parse_set(sets or []):
         spec.set_param(key, value, Location(COMMAND_LINE))
     return spec, validate(spec)
@@ -131,19 +141,30 @@ def _describe(name: str, cls) -> dict[str, Any]:
     for pname, field in cls.Params.model_fields.items():
         bounds = " ".join(
             f"{attr} {getattr(m, attr)}"
-            for m in field.metadata for attr in ("ge", "gt", "le", "lt") if hasattr(m, attr)
+            for m in field.metadata
+            for attr in ("ge", "gt", "le", "lt")
+            if hasattr(m, attr)
         )
         default = None if field.is_required() else field.get_default(call_default_factory=True)
-        params.append({"name": pname, "type": _type_name(field.annotation), "default": default,
-                       "required": field.is_required(), "bounds": bounds,
-                       "doc": field.description or ""})
+        params.append(
+            {
+                "name": pname,
+                "type": _type_name(field.annotation),
+                "default": default,
+                "required": field.is_required(),
+                "bounds": bounds,
+                "doc": field.description or "",
+            }
+        )
     return {
         "name": name,
         "class": f"{cls.__module__}:{cls.__qualname__}",
         "doc": (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else "",
         "environment": cls.environment,
-        "inputs": [{"name": n, "type": p.type.describe(), "required": p.required}
-                   for n, p in cls.input_ports.items()],
+        "inputs": [
+            {"name": n, "type": p.type.describe(), "required": p.required}
+            for n, p in cls.input_ports.items()
+        ],
         "outputs": [{"name": n, "type": p.type.describe()} for n, p in cls.output_ports.items()],
         "params": params,
     }
@@ -159,9 +180,16 @@ def cmd_run(args) -> int:
     if args.steps < 1:
         raise UserError(Problem(Location(COMMAND_LINE), f"--steps must be >= 1, got {args.steps}"))
     spec, graph = load(args.graph, args.set)
-    settings = RunSettings(steps=args.steps, seed=args.seed, world=args.world, out=args.out,
-                           gui=args.gui, debug=args.debug, record=args.record or [],
-                           progress=not args.quiet)
+    settings = RunSettings(
+        steps=args.steps,
+        seed=args.seed,
+        world=args.world,
+        out=args.out,
+        gui=args.gui,
+        debug=args.debug,
+        record=args.record or [],
+        progress=not args.quiet,
+    )
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         result = run_graph(spec, graph, settings)
@@ -211,8 +239,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE", default=[])
-    p.add_argument("--record", action="append", metavar="BLOCK.PORT",
-                   help="also record this output port in the trace")
+    p.add_argument(
+        "--record",
+        action="append",
+        metavar="BLOCK.PORT",
+        help="also record this output port in the trace",
+    )
     p.add_argument("--out", type=Path, metavar="DIR")
     p.add_argument("--gui", action="store_true", help="show the PyBullet window")
     p.add_argument("--debug", action="store_true", help="check every value against its port type")

@@ -66,9 +66,12 @@ def _environment(spec: GraphSpec, graph: Graph, settings: RunSettings):
         return None
     world = settings.world or spec.world
     if world is None:
-        raise UserError(Problem(Location(spec.source, 1, 1),
-                                "the graph uses simulator blocks but names no world: "
-                                "add 'world:' or pass --world"))
+        raise UserError(
+            Problem(
+                Location(spec.source, 1, 1),
+                "the graph uses simulator blocks but names no world: add 'world:' or pass --world",
+            )
+        )
     from appraisal_flow.sim import make_environment
 
     return make_environment(world, dt=spec.dt, gui=settings.gui)
@@ -84,19 +87,26 @@ def _run(spec, graph, settings, env) -> RunResult:
     ports = {f"{n}.{p}" for n, b in graph.blocks.items() for p in b.outputs}
     supervisor = {c for c, _ in SUPERVISOR_METRICS.values()} if env is not None else set()
     check_metrics(spec.metrics, ports | supervisor, spec.source)
-    record = list(dict.fromkeys(
-        [*spec.record, *settings.record, *(s for s in metric_sources(metrics) if s in ports)]
-    ))
+    record = list(
+        dict.fromkeys(
+            [*spec.record, *settings.record, *(s for s in metric_sources(metrics) if s in ports)]
+        )
+    )
     runner = Runner(graph, env, record=record, debug=settings.debug)
     runner.reset(settings.seed)
 
     out = rundir.new_run_dir(settings.out, spec, settings.seed)
     spec.dump(out / "graph.yaml")
     info: dict[str, Any] = {
-        "graph": spec.name, "graph_hash": rundir.graph_hash(spec), "graph_file": spec.source,
+        "graph": spec.name,
+        "graph_hash": rundir.graph_hash(spec),
+        "graph_file": spec.source,
         "world": (settings.world or spec.world) if env is not None else None,
-        "seed": settings.seed, "steps": settings.steps, "dt": spec.dt,
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "versions": rundir.versions(),
+        "seed": settings.seed,
+        "steps": settings.steps,
+        "dt": spec.dt,
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "versions": rundir.versions(),
         "status": "running",
     }
     rundir.write_json(out / "run.json", info)
@@ -117,15 +127,22 @@ def _run(spec, graph, settings, env) -> RunResult:
     series = dict(runner.trace())
     if env is not None:
         series.update({f"supervisor.{k}": v for k, v in env.ground_truth().items()})
-    table = window_metrics(series, {**metrics, "columns": {
-        k: c for k, c in columns.items() if c["of"] in series}}, steps)
+    table = window_metrics(
+        series,
+        {**metrics, "columns": {k: c for k, c in columns.items() if c["of"] in series}},
+        steps,
+    )
     table.to_csv(out / "metrics.csv", index=False)
     rundir.write_trace(out / "trace.parquet", series, steps)
     rundir.write_state(out / "state.npz", runner.state_dict())
     _plots(out, table, metrics, spec, env, series, steps)
 
-    info.update(status=status, steps_done=steps, wall_time_s=round(wall, 3),
-                steps_per_s=round(steps / wall, 1) if wall > 0 else None)
+    info.update(
+        status=status,
+        steps_done=steps,
+        wall_time_s=round(wall, 3),
+        steps_per_s=round(steps / wall, 1) if wall > 0 else None,
+    )
     if error:
         info["error"] = error
     rundir.write_json(out / "run.json", info)
@@ -140,9 +157,13 @@ def _step_with_progress(runner: Runner, settings: RunSettings) -> None:
         return
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(),
-               TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
-               TextColumn("{task.fields[rate]:,.0f} steps/s"), TimeRemainingColumn())
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
+        TextColumn("{task.fields[rate]:,.0f} steps/s"),
+        TimeRemainingColumn(),
+    )
     with Progress(*columns, transient=True) as bar:
         task = bar.add_task(runner.graph.spec.name, total=settings.steps, rate=0.0)
         start = time.perf_counter()
@@ -160,8 +181,11 @@ def _plots(out, table, metrics, spec, env, series, steps) -> None:
     if env is not None and steps:
         from appraisal_flow.reports.maps import save_trajectory
 
-        ground_truth = {k.removeprefix("supervisor."): v for k, v in series.items()
-                        if k.startswith("supervisor.")}
+        ground_truth = {
+            k.removeprefix("supervisor."): v
+            for k, v in series.items()
+            if k.startswith("supervisor.")
+        }
         save_trajectory(env.world, ground_truth, out / "plots" / "trajectory.png")
 
 
@@ -171,7 +195,9 @@ def _summary(spec, status, steps, wall, table, out, error) -> str:
     summary_columns = [c for c in spec.metrics.get("summary", []) if c in table]
     if len(table) and summary_columns:
         first, last = table.iloc[0], table.iloc[-1]
-        parts += [f"{c}: first window {first[c]:g}, last window {last[c]:g}" for c in summary_columns]
+        parts += [
+            f"{c}: first window {first[c]:g}, last window {last[c]:g}" for c in summary_columns
+        ]
     parts.append(f"-> {out}")
     if error:
         parts.append(f"error: {error.splitlines()[0]}")

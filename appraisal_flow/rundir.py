@@ -1,12 +1,12 @@
 """The run directory: everything a run leaves behind, valid even when interrupted.
 
-    run.json      what ran (graph name and hash, world, seed, steps, dt, versions,
-                  wall time) and how it ended: completed | interrupted | failed
-    graph.yaml    the resolved graph (extends and includes flattened, --set applied)
-    metrics.csv   one row per window of steps (see appraisal_flow.reports.metrics)
-    trace.parquet recorded ports and supervisor columns, one row per step
-    state.npz     every block's final state (association matrix, ...)
-    plots/*.png   metric plots, and the trajectory for simulator runs
+run.json      what ran (graph name and hash, world, seed, steps, dt, versions,
+              wall time) and how it ended: completed | interrupted | failed
+graph.yaml    the resolved graph (extends and includes flattened, --set applied)
+metrics.csv   one row per window of steps (see appraisal_flow.reports.metrics)
+trace.parquet recorded ports and supervisor columns, one row per step
+state.npz     every block's final state (association matrix, ...)
+plots/*.png   metric plots, and the trajectory for simulator runs
 """
 
 from __future__ import annotations

@@ -69,7 +69,9 @@ def main() -> None:
         hand.append(hand_loop_seconds(args.steps))
     per = lambda s: statistics.median(s) / (args.steps * blocks) * 1e6  # noqa: E731
     ratios = [e / h for e, h in zip(engine, hand)]
-    print(f"chain of {blocks} blocks, 1 delayed feedback edge, {args.steps:,} steps x {args.repeats}")
+    print(
+        f"chain of {blocks} blocks, 1 delayed feedback edge, {args.steps:,} steps x {args.repeats}"
+    )
     print(f"engine:    {per(engine):.3f} us per block-step (median)")
     print(f"hand loop: {per(hand):.3f} us per block-step (median)")
     print(f"ratio engine/hand: {statistics.median(ratios):.2f} (median of paired runs)")

@@ -74,6 +74,11 @@ class Sum(Block):
     b = In(Signal())
     out = Out(Like("a"))
 
+    def check_inputs(self, inputs):
+        if inputs["a"].shape != inputs["b"].shape:
+            return f"a {inputs['a'].describe()} and b {inputs['b'].describe()} differ in shape"
+        return None
+
     def reset(self, rng):
         self.wa, self.wb = self.params.wa, self.params.wb
 

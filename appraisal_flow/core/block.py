@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import difflib
 import importlib
+from dataclasses import replace
 from importlib.metadata import entry_points
 from typing import Any, ClassVar
 
@@ -81,10 +82,19 @@ class Block:
         self.env: Any = None
 
     def resolve_outputs(self, inputs: dict[str, PortType]) -> dict[str, PortType]:
-        """Output types once the input types are known; ``Like`` ports copy an input."""
+        """Output types once the input types are known.
+
+        A ``Like`` port takes an input's kind and shape, not its range: a gain or a sum
+        can leave the range of what it reads.
+        """
         return {
-            name: inputs[t.like] if t.like else t for name, t in self.outputs.items()
+            name: replace(inputs[t.like], low=t.low, high=t.high, like=None) if t.like else t
+            for name, t in self.outputs.items()
         }
+
+    def check_inputs(self, inputs: dict[str, PortType]) -> str | None:
+        """Why these resolved input types do not go together (e.g. unequal shapes), or None."""
+        return None
 
     def bind(self, env: Any) -> None:
         """Called before the first step for blocks that declare an ``environment``."""

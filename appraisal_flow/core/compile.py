@@ -56,7 +56,9 @@ class Plan:
         return namespace["run"]
 
 
-def compile_graph(graph: Graph, record: list[str], with_environment: bool, timed: bool = False) -> Plan:
+def compile_graph(
+    graph: Graph, record: list[str], with_environment: bool, timed: bool = False
+) -> Plan:
     """Write the plan for ``graph``; ``record`` lists the output endpoints to trace."""
     slots: dict[str, Slot] = {}
     for name in graph.order:
@@ -121,7 +123,10 @@ def compile_graph(graph: Graph, record: list[str], with_environment: bool, timed
         lines += [indent + "t2 = clock()"] if timed else []
         lines.append(indent + "act()")
         if timed:
-            lines += [indent + "timing[0] += t1 - t0 + clock() - t2", indent + "timing[1] += t2 - t1"]
+            lines += [
+                indent + "timing[0] += t1 - t0 + clock() - t2",
+                indent + "timing[1] += t2 - t1",
+            ]
     lines += [indent + "done += 1", "    finally:"]
     lines += [f"        values[{s.index}] = x{s.index}" for s in slots.values()]
     for d in delays:

@@ -139,8 +139,11 @@ class Runner:
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         for name, block in self.graph.blocks.items():
             prefix = name + "."
-            own = {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)
-                   and "." not in k[len(prefix):]}
+            own = {
+                k[len(prefix) :]: v
+                for k, v in state.items()
+                if k.startswith(prefix) and "." not in k[len(prefix) :]
+            }
             if own:
                 block.load_state(own)
 
@@ -160,19 +163,32 @@ def _check_environment(graph: Graph, env: Environment | None) -> None:
     where = Location(graph.spec.source, 1, 1)
     if graph.environment and env is None:
         users = [n for n, b in graph.blocks.items() if b.environment]
-        raise UserError(Problem(where, f"blocks {', '.join(users)} need a {graph.environment} "
-                                       "simulator: give the graph a world (--world)"))
+        raise UserError(
+            Problem(
+                where,
+                f"blocks {', '.join(users)} need a {graph.environment} "
+                "simulator: give the graph a world (--world)",
+            )
+        )
     if env is not None and graph.environment and env.kind != graph.environment:
-        raise UserError(Problem(where, f"graph needs a {graph.environment} simulator, "
-                                       f"got {env.kind}"))
+        raise UserError(
+            Problem(where, f"graph needs a {graph.environment} simulator, got {env.kind}")
+        )
 
 
 def _check_record(graph: Graph, record: list[str]) -> None:
-    unknown = [e for e in record if e.rpartition(".")[0] not in graph.blocks
-               or e.rpartition(".")[2] not in graph.blocks[e.rpartition(".")[0]].outputs]
+    unknown = [
+        e
+        for e in record
+        if e.rpartition(".")[0] not in graph.blocks
+        or e.rpartition(".")[2] not in graph.blocks[e.rpartition(".")[0]].outputs
+    ]
     if unknown:
-        raise GraphError(Problem(Location(graph.spec.source),
-                                 f"cannot record {', '.join(unknown)}: not output ports"))
+        raise GraphError(
+            Problem(
+                Location(graph.spec.source), f"cannot record {', '.join(unknown)}: not output ports"
+            )
+        )
 
 
 def _buffer(n: int, t: PortType) -> np.ndarray:
@@ -195,7 +211,9 @@ def _checked(block) -> Callable[..., Any]:
         result = step(*inputs)
         values = [] if not types else [result] if len(types) == 1 else list(result)
         if len(values) != len(types):
-            raise TypeError(f"{block.name}.step returned {len(values)} values for {len(types)} outputs")
+            raise TypeError(
+                f"{block.name}.step returned {len(values)} values for {len(types)} outputs"
+            )
         for (port, t), value in zip(types, values):
             why = t.check_value(value)
             if why:

@@ -189,7 +189,7 @@ def _parse_or_collect(read, problems: Problems) -> Any:
 def _load(path: Path, problems: Problems, stack: tuple[Path, ...], where: Location | None = None):
     resolved = path.resolve()
     if resolved in stack:
-        chain = " -> ".join(p.name for p in (*stack[stack.index(resolved):], resolved))
+        chain = " -> ".join(p.name for p in (*stack[stack.index(resolved) :], resolved))
         problems.add(where or Location(str(path)), f"extends/include loop: {chain}")
         return None
     if not path.is_file():
@@ -209,7 +209,9 @@ def _from_data(data: Any, path: Path, problems: Problems, stack: tuple[Path, ...
         return None
     for key in data:
         if key not in TOP_KEYS:
-            problems.add(data.at(key), f"unknown key {key!r} (known: {', '.join(sorted(TOP_KEYS))})")
+            problems.add(
+                data.at(key), f"unknown key {key!r} (known: {', '.join(sorted(TOP_KEYS))})"
+            )
 
     spec = GraphSpec(source=file, name=path.stem)
     if "extends" in data:
@@ -244,7 +246,9 @@ def _read_settings(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
     if "dt" in data:
         dt = data["dt"]
         if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 0 < dt <= 10:
-            problems.add(data.value_at("dt"), f"dt must be a number of seconds in (0, 10], got {dt!r}")
+            problems.add(
+                data.value_at("dt"), f"dt must be a number of seconds in (0, 10], got {dt!r}"
+            )
         else:
             spec.dt = float(dt)
     if "metrics" in data:
@@ -282,7 +286,10 @@ def _read_blocks(data, spec, path, problems, stack) -> set[str]:
             continue
         for key in entry:
             if key not in ("type", "params", "include"):
-                problems.add(entry.at(key), f"block {name!r}: unknown key {key!r} (use type, params, include)")
+                problems.add(
+                    entry.at(key),
+                    f"block {name!r}: unknown key {key!r} (use type, params, include)",
+                )
         params = entry.get("params", YamlMap())
         if params is None:
             params = YamlMap()
@@ -382,14 +389,19 @@ def _connection(item: Any, where: Location, problems: Problems) -> Connection | 
     elif isinstance(item, YamlMap):
         for key in item:
             if key not in ("from", "to", "delay", "initial"):
-                problems.add(item.at(key), f"connection: unknown key {key!r} (use from, to, delay, initial)")
+                problems.add(
+                    item.at(key), f"connection: unknown key {key!r} (use from, to, delay, initial)"
+                )
         if "from" not in item or "to" not in item:
             problems.add(where, "connection needs 'from' and 'to'")
             return None
         source, target = item["from"], item["to"]
         delay, initial = item.get("delay", 0), item.get("initial")
         if isinstance(delay, bool) or not isinstance(delay, int) or not 0 <= delay <= 1000:
-            problems.add(item.value_at("delay"), f"delay must be a whole number of steps in 0..1000, got {delay!r}")
+            problems.add(
+                item.value_at("delay"),
+                f"delay must be a whole number of steps in 0..1000, got {delay!r}",
+            )
             return None
     else:
         problems.add(where, "a connection is 'block.port -> block.port' or {from, to, delay}")

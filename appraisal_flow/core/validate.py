@@ -57,7 +57,9 @@ def validate(spec: GraphSpec) -> Graph:
 def _resolve_blocks(spec: GraphSpec, problems: Problems) -> dict[str, Block]:
     blocks: dict[str, Block] = {}
     if not spec.blocks:
-        problems.add(spec.where.get("blocks", Location(spec.source, 1, 1)), "the graph has no blocks")
+        problems.add(
+            spec.where.get("blocks", Location(spec.source, 1, 1)), "the graph has no blocks"
+        )
     for name, block_spec in spec.blocks.items():
         try:
             cls = block_class(block_spec.type)
@@ -135,11 +137,17 @@ def _port_exists(name, port, direction, where, spec, blocks, problems) -> bool:
     if port in ports:
         return True
     if port in other:
-        problems.add(where, f"{name}.{port} is an {'input' if direction == 'output' else 'output'}"
-                     f" port; a connection goes from an output to an input")
+        problems.add(
+            where,
+            f"{name}.{port} is an {'input' if direction == 'output' else 'output'}"
+            f" port; a connection goes from an output to an input",
+        )
     else:
-        problems.add(where, f"block {name!r} ({block.type_name}) has no {direction} port "
-                     f"{port!r} ({direction}s: {', '.join(ports) or 'none'})")
+        problems.add(
+            where,
+            f"block {name!r} ({block.type_name}) has no {direction} port "
+            f"{port!r} ({direction}s: {', '.join(ports) or 'none'})",
+        )
     return False
 
 
@@ -170,19 +178,27 @@ def _resolve_types(spec, blocks, feeds, problems) -> None:
                 progressed = True
         if not progressed:
             for name in sorted(outputs_pending | inputs_pending, key=list(blocks).index):
-                problems.add(spec.blocks[name].where,
-                             f"cannot work out the port types of block {name!r}: its inputs take"
-                             " their shape from producers that take theirs from it")
+                problems.add(
+                    spec.blocks[name].where,
+                    f"cannot work out the port types of block {name!r}: its inputs take"
+                    " their shape from producers that take theirs from it",
+                )
             return
     for name, block in blocks.items():
         block.outputs = block.resolve_outputs(block.inputs)
+        why = block.check_inputs(block.inputs)
+        if why:
+            problems.add(spec.blocks[name].where, f"block {name!r}: {why}")
     for (dst, port), c in feeds.items():
         producer = blocks[c.src].outputs[c.src_port]
         declared = blocks[dst].input_ports[port].type.with_params(blocks[dst].params)
         why = compatible(producer, declared)
         if why:
-            problems.add(c.where, f"{c.source} ({producer.describe()}) cannot feed {c.target} "
-                         f"({declared.describe()}): {why}")
+            problems.add(
+                c.where,
+                f"{c.source} ({producer.describe()}) cannot feed {c.target} "
+                f"({declared.describe()}): {why}",
+            )
         elif c.initial is not None:
             _check_initial(c, producer, problems)
 
@@ -219,9 +235,12 @@ def _infer(consumer: PortType, producer: PortType) -> PortType:
 
 def _type_of_default(t: PortType, default: Any) -> PortType:
     shape = np.shape(default)
-    return replace(t, shape=shape if t.shape is None else tuple(
-        s if d is None else d for d, s in zip(t.shape, shape, strict=False)
-    ))
+    return replace(
+        t,
+        shape=shape
+        if t.shape is None
+        else tuple(s if d is None else d for d, s in zip(t.shape, shape, strict=False)),
+    )
 
 
 def _check_initial(c: Connection, t: PortType, problems: Problems) -> None:
@@ -249,12 +268,18 @@ def _order(spec, blocks, problems) -> list[str]:
         if len(component) == 1 and not graph.has_edge(first, first):
             continue
         cycle = [edge[0] for edge in nx.find_cycle(graph.subgraph(component))]
-        inside = [c for c in spec.connections if c.delay == 0 and c.src in component
-                  and c.dst in component]
+        inside = [
+            c
+            for c in spec.connections
+            if c.delay == 0 and c.src in component and c.dst in component
+        ]
         where = min((c.where for c in inside), default=Location(spec.source))
         members = ", ".join(sorted(component, key=position.get))
-        problems.add(where, f"cycle without a delay: {' -> '.join([*cycle, cycle[0]])} "
-                     f"(blocks on it: {members}); give one of its connections delay: 1")
+        problems.add(
+            where,
+            f"cycle without a delay: {' -> '.join([*cycle, cycle[0]])} "
+            f"(blocks on it: {members}); give one of its connections delay: 1",
+        )
     if problems:
         return []
     return list(nx.lexicographical_topological_sort(graph, key=position.get))
@@ -263,7 +288,9 @@ def _order(spec, blocks, problems) -> list[str]:
 def _environment(spec, blocks, problems) -> str | None:
     kinds = {b.environment for b in blocks.values() if b.environment}
     if len(kinds) > 1:
-        problems.add(Location(spec.source, 1, 1), f"blocks need different simulators: {sorted(kinds)}")
+        problems.add(
+            Location(spec.source, 1, 1), f"blocks need different simulators: {sorted(kinds)}"
+        )
     return next(iter(kinds), None)
 
 

@@ -40,10 +40,16 @@ def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> 
     top = location_of(metrics, Location(source))
     window = metrics.get("window", DEFAULT_WINDOW)
     if isinstance(window, bool) or not isinstance(window, int) or window < 1:
-        problems.add(_at(metrics, "window", top), f"metrics.window must be a whole number >= 1, got {window!r}")
+        problems.add(
+            _at(metrics, "window", top),
+            f"metrics.window must be a whole number >= 1, got {window!r}",
+        )
     for key in metrics:
         if key not in ("window", "columns", "plots", "summary"):
-            problems.add(_at(metrics, key, top), f"metrics: unknown key {key!r} (use window, columns, plots, summary)")
+            problems.add(
+                _at(metrics, key, top),
+                f"metrics: unknown key {key!r} (use window, columns, plots, summary)",
+            )
     columns = metrics.get("columns") or {}
     if not isinstance(columns, dict):
         problems.add(_at(metrics, "columns", top), "metrics.columns must map a name to {of, agg}")
@@ -57,9 +63,13 @@ def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> 
         if unknown:
             problems.add(where, f"metrics column {name!r}: unknown keys {sorted(unknown)}")
         if column["of"] not in available:
-            problems.add(where, f"metrics column {name!r}: no port or supervisor column {column['of']!r}")
+            problems.add(
+                where, f"metrics column {name!r}: no port or supervisor column {column['of']!r}"
+            )
         if column.get("agg", "sum") not in AGGREGATES:
-            problems.add(where, f"metrics column {name!r}: agg must be one of {', '.join(AGGREGATES)}")
+            problems.add(
+                where, f"metrics column {name!r}: agg must be one of {', '.join(AGGREGATES)}"
+            )
         if column.get("agg") == "share" and "value" not in column:
             problems.add(where, f"metrics column {name!r}: agg share needs a 'value'")
     plots = metrics.get("plots") or {}
@@ -73,7 +83,9 @@ def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> 
     problems.raise_if_any(GraphError)
 
 
-def window_metrics(series: dict[str, np.ndarray], metrics: dict[str, Any], steps: int) -> pd.DataFrame:
+def window_metrics(
+    series: dict[str, np.ndarray], metrics: dict[str, Any], steps: int
+) -> pd.DataFrame:
     """One row per window of steps: ``window``, ``step_start``, ``step_end`` and each column."""
     window = int(metrics.get("window", DEFAULT_WINDOW))
     starts = np.arange(0, steps, window)
@@ -111,8 +123,12 @@ def _reduce(values: np.ndarray, starts: np.ndarray, agg: str) -> np.ndarray:
         return np.zeros((0, *values.shape[1:]))
     values = values.astype(np.float64)
     if agg == "last":
-        ends = np.minimum(starts + (starts[1] - starts[0] if len(starts) > 1 else len(values)),
-                          len(values)) - 1
+        ends = (
+            np.minimum(
+                starts + (starts[1] - starts[0] if len(starts) > 1 else len(values)), len(values)
+            )
+            - 1
+        )
         return values[ends]
     ufunc = {"sum": np.add, "max": np.maximum, "min": np.minimum, "mean": np.add}[agg]
     reduced = ufunc.reduceat(values, starts, axis=0)

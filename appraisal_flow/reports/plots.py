@@ -12,7 +12,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 
-def save_metric_plots(table: pd.DataFrame, metrics: dict[str, Any], folder: Path, dt: float) -> list[Path]:
+def save_metric_plots(
+    table: pd.DataFrame, metrics: dict[str, Any], folder: Path, dt: float
+) -> list[Path]:
     """Draw each ``metrics.plots`` entry: its columns per window over simulated time."""
     written = []
     minutes = table["step_start"] * dt / 60.0

@@ -33,8 +33,10 @@ class InfraRed(KheperaBlock):
     def bind(self, env):
         super().bind(env)
         if len(env.spec.ir.sensors) != self.params.count:
-            raise ValueError(f"robot has {len(env.spec.ir.sensors)} IR sensors, "
-                             f"block expects {self.params.count}")
+            raise ValueError(
+                f"robot has {len(env.spec.ir.sensors)} IR sensors, "
+                f"block expects {self.params.count}"
+            )
 
     def step(self):
         return self.env.ir

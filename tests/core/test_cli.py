@@ -16,8 +16,14 @@ INVALID = sorted((ROOT / "tests" / "graphs" / "invalid").glob("*.yaml"))
 
 
 def cli(*args, env=None):
-    return subprocess.run([sys.executable, "-m", "appraisal_flow", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "appraisal_flow", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+        timeout=120,
+    )
 
 
 def test_validate_accepts_the_bundled_demo():
@@ -77,9 +83,24 @@ def test_run_of_an_unknown_graph_lists_the_bundled_ones():
 
 def test_sigterm_leaves_a_valid_directory_marked_interrupted(tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "appraisal_flow", "run", "demo", "--steps",
-                             "100000000", "--out", str(out), "--quiet"], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "appraisal_flow",
+            "run",
+            "demo",
+            "--steps",
+            "100000000",
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     import time
 
     deadline = time.time() + 60

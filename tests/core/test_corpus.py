@@ -14,7 +14,9 @@ from appraisal_flow.core.validate import validate
 CORPUS = Path(__file__).parent.parent / "graphs"
 INVALID = sorted((CORPUS / "invalid").glob("*.yaml"))
 VALID = sorted((CORPUS / "valid").glob("*.yaml"))
-EXPECT = re.compile(r"^# expect: (?:(?P<file>[\w/.]+\.yaml):)?(?P<line>\d+):(?P<col>\d+): (?P<msg>.*)$")
+EXPECT = re.compile(
+    r"^# expect: (?:(?P<file>[\w/.]+\.yaml):)?(?P<line>\d+):(?P<col>\d+): (?P<msg>.*)$"
+)
 
 
 def expectations(path: Path) -> list[tuple[str, int, int, str]]:
@@ -39,11 +41,15 @@ def test_invalid_graph_reports_each_expected_error_at_its_line(path):
     assert expected, f"{path.name} has no '# expect:' header"
     problems = problems_of(path)
     for file, line, col, message in expected:
-        hits = [p for p in problems
-                if Path(p.location.file).resolve() == Path(file).resolve()
-                and (p.location.line, p.location.col) == (line, col)
-                and message in p.message]
-        assert hits, f"expected {file}:{line}:{col}: {message}\ngot:\n" + "\n".join(map(str, problems))
+        hits = [
+            p
+            for p in problems
+            if Path(p.location.file).resolve() == Path(file).resolve()
+            and (p.location.line, p.location.col) == (line, col)
+            and message in p.message
+        ]
+        got = "\n".join(map(str, problems))
+        assert hits, f"expected {file}:{line}:{col}: {message}\ngot:\n{got}"
 
 
 @pytest.mark.parametrize("path", INVALID, ids=[p.stem for p in INVALID])

@@ -12,11 +12,41 @@ from appraisal_flow.core.errors import UserError
 from appraisal_flow.core.spec import GraphSpec, parse_graph
 from appraisal_flow.core.validate import validate
 
-VOCABULARY = ["name", "blocks", "connections", "type", "params", "from", "to", "delay",
-              "extends", "include", "dt", "world", "record", "inputs", "outputs", "metrics",
-              "constant", "gain", "sum", "k", "value", "src", "src.out", "gain.in", "a.out -> b.in"]
-scalars = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_nan=True),
-                    st.sampled_from(VOCABULARY), st.text(max_size=8))
+VOCABULARY = [
+    "name",
+    "blocks",
+    "connections",
+    "type",
+    "params",
+    "from",
+    "to",
+    "delay",
+    "extends",
+    "include",
+    "dt",
+    "world",
+    "record",
+    "inputs",
+    "outputs",
+    "metrics",
+    "constant",
+    "gain",
+    "sum",
+    "k",
+    "value",
+    "src",
+    "src.out",
+    "gain.in",
+    "a.out -> b.in",
+]
+scalars = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-5, 5),
+    st.floats(allow_nan=True),
+    st.sampled_from(VOCABULARY),
+    st.text(max_size=8),
+)
 yaml_values = st.recursive(
     scalars,
     lambda children: st.one_of(

@@ -1,0 +1,160 @@
+"""Association learning of the first model: sensor configuration x motor configuration.
+
+On each hit step the weight between the reflex's motor configuration and the PREVIOUS
+step's sensor configuration grows (the graph feeds ``config`` through a one-step delayed
+connection); away from hits the strongest association of the current sensor
+configuration may take over from going forward.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from appraisal_flow.blocks.reflex import MOTOR_CONFIGS, motor_speeds
+from appraisal_flow.core.block import Block, BlockParams, In, Out, block
+from appraisal_flow.core.ports import Event, Integer, Scalar
+
+
+@block("association_matrix")
+class AssociationMatrix(Block):
+    """Weights between sensor and motor configurations, learned on hits, looked up always.
+
+    in  config:      int in [0, S-1]   the previous step's sensor configuration (delayed)
+    in  motor:       int in [0, M-1]   the reflex's motor configuration
+    in  learn:       bool              a hit step: weights[config, motor] += increment*amount
+    in  current:     int in [0, S-1]   the sensor configuration to look up
+    in  amount:      float >= 0        scales the increment (default 1; graded signals)
+    out best_motor:  int in [0, M-1]   strongest motor configuration of current (first on ties)
+    out best_weight: float >= 0        its weight
+    out learned:     int >= 0          rows whose strongest weight is above threshold
+
+    The lookup happens after this step's learning. Integer dtypes add
+    round(increment * amount); every dtype stops at ``saturate``.
+    """
+
+    class Params(BlockParams):
+        sensor_configs: int = Field(15625, ge=1, le=5**8, description="rows: sensor configs")
+        motor_configs: int = Field(MOTOR_CONFIGS, ge=1, le=625, description="columns")
+        dtype: Literal["uint16", "uint32", "float32", "float64"] = Field(
+            "uint16", description="weight type (float32 for graded increments)"
+        )
+        increment: float = Field(1.0, ge=0, le=1e6, description="weight added per learn step")
+        saturate: float | None = Field(
+            None, gt=0, description="largest weight (default: the dtype's largest value)"
+        )
+        threshold: float = Field(
+            50.0, ge=0, description="a row is learned when its strongest weight is above this"
+        )
+
+        @property
+        def last_sensor(self) -> int:
+            return self.sensor_configs - 1
+
+        @property
+        def last_motor(self) -> int:
+            return self.motor_configs - 1
+
+        def ceiling(self) -> float:
+            dtype = np.dtype(self.dtype)
+            top = np.iinfo(dtype).max if dtype.kind == "u" else np.finfo(dtype).max
+            return float(top) if self.saturate is None else min(self.saturate, float(top))
+
+    config = In(Integer(0, "last_sensor"))
+    motor = In(Integer(0, "last_motor"))
+    learn = In(Event())
+    current = In(Integer(0, "last_sensor"))
+    amount = In(Scalar(0, None), default=1.0)
+    best_motor = Out(Integer(0, "last_motor"))
+    best_weight = Out(Scalar(0, None))
+    learned = Out(Integer(0, "sensor_configs"))
+
+    def reset(self, rng):
+        p = self.params
+        self.weights = np.zeros((p.sensor_configs, p.motor_configs), dtype=p.dtype)
+        self.integral = self.weights.dtype.kind == "u"
+        self.ceiling = math.floor(p.ceiling()) if self.integral else p.ceiling()
+        self.increment, self.threshold = p.increment, p.threshold
+        self._cache()
+
+    def _cache(self) -> None:
+        """Per-row strongest motor and weight, and the learned count, from the weights."""
+        top = self.weights.max(axis=1)
+        self.best_m = self.weights.argmax(axis=1).tolist()
+        self.best_w = [float(w) for w in top.tolist()]
+        self.count = int(np.count_nonzero(top > self.threshold))
+
+    def step(self, config, motor, learn, current, amount):
+        if learn:
+            self._learn(config, motor, amount)
+        return self.best_m[current], self.best_w[current], self.count
+
+    def _learn(self, config, motor, amount):
+        row = self.weights[config]
+        old = row[motor].item()
+        delta = self.increment * amount
+        if self.integral:
+            delta = round(delta)
+        new = min(old + delta, self.ceiling)
+        if new <= old:
+            return
+        row[motor] = new
+        new = row[motor].item()  # as stored (float32 rounds)
+        best, best_motor = self.best_w[config], self.best_m[config]
+        if new > best or motor == best_motor or (new == best and motor < best_motor):
+            self.best_m[config], self.best_w[config] = motor, float(new)
+            self.count += (new > self.threshold) - (best > self.threshold)
+
+    def state_dict(self):
+        return {"weights": self.weights.copy()}
+
+    def load_state(self, state):
+        weights = np.array(state["weights"], dtype=self.params.dtype)
+        if weights.shape != self.weights.shape:
+            raise ValueError(f"weights of shape {weights.shape}, expected {self.weights.shape}")
+        self.weights = weights
+        self._cache()
+
+
+@block("behaviour_selector")
+class BehaviourSelector(Block):
+    """The paper's behaviour system: reflex on a hit, else a learned association, else forward.
+
+    in  hit:           bool              the reflex is acting (wire the reflex's active)
+    in  reflex_config: int in [0, 24]    the reflex's motor configuration
+    in  best_motor:    int in [0, 24]    strongest association of the current sensors
+    in  best_weight:   float             its weight
+    out left, right:   int in [-20, 20]  wheel commands
+    out source:        int in [0, 2]     0 reflex, 1 learned association, 2 forward
+    """
+
+    class Params(BlockParams):
+        threshold: float = Field(
+            50.0, ge=0, description="an association acts when its weight is above this"
+        )
+        forward_speed: int = Field(10, ge=-20, le=20, description="both wheels when going forward")
+
+    hit = In(Event())
+    reflex_config = In(Integer(0, MOTOR_CONFIGS - 1))
+    best_motor = In(Integer(0, MOTOR_CONFIGS - 1))
+    best_weight = In(Scalar(0, None))
+    left = Out(Integer(-20, 20))
+    right = Out(Integer(-20, 20))
+    source = Out(Integer(0, 2))
+
+    def reset(self, rng):
+        self.reflex = [(*motor_speeds(c), 0) for c in range(MOTOR_CONFIGS)]
+        self.learned = [(*motor_speeds(c), 1) for c in range(MOTOR_CONFIGS)]
+        speed = self.params.forward_speed
+        self.forward = (speed, speed, 2)
+        self.threshold = self.params.threshold
+
+    def step(self, hit, reflex_config, best_motor, best_weight):
+        if hit:
+            return self.reflex[reflex_config]
+        if best_weight > self.threshold:
+            return self.learned[best_motor]
+        return self.forward

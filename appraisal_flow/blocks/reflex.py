@@ -1,0 +1,198 @@
+"""Motor configurations and the avoidance reflex of the first model.
+
+A motor configuration numbers a pair of wheel speeds: each wheel's speed -20..20 is one of
+five levels (-20, -10, 0, 10, 20 -> 0..4) and ``config = level_left * 5 + level_right``,
+so there are 25 configurations (12 is standing still, 18 is 10 forward on both wheels).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from appraisal_flow.blocks.sensing import IR_MAX, SensorIndex
+from appraisal_flow.core.block import Block, BlockParams, In, Out, block
+from appraisal_flow.core.ports import Event, Integer, Vector
+
+SPEEDS = (-20, -10, 0, 10, 20)  # wheel speed of each motor level
+MOTOR_CONFIGS = len(SPEEDS) ** 2
+STOP = 12  # both wheels at 0
+Speed = Literal[-20, -10, 0, 10, 20]
+
+
+def speed_level(speed: int) -> int:
+    """The level 0..4 of a wheel speed -20..20: the nearest one, ties toward 0 (stop)."""
+    level = (abs(speed) + 4) // 10  # 0..5 -> 0, 6..15 -> 1, 16..20 -> 2
+    return 2 + level if speed >= 0 else 2 - level
+
+
+def motor_config(left: int, right: int) -> int:
+    """The motor configuration 0..24 of a pair of wheel speeds."""
+    return speed_level(left) * 5 + speed_level(right)
+
+
+def motor_speeds(config: int) -> tuple[int, int]:
+    """The (left, right) wheel speeds of a motor configuration 0..24."""
+    return SPEEDS[config // 5], SPEEDS[config % 5]
+
+
+@block("motor_decode")
+class MotorDecode(Block):
+    """Wheel speeds of a motor configuration.
+
+    in  config: int in [0, 24]
+    out left:   int in [-20, 20]   SPEEDS[config // 5]
+    out right:  int in [-20, 20]   SPEEDS[config % 5]
+    """
+
+    config = In(Integer(0, MOTOR_CONFIGS - 1))
+    left = Out(Integer(-20, 20))
+    right = Out(Integer(-20, 20))
+
+    def reset(self, rng):
+        self.table = [motor_speeds(c) for c in range(MOTOR_CONFIGS)]
+
+    def step(self, config):
+        return self.table[config]
+
+
+@block("motor_encode")
+class MotorEncode(Block):
+    """Motor configuration of a pair of wheel speeds (each rounded to its nearest level).
+
+    in  left:   int in [-20, 20]
+    in  right:  int in [-20, 20]
+    out config: int in [0, 24]    level(left) * 5 + level(right)
+    """
+
+    left = In(Integer(-20, 20))
+    right = In(Integer(-20, 20))
+    config = Out(Integer(0, MOTOR_CONFIGS - 1))
+
+    def reset(self, rng):
+        # indexed by speed + 20
+        self.level = [speed_level(s) for s in range(-20, 21)]
+
+    def step(self, left, right):
+        return self.level[left + 20] * 5 + self.level[right + 20]
+
+
+class MotorTable(BaseModel):
+    """The reflex's wheel speeds [left, right] for a hit on each side."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    left: tuple[Speed, Speed] = Field((10, -10), description="left hit: turn right")
+    front: tuple[Speed, Speed] = Field(
+        (10, -10), description="front hit, turning right; mirrored (wheels swapped) to turn left"
+    )
+    right: tuple[Speed, Speed] = Field((-10, 10), description="right hit: turn left")
+
+
+@block("reflex")
+class Reflex(Block):
+    """Turn away from a hit, in a direction chosen once and held until the robot is free.
+
+    The direction is chosen when a hit finds the reflex idle: a left hit turns right, a
+    right hit turns left, a front hit turns away from the side with the larger IR sum
+    (``front_tie`` on an exact tie). It is held while the hit lasts, ``hold_steps`` after
+    it and at least ``front_turn_steps`` / ``side_turn_steps`` from the onset, even when
+    the strongest sensor changes side meanwhile: a fresh choice every step can swing
+    left and right in a corner forever. A front onset during a side turn extends it to a
+    front turn in the same direction. With the default spin (10 and -10: 3.08 rad/s on a
+    52 mm wheel base at 8 mm/s per unit) 18 steps of 32 ms turn 101 degrees.
+
+    in  hit:    bool              a hit on this step
+    in  onset:  bool              a new hit (only used to extend a side turn)
+    in  side:   int in [-1, 1]    side of the hit: +1 left, 0 front, -1 right
+    in  ir:     float[8]          IR readings, to break front ties (default: zeros)
+    out config: int in [0, 24]    the motor configuration (12, stop, when inactive)
+    out active: bool              the reflex is turning (the hit or its hold)
+    """
+
+    class Params(BlockParams):
+        motor_table: MotorTable = Field(
+            default_factory=MotorTable, description="wheel speeds per side of the hit"
+        )
+        front_turn_steps: int = Field(
+            18, ge=1, le=1000, description="least steps a front turn lasts from its onset"
+        )
+        side_turn_steps: int = Field(
+            1, ge=1, le=1000, description="least steps a side turn lasts from its onset"
+        )
+        hold_steps: int = Field(
+            3, ge=0, le=1000, description="steps the turn goes on after the hit ends"
+        )
+        left_sensors: list[SensorIndex] = Field(
+            default_factory=lambda: [0, 1, 2], description="IR sensors summed as the left half"
+        )
+        right_sensors: list[SensorIndex] = Field(
+            default_factory=lambda: [3, 4, 5], description="IR sensors summed as the right half"
+        )
+        front_tie: Literal["right", "left", "random"] = Field(
+            "right", description="turn for a front hit with equal halves (random: the rng)"
+        )
+
+    hit = In(Event())
+    onset = In(Event(), default=False)
+    side = In(Integer(-1, 1), default=0)
+    ir = In(Vector(8, 0, IR_MAX), default=np.zeros(8))
+    config = Out(Integer(0, MOTOR_CONFIGS - 1))
+    active = Out(Event())
+
+    def reset(self, rng):
+        p, table = self.params, self.params.motor_table
+        self.rng = rng
+        front_right = motor_config(*table.front)
+        front_left = motor_config(table.front[1], table.front[0])
+        # by side + 1: right hit (turn left), front, left hit (turn right)
+        self.side_config = [motor_config(*table.right), None, motor_config(*table.left)]
+        self.front_config = (front_left, front_right)
+        self.front_steps, self.side_steps = p.front_turn_steps, p.side_turn_steps
+        self.hold = p.hold_steps
+        self.left_sensors, self.right_sensors = list(p.left_sensors), list(p.right_sensors)
+        self.config, self.turn_left, self.hold_left, self.active = STOP, 0, 0, False
+        # a side turn's config -> the front turn going the same way
+        self.front_of = {self.side_config[0]: front_left, self.side_config[2]: front_right}
+
+    def step(self, hit, onset, side, ir):
+        if hit:
+            if not self.active:
+                self._choose(side, ir)
+            elif onset and side == 0 and self.turn_left < self.front_steps:
+                self.turn_left = self.front_steps
+                self.config = self.front_of.get(self.config, self.config)
+            self.hold_left = self.hold
+        elif self.turn_left > 0 or self.hold_left > 0:
+            self.hold_left -= 1
+        else:
+            self.active = False
+            return STOP, False
+        self.turn_left -= 1
+        self.active = True
+        return self.config, True
+
+    def _choose(self, side, ir):
+        if side:
+            self.config, self.turn_left = self.side_config[side + 1], self.side_steps
+            return
+        self.turn_left = self.front_steps
+        v = ir.tolist()
+        left = sum(v[i] for i in self.left_sensors)
+        right = sum(v[i] for i in self.right_sensors)
+        if left == right:
+            tie = self.params.front_tie
+            turn_right = tie == "right" or (tie == "random" and self.rng.random() < 0.5)
+        else:
+            turn_right = left > right
+        self.config = self.front_config[turn_right]
+
+    def state_dict(self):
+        return {"turn": np.array([self.config, self.turn_left, self.hold_left, self.active])}
+
+    def load_state(self, state):
+        config, turn_left, hold_left, active = state["turn"].tolist()
+        self.config, self.turn_left, self.hold_left = config, turn_left, hold_left
+        self.active = bool(active)

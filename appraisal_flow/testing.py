@@ -1,0 +1,404 @@
+"""Property tests for blocks: hypothesis strategies and a contract check for any block.
+
+A block's params and port types say what it accepts; the strategies here draw from
+exactly that, so a user's test needs no hand-written examples::
+
+    from appraisal_flow.testing import check_block
+
+    def test_leaky_keeps_the_block_contract():
+        check_block(Leaky)
+
+``check_block`` asserts the contract of ``appraisal_flow.core.block``: outputs fit
+their declared types, the same seed gives the same outputs, ``reset`` starts again
+from scratch, inputs and earlier outputs are never mutated.
+"""
+
+from __future__ import annotations
+
+import copy
+import enum
+import math
+import types
+import typing
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+from pydantic import BaseModel, ValidationError
+
+from appraisal_flow.core.block import Block, BlockParams
+from appraisal_flow.core.ports import NUMPY_DTYPES, PortType, compatible
+
+# Generated values stay small: big enough to exercise a block, small enough that
+# sums over a few dozen steps stay finite and arrays stay cheap.
+PARAM_SPAN = 100.0  # width of the range drawn for an unbounded float param
+INT_SPAN = 16  # width of the range drawn for an int param (sizes, depths, counts)
+LIST_MAX = 4  # longest list param drawn (beyond its min_length)
+VALUE_SPAN = 1000.0  # |value| drawn for an unbounded float or int port
+OPEN_LENGTH = 3  # length chosen for an open dimension (``Vector(None)``)
+
+
+# -- params -----------------------------------------------------------------------
+
+
+def params_strategy(block_class: type[Block]) -> st.SearchStrategy[BlockParams]:
+    """Valid ``Params`` of a block class, drawn from its fields' types and bounds.
+
+    Each field draws from its annotation (bool, int, float, Literal, Enum, unions,
+    lists and tuples, nested models) within its ``ge``/``gt``/``le``/``lt`` and
+    length bounds, or its default. Candidates the model still rejects (a validator
+    across fields) are filtered out.
+    """
+    return _model_strategy(block_class.Params)
+
+
+def _model_strategy(model: type[BaseModel]) -> st.SearchStrategy[BaseModel]:
+    fields = {name: _field_strategy(name, info) for name, info in model.model_fields.items()}
+
+    def build(values: dict[str, Any]) -> BaseModel | None:
+        try:
+            return model(**values)
+        except ValidationError:
+            return None
+
+    return st.fixed_dictionaries(fields).map(build).filter(lambda p: p is not None)
+
+
+def _field_strategy(name: str, info: Any) -> st.SearchStrategy[Any]:
+    derived = _annotation_strategy(info.annotation, list(info.metadata))
+    if info.is_required():
+        if derived is None:
+            raise TypeError(f"cannot draw param {name!r} ({info.annotation}): give params=")
+        return derived
+    default = st.builds(info.default_factory) if info.default_factory else st.just(info.default)
+    return default if derived is None else st.one_of(default, derived)
+
+
+def _annotation_strategy(annotation: Any, metadata: list[Any]) -> st.SearchStrategy | None:
+    """A strategy for one annotation under its constraints, or None when unknown."""
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin is typing.Annotated:
+        extra = [getattr(m, "metadata", [m]) for m in args[1:]]
+        return _annotation_strategy(args[0], metadata + [m for ms in extra for m in ms])
+    if origin is typing.Literal:
+        return st.sampled_from(args)
+    if origin in (typing.Union, types.UnionType):
+        options = [s for s in (_annotation_strategy(a, metadata) for a in args) if s is not None]
+        return st.one_of(options) if options else None
+    if annotation is type(None):
+        return st.none()
+    if origin in (list, tuple) or annotation in (list, tuple):
+        return _sequence_strategy(origin or annotation, args, metadata)
+    if isinstance(annotation, type):
+        if issubclass(annotation, bool):
+            return st.booleans()
+        if issubclass(annotation, enum.Enum):
+            return st.sampled_from(list(annotation))
+        if issubclass(annotation, int):
+            return _int_strategy(*_bounds(metadata), span=INT_SPAN)
+        if issubclass(annotation, float):
+            return _float_strategy(*_bounds(metadata), span=PARAM_SPAN)
+        if issubclass(annotation, BaseModel):
+            return _model_strategy(annotation)
+    return None
+
+
+def _sequence_strategy(kind, args, metadata) -> st.SearchStrategy | None:
+    if kind is tuple and args and args[-1] is not Ellipsis:
+        items = [_annotation_strategy(a, []) for a in args]
+        return None if None in items else st.tuples(*items)
+    item = _annotation_strategy(args[0] if args else float, [])
+    if item is None:
+        return None
+    low = _first(metadata, "min_length", 0)
+    high = min(_first(metadata, "max_length", low + LIST_MAX), low + LIST_MAX)
+    drawn = st.lists(item, min_size=low, max_size=high)
+    return drawn.map(tuple) if kind is tuple else drawn
+
+
+def _bounds(metadata: list[Any]) -> tuple[Any, Any, bool, bool]:
+    """(low, high, low excluded, high excluded) from annotated_types Ge/Gt/Le/Lt."""
+    ge, gt = _first(metadata, "ge"), _first(metadata, "gt")
+    le, lt = _first(metadata, "le"), _first(metadata, "lt")
+    low = gt if gt is not None else ge
+    high = lt if lt is not None else le
+    return low, high, gt is not None, lt is not None
+
+
+def _first(metadata: list[Any], attr: str, default: Any = None) -> Any:
+    for m in metadata:
+        value = getattr(m, attr, None)
+        if value is not None:
+            return value
+    return default
+
+
+def _int_strategy(low, high, low_open=False, high_open=False, span=INT_SPAN):
+    lo = None if low is None else math.floor(low) + 1 if low_open else math.ceil(low)
+    hi = None if high is None else math.ceil(high) - 1 if high_open else math.floor(high)
+    if lo is None and hi is None:
+        lo, hi = -span, span
+    elif hi is None:
+        hi = lo + span
+    elif lo is None:
+        lo = hi - span
+    return st.integers(lo, min(hi, lo + 2 * span))
+
+
+def _float_strategy(low, high, low_open=False, high_open=False, span=PARAM_SPAN):
+    if low is None and high is None:
+        low, high = -span, span
+    elif high is None:
+        high = low + span
+    elif low is None:
+        low = high - span
+    return st.floats(
+        float(low), float(high), exclude_min=low_open, exclude_max=high_open,
+        allow_nan=False, allow_infinity=False,
+    )  # fmt: skip
+
+
+# -- port values -------------------------------------------------------------------
+
+
+def value_strategy(port_type: PortType) -> st.SearchStrategy[Any]:
+    """Values of a resolved port type: a Python scalar or an array of its shape and dtype.
+
+    Floats are finite; values lie within the type's low/high when it has them.
+    """
+    if not port_type.resolved:
+        raise ValueError(f"port type {port_type.describe()} is not resolved: build the block "
+                         "with build_block(..., input_types=...) first")
+    kind = port_type.kind
+    if kind == "bool":
+        element = st.booleans()
+    elif kind == "int":
+        element = _int_strategy(port_type.low, port_type.high, span=int(VALUE_SPAN))
+    else:
+        element = _float_strategy(port_type.low, port_type.high, span=VALUE_SPAN)
+    if not port_type.shape:
+        return element.map({"float": float, "int": int, "bool": bool}[kind])
+    return hnp.arrays(NUMPY_DTYPES[kind], port_type.shape, elements=element)
+
+
+def inputs_strategy(block: Block) -> st.SearchStrategy[tuple[Any, ...]]:
+    """One step's inputs for a built block, in declared order (its types resolved)."""
+    unresolved = [n for n, t in block.inputs.items() if not t.resolved]
+    if unresolved:
+        raise ValueError(f"{_name(block)}: inputs {', '.join(unresolved)} have open types; "
+                         "build the block with build_block(..., input_types=...)")
+    return st.tuples(*(value_strategy(block.inputs[n]) for n in block.input_ports))
+
+
+# -- building a lone block --------------------------------------------------------
+
+
+def build_block(
+    block_class: type[Block],
+    params: BlockParams | dict[str, Any] | None = None,
+    input_types: dict[str, PortType] | None = None,
+) -> Block:
+    """A block with every port type resolved, as validation would in a graph.
+
+    An input with an open type takes its type from ``input_types``, else a scalar
+    (``Signal``), else a length of 3 for each open dimension (``Vector(None)``).
+    """
+    if isinstance(params, dict):
+        params = block_class.Params(**params)
+    block = block_class(params)
+    given_types = dict(input_types or {})
+    unknown = set(given_types) - set(block.input_ports)
+    if unknown:
+        raise ValueError(f"{_name(block)} has no input ports {sorted(unknown)} "
+                         f"(inputs: {', '.join(block.input_ports) or 'none'})")
+    inputs: dict[str, PortType] = {}
+    for port, declared in block.inputs.items():
+        if port in given_types:
+            t = given_types[port]
+            why = None if declared.like else compatible(t, declared)
+            if not t.resolved or why:
+                raise ValueError(f"{_name(block)}.{port}: cannot take {t.describe()}"
+                                 f" ({why or 'not resolved'})")
+            inputs[port] = t
+        elif declared.like is None:
+            inputs[port] = _choose(declared)
+    for port, declared in block.inputs.items():
+        if port not in inputs:
+            inputs[port] = inputs[declared.like]
+    block.inputs = inputs
+    block.outputs = block.resolve_outputs(block.inputs)
+    open_outputs = [n for n, t in block.outputs.items() if not t.resolved]
+    if open_outputs:
+        raise ValueError(f"{_name(block)}: cannot work out the types of outputs "
+                         f"{', '.join(open_outputs)} from inputs {_describe(inputs)}")
+    return block
+
+
+def _choose(t: PortType) -> PortType:
+    if t.resolved:
+        return t
+    shape = () if t.shape is None else tuple(OPEN_LENGTH if d is None else d for d in t.shape)
+    return replace(t, shape=shape)
+
+
+# -- the contract check -----------------------------------------------------------
+
+
+def check_block(
+    block_class: type[Block],
+    params: BlockParams | dict[str, Any] | None = None,
+    input_types: dict[str, PortType] | None = None,
+    steps: int = 20,
+    max_examples: int = 25,
+) -> None:
+    """Assert a block keeps the block contract, for random params, seeds and inputs.
+
+    Over ``max_examples`` runs of ``steps`` steps (params drawn unless given), each
+    output fits its declared type, two fresh instances reset with one seed give
+    bitwise equal outputs, a reset replays them, inputs are not mutated, and an
+    array returned on a step is not changed by later steps. A failure raises
+    AssertionError naming the block, the check, the params and the step.
+    """
+    if block_class.environment:
+        raise TypeError(f"{block_class.__name__} needs a {block_class.environment} simulator; "
+                        "check_block runs blocks alone")
+    if isinstance(params, dict):
+        params = block_class.Params(**params)
+    drawn_params = st.just(params) if params is not None else params_strategy(block_class)
+
+    @settings(
+        max_examples=max_examples,
+        deadline=None,
+        database=None,  # one inner test serves every block: stored examples would mix
+        report_multiple_bugs=False,
+        phases=[Phase.explicit, Phase.generate, Phase.shrink],  # "explain" takes seconds
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    )
+    @given(data=st.data())
+    def contract(data):
+        p = data.draw(drawn_params, label="params")
+        probe = build_block(block_class, p, input_types)
+        sequence = data.draw(
+            st.lists(inputs_strategy(probe), min_size=steps, max_size=steps), label="inputs"
+        )
+        seed = data.draw(st.integers(0, 2**32 - 1), label="seed")
+        _Contract(block_class, p, input_types, seed).check(sequence)
+
+    contract()
+
+
+class _Contract:
+    """One contract check: one block class, params, seed and input sequence."""
+
+    def __init__(self, block_class, params, input_types, seed):
+        self.block_class, self.params, self.seed = block_class, params, seed
+        self.input_types = input_types
+
+    def check(self, sequence: list[tuple[Any, ...]]) -> None:
+        first = self.fresh()
+        state = _snapshot(self.call(first, "state_dict"))
+        outputs = self.run(first, sequence, strict=True)
+        self.compare(outputs, self.run(self.fresh(), sequence), "same seed gives same outputs",
+                     "from a second instance reset with the same seed")
+        self.call(first, "reset", np.random.default_rng(self.seed))
+        if not _same(state, _snapshot(self.call(first, "state_dict"))):
+            self.fail("reset restores the initial state", 0,
+                      "state_dict() after a second reset differs from after the first")
+        self.compare(outputs, self.run(first, sequence), "reset restores the initial state",
+                     "after a reset with the same seed")
+
+    def fresh(self) -> Block:
+        block = build_block(self.block_class, self.params, self.input_types)
+        self.call(block, "reset", np.random.default_rng(self.seed))
+        return block
+
+    def run(self, block: Block, sequence, strict: bool = False) -> list[list[Any]]:
+        """Step through the inputs; the outputs of every step, as copies."""
+        outputs: list[list[Any]] = []
+        returned: list[list[Any]] = []  # the very objects, to catch later mutation
+        for i, inputs in enumerate(sequence):
+            before = copy.deepcopy(inputs)
+            result = self.call(block, "step", *inputs, step=i)
+            values = self.values(result, i)
+            if strict:
+                self.check_step(block, inputs, before, values, i)
+                for j, (kept, now) in enumerate(zip(outputs, returned, strict=True)):
+                    if not _same(kept, now):
+                        self.fail("earlier outputs are not modified", i,
+                                  f"an output array returned at step {j} was changed")
+            outputs.append(copy.deepcopy(values))
+            returned.append(values)
+        return outputs
+
+    def check_step(self, block, inputs, before, values, i) -> None:
+        for port, value, kept in zip(block.input_ports, inputs, before, strict=True):
+            if not _same(kept, value):
+                self.fail("inputs are not mutated", i,
+                          f"input {port!r} was changed by step: {kept!r} became {value!r}")
+        for (port, t), value in zip(block.outputs.items(), values, strict=True):
+            why = t.check_value(value)
+            if why:
+                self.fail("outputs match their declared types", i,
+                          f"output {port!r} ({t.describe()}): {why}")
+
+    def values(self, result: Any, i: int) -> list[Any]:
+        n = len(self.block_class.output_ports)
+        if n == 0:
+            return []
+        if n == 1:
+            return [result]
+        if not isinstance(result, tuple) or len(result) != n:
+            self.fail("step returns one value per output", i,
+                      f"expected a tuple of {n} values, got {type(result).__name__}")
+        return list(result)
+
+    def compare(self, expected, got, check: str, how: str) -> None:
+        for i, (a, b) in enumerate(zip(expected, got, strict=True)):
+            for port, x, y in zip(self.block_class.output_ports, a, b, strict=True):
+                if not _same(x, y):
+                    self.fail(check, i, f"output {port!r} was {x!r} on the first run, "
+                                        f"{y!r} {how}")
+
+    def call(self, block: Block, method: str, *args: Any, step: int = 0) -> Any:
+        try:
+            return getattr(block, method)(*args)
+        except AssertionError:
+            raise
+        except Exception as exc:
+            self.fail(f"{method} runs", step, f"raised {type(exc).__name__}: {exc}", exc)
+
+    def fail(self, check: str, step: int, detail: str, cause: BaseException | None = None):
+        name = f"{self.block_class.__name__} ({self.block_class.type_name})"
+        message = (f"{name}: check {check!r} failed at step {step} with {self.params!r}, "
+                   f"seed {self.seed}: {detail}")
+        raise AssertionError(message) from cause
+
+
+def _snapshot(state: dict[str, Any]) -> dict[str, Any]:
+    return {k: copy.deepcopy(v) for k, v in state.items()}
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Bitwise equality of two values: same types, shapes, dtypes and bytes."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, (float, np.floating)):
+        return np.float64(a).tobytes() == np.float64(b).tobytes()
+    return bool(a == b)
+
+
+def _name(block: Block) -> str:
+    return f"{type(block).__name__} ({block.type_name})"
+
+
+def _describe(inputs: dict[str, PortType]) -> str:
+    return ", ".join(f"{n}: {t.describe()}" for n, t in inputs.items()) or "none"
