@@ -18,7 +18,7 @@ import yaml
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
-from appraisal_flow.data import bundled, data_dir
+from appraisal_flow.data import bundled, bundled_names
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 COMMAND_LINE = "<command line>"
@@ -49,7 +49,7 @@ def graph_path(name: str) -> Path:
     found = bundled(name, "graphs")
     if found is not None:
         return found
-    names = sorted(p.stem for p in data_dir("graphs").glob("*.yaml"))
+    names = sorted(bundled_names("graphs"))
     raise UserError(
         Problem(
             Location(name), f"no graph file or bundled graph {name!r} (bundled: {', '.join(names)})"

@@ -196,3 +196,35 @@ class Reflex(Block):
         config, turn_left, hold_left, active = state["turn"].tolist()
         self.config, self.turn_left, self.hold_left = config, turn_left, hold_left
         self.active = bool(active)
+
+
+@block("braitenberg")
+class Braitenberg(Block):
+    """A Braitenberg avoider: each wheel's speed a weighted sum of IR readings. No learning.
+
+    in  ir:          float[8] in [0, 1023]
+    out left, right: int in [-20, 20]    forward_speed + weights . ir / 1023, rounded, clamped
+    """
+
+    class Params(BlockParams):
+        forward_speed: int = Field(10, ge=-20, le=20, description="both wheels with nothing seen")
+        left_weights: list[float] = Field(
+            [10, 14, 8, -24, -14, -10, 0, 0], min_length=8, max_length=8,
+            description="left wheel speed added per sensor at full reading (1023)",
+        )
+        right_weights: list[float] = Field(
+            [-10, -14, -24, 8, 14, 10, 0, 0], min_length=8, max_length=8,
+            description="right wheel speed added per sensor at full reading (1023)",
+        )
+
+    ir = In(Vector(8, 0, IR_MAX))
+    left = Out(Integer(-20, 20))
+    right = Out(Integer(-20, 20))
+
+    def reset(self, rng):
+        self.weights = np.array([self.params.left_weights, self.params.right_weights]) / IR_MAX
+
+    def step(self, ir):
+        left, right = self.weights @ ir
+        base = self.params.forward_speed
+        return (max(-20, min(20, round(base + left))), max(-20, min(20, round(base + right))))

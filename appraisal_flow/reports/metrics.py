@@ -11,7 +11,10 @@ A graph's ``metrics`` section names the window and the columns::
         hits: {columns: [hit_onsets], title: Hits per window}
 
 ``of`` names a recorded port or a supervisor column (``supervisor.contact_onset``);
-a vector port is summarised element-wise unless ``index`` picks one element.
+a vector port is summarised element-wise unless ``index`` picks one element. ``count``
+counts the steps where ``of`` equals ``value``; ``when`` (another series) keeps only the
+steps where it is true, e.g. hits by side: ``{of: hits.side, agg: count, value: 1,
+when: hits.onset}``.
 """
 
 from __future__ import annotations
@@ -24,14 +27,20 @@ import pandas as pd
 from appraisal_flow.core.errors import GraphError, Location, Problems
 from appraisal_flow.core.yamlio import location_of
 
-AGGREGATES = ("sum", "mean", "max", "min", "last", "onsets", "share", "count_nonzero")
+AGGREGATES = ("sum", "mean", "max", "min", "last", "onsets", "share", "count", "count_nonzero")
 DEFAULT_WINDOW = 1000
 
 
 def metric_sources(metrics: dict[str, Any]) -> list[str]:
     """The series the metrics read, so the runner records them."""
     columns = metrics.get("columns") or {}
-    return [c["of"] for c in columns.values() if isinstance(c, dict) and "of" in c]
+    return [
+        series
+        for c in columns.values()
+        if isinstance(c, dict)
+        for series in (c.get("of"), c.get("when"))
+        if isinstance(series, str)
+    ]
 
 
 def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> None:
@@ -59,7 +68,7 @@ def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> 
         if not isinstance(column, dict) or "of" not in column:
             problems.add(where, f"metrics column {name!r} needs 'of' (a recorded port) and 'agg'")
             continue
-        unknown = set(column) - {"of", "agg", "value", "index"}
+        unknown = set(column) - {"of", "agg", "value", "index", "when"}
         if unknown:
             problems.add(where, f"metrics column {name!r}: unknown keys {sorted(unknown)}")
         if column["of"] not in available:
@@ -70,8 +79,12 @@ def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> 
             problems.add(
                 where, f"metrics column {name!r}: agg must be one of {', '.join(AGGREGATES)}"
             )
-        if column.get("agg") == "share" and "value" not in column:
-            problems.add(where, f"metrics column {name!r}: agg share needs a 'value'")
+        if column.get("agg") in ("share", "count") and "value" not in column:
+            problems.add(where, f"metrics column {name!r}: agg {column['agg']} needs a 'value'")
+        if "when" in column and column["when"] not in available:
+            problems.add(where, f"metrics column {name!r}: no series {column['when']!r} for when")
+        if "when" in column and column.get("agg", "sum") not in ("sum", "count", "count_nonzero"):
+            problems.add(where, f"metrics column {name!r}: when goes with sum, count, count_nonzero")
     plots = metrics.get("plots") or {}
     if not isinstance(plots, dict):
         problems.add(_at(metrics, "plots", top), "metrics.plots must map a file name to {columns}")
@@ -106,10 +119,15 @@ def window_metrics(
         elif agg == "share":
             values = values == column["value"]
             agg = "mean"
+        elif agg == "count":
+            values = values == column["value"]
+            agg = "sum"
         elif agg == "count_nonzero":
             values = values != 0
             agg = "sum"
-        reduced = _reduce(values, starts, agg)
+        if "when" in column:
+            values = values * np.asarray(series[column["when"]])[:steps].astype(bool)
+        reduced = _reduce(values, starts, agg, window)
         if reduced.ndim == 1:
             table[name] = reduced
         else:
@@ -118,17 +136,12 @@ def window_metrics(
     return pd.DataFrame(table)
 
 
-def _reduce(values: np.ndarray, starts: np.ndarray, agg: str) -> np.ndarray:
+def _reduce(values: np.ndarray, starts: np.ndarray, agg: str, window: int) -> np.ndarray:
     if len(values) == 0:
         return np.zeros((0, *values.shape[1:]))
     values = values.astype(np.float64)
     if agg == "last":
-        ends = (
-            np.minimum(
-                starts + (starts[1] - starts[0] if len(starts) > 1 else len(values)), len(values)
-            )
-            - 1
-        )
+        ends = np.minimum(starts + window, len(values)) - 1
         return values[ends]
     ufunc = {"sum": np.add, "max": np.maximum, "min": np.minimum, "mean": np.add}[agg]
     reduced = ufunc.reduceat(values, starts, axis=0)

@@ -1,0 +1,54 @@
+name: exp1
+description: >-
+  The paper's first model: a reflex turns away from hits, an association matrix learns
+  (previous sensor configuration -> reflex motor configuration) on every hit step, and
+  learned associations above the threshold drive the wheels before a hit happens.
+dt: 0.032
+world: arena
+blocks:
+  ir:        {type: khepera_ir}
+  quantizer: {type: ir_quantizer, params: {levels: 5, sensors: [0, 1, 2, 3, 4, 5]}}
+  hits:      {type: hit_detector, params: {threshold: 900}}
+  reflex:    {type: reflex, params: {front_turn_steps: 18, side_turn_steps: 1, hold_steps: 3}}
+  matrix:    {type: association_matrix, params: {dtype: uint16, increment: 1, threshold: 50}}
+  selector:  {type: behaviour_selector, params: {threshold: 50, forward_speed: 10}}
+  motors:    {type: khepera_motors}
+connections:
+  - ir.values -> quantizer.ir
+  - ir.values -> hits.ir
+  - ir.values -> reflex.ir
+  - hits.hit -> reflex.hit
+  - hits.onset -> reflex.onset
+  - hits.side -> reflex.side
+  - {from: quantizer.config, to: matrix.config, delay: 1}   # the PREVIOUS sensor configuration
+  - quantizer.config -> matrix.current
+  - reflex.config -> matrix.motor
+  - hits.hit -> matrix.learn                                # the signal: every hit step
+  - reflex.active -> selector.hit                           # the reflex's hold steps drive too
+  - reflex.config -> selector.reflex_config
+  - matrix.best_motor -> selector.best_motor
+  - matrix.best_weight -> selector.best_weight
+  - selector.left -> motors.left
+  - selector.right -> motors.right
+metrics:
+  window: 10000
+  columns:
+    hit_onsets:      {of: hits.onset, agg: sum}
+    hit_steps:       {of: hits.hit, agg: sum}
+    hits_left:       {of: hits.side, agg: count, value: 1, when: hits.onset}
+    hits_front:      {of: hits.side, agg: count, value: 0, when: hits.onset}
+    hits_right:      {of: hits.side, agg: count, value: -1, when: hits.onset}
+    reflex_share:    {of: selector.source, agg: share, value: 0}
+    learned_share:   {of: selector.source, agg: share, value: 1}
+    default_share:   {of: selector.source, agg: share, value: 2}
+    associations:    {of: matrix.learned, agg: last}
+  plots:
+    hits:
+      columns: [hit_onsets, hits_left, hits_front, hits_right]
+      title: Hits per window (the paper's Figure 3)
+      ylabel: hit onsets per 10,000 steps (5.3 simulated min)
+    behaviour:
+      columns: [reflex_share, learned_share, default_share]
+      title: What drives the wheels
+      ylabel: share of steps
+  summary: [hit_onsets, contacts, associations]
