@@ -11,7 +11,8 @@ import json
 import signal
 import sys
 from pathlib import Path
-from typing import Any
+from types import UnionType
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import yaml
 
@@ -93,10 +94,13 @@ def load(name: str, sets: list[str] | None = None) -> tuple[GraphSpec, Graph]:
 
 
 def cmd_validate(args) -> int:
+    from appraisal_flow.run import check_run_metrics
+
     problems: list[Problem] = []
     for name in args.graphs:
         try:
             spec, graph = load(name)
+            check_run_metrics(spec, graph)
             print(f"{name}: ok ({len(graph.blocks)} blocks, {len(spec.connections)} connections)")
         except UserError as exc:
             problems += exc.problems
@@ -171,7 +175,20 @@ def _describe(name: str, cls) -> dict[str, Any]:
 
 
 def _type_name(annotation: Any) -> str:
-    return getattr(annotation, "__name__", None) or str(annotation).replace("typing.", "")
+    """A param's type as a reader writes it: ``list[int] | None``, ``Literal['a', 'b']``."""
+    origin, args = get_origin(annotation), get_args(annotation)
+    if origin is Annotated:
+        return _type_name(args[0])
+    if origin in (Union, UnionType):
+        return " | ".join(_type_name(a) for a in args)
+    if origin is Literal:
+        return "one of " + ", ".join(repr(a) for a in args)
+    if origin is not None:
+        inner = ", ".join(_type_name(a) for a in args)
+        return f"{getattr(origin, '__name__', str(origin))}[{inner}]"
+    if annotation is type(None):
+        return "None"
+    return getattr(annotation, "__name__", str(annotation))
 
 
 def cmd_run(args) -> int:

@@ -77,16 +77,25 @@ def _environment(spec: GraphSpec, graph: Graph, settings: RunSettings):
     return make_environment(world, dt=spec.dt, gui=settings.gui)
 
 
-def _run(spec, graph, settings, env) -> RunResult:
+def check_run_metrics(spec: GraphSpec, graph: Graph) -> dict[str, Any]:
+    """The graph's metrics, checked, with the supervisor's added for simulator graphs."""
+    ports = {f"{n}.{p}" for n, b in graph.blocks.items() for p in b.outputs}
+    simulated = graph.environment is not None
+    supervisor = {c for c, _ in SUPERVISOR_METRICS.values()} if simulated else set()
+    check_metrics(spec.metrics, ports | supervisor, spec.source)
     metrics = dict(spec.metrics)
     columns = dict(metrics.get("columns") or {})
-    if env is not None:
+    if simulated:
         for name, (column, agg) in SUPERVISOR_METRICS.items():
             columns.setdefault(name, {"of": column, "agg": agg})
     metrics["columns"] = columns
+    return metrics
+
+
+def _run(spec, graph, settings, env) -> RunResult:
+    metrics = check_run_metrics(spec, graph)
+    columns = metrics["columns"]
     ports = {f"{n}.{p}" for n, b in graph.blocks.items() for p in b.outputs}
-    supervisor = {c for c, _ in SUPERVISOR_METRICS.values()} if env is not None else set()
-    check_metrics(spec.metrics, ports | supervisor, spec.source)
     record = list(
         dict.fromkeys(
             [*spec.record, *settings.record, *(s for s in metric_sources(metrics) if s in ports)]

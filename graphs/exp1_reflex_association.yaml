@@ -46,7 +46,7 @@ metrics:
     hits:
       columns: [hit_onsets, hits_left, hits_front, hits_right]
       title: Hits per window (the paper's Figure 3)
-      ylabel: hit onsets per 10,000 steps (5.3 simulated min)
+      ylabel: hit onsets per window
     behaviour:
       columns: [reflex_share, learned_share, default_share]
       title: What drives the wheels
