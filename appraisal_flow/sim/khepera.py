@@ -1,0 +1,386 @@
+"""The PyBullet backend: a Khepera I in a world loaded from YAML.
+
+The robot moves in the plane only. Its body is the last link of a prismatic-x,
+prismatic-y, revolute-z chain fixed to the world, so it can neither tip, lift nor sink,
+whatever it hits. Each physics substep the joints' velocity motors are set from the
+differential-drive model; Bullet's contact solver then stops the body at walls and plates.
+With a 2.6 mm move per substep at full speed, a 55 mm body cannot tunnel; a head-on hit
+at full speed dents a face by at most ~1.5 mm for one step before the solver pushes the
+body back out (``substeps: 3`` in the robot file brings that under 1 mm).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.sim.raycast import Solids
+from appraisal_flow.sim.robot import RobotSpec, load_robot
+from appraisal_flow.sim.supervisor import Supervisor
+from appraisal_flow.sim.world import Element, World
+
+# Collision groups. Bullet's ray tests belong to group 1, so obstacles (group 1) accept
+# rays and the robot (group 2) does not: the robot's rays never hit its own body.
+OBSTACLE = 1
+ROBOT = 2
+RAY_BACKOFF = 0.002  # m: rays start this far behind each sensor, inside the hull, so a
+# sensor pressed against a face still sees it (a ray starting inside a solid misses it)
+JOINTS = [0, 1, 2]  # the planar chain: x slide, y slide, z turn
+ROBOT_COLOR = (0.15, 0.15, 0.15, 1.0)
+
+
+def _rgba(color: tuple[float, float, float]) -> list[float]:
+    return [*color, 1.0]
+
+
+def _yaw_quaternion(degrees: float) -> list[float]:
+    half = math.radians(degrees) / 2
+    return [0.0, 0.0, math.sin(half), math.cos(half)]
+
+
+class KheperaEnvironment:
+    """A simulated Khepera I: IR, camera, motion sensor, danger signal and two motors.
+
+    Sensors are read in ``sense()`` (``ir``, ``motion``, ``danger``); the camera only when
+    asked (``camera_row()``, ``camera_frame()``). ``set_motors`` then ``act()`` drive the
+    robot for one control period ``dt``. The constructor resets with seed 0; the runner
+    resets again with the run's rng.
+    """
+
+    kind = "khepera"
+
+    def __init__(
+        self, world: World, robot: RobotSpec | None = None, dt: float = 0.032, gui: bool = False
+    ):
+        self.world = world
+        self.spec = robot or load_robot()
+        self.dt = dt
+        finest = self.spec.control.period_s / self.spec.control.substeps
+        self.substeps = max(1, math.ceil(dt / finest - 1e-9))
+        self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
+        self.client.setGravity(0, 0, 0)
+        self.client.setPhysicsEngineParameter(
+            fixedTimeStep=dt / self.substeps, numSubSteps=1, deterministicOverlappingPairs=1
+        )
+        # Bound once: BulletClient looks each name up again on every attribute access.
+        self._ray_batch = self.client.rayTestBatch
+        self._step = self.client.stepSimulation
+        self._motors = self.client.setJointMotorControlArray
+        self._joint_states = self.client.getJointStates
+        self._contacts = self.client.getContactPoints
+        self._build_world()
+        if gui:
+            extent = max(world.size)
+            self.client.resetDebugVisualizerCamera(extent, 0, -60, [0, 0, 0])
+        self._prepare_sensors()
+        self.supervisor = Supervisor(world.forbidden_zones)
+        self._body: int | None = None
+        self.reset(np.random.default_rng(0))
+
+    # -- building --------------------------------------------------------------------------
+
+    def _add_body(self, collision: int, visual: int, position, orientation) -> int:
+        body = self.client.createMultiBody(
+            0, collision, visual, position, orientation, useMaximalCoordinates=True
+        )
+        if collision >= 0:
+            self.client.setCollisionFilterGroupMask(body, -1, OBSTACLE, OBSTACLE | ROBOT)
+        return body
+
+    def _add_box(self, center, size, height, z, yaw_deg, color, solid=True) -> int:
+        half = [size[0] / 2, size[1] / 2, height / 2]
+        collision = self.client.createCollisionShape(p.GEOM_BOX, halfExtents=half) if solid else -1
+        visual = self.client.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=_rgba(color))
+        position = [center[0], center[1], z + height / 2]
+        return self._add_body(collision, visual, position, _yaw_quaternion(yaw_deg))
+
+    def _add_element(self, element: Element, layer: int) -> None:
+        if element.kind == "cylinder":
+            shape = {"radius": element.radius}
+            collision = self.client.createCollisionShape(
+                p.GEOM_CYLINDER, height=element.top, **shape
+            )
+            visual = self.client.createVisualShape(
+                p.GEOM_CYLINDER, length=element.top, rgbaColor=_rgba(element.color), **shape
+            )
+            position = [element.center[0], element.center[1], element.top / 2]
+            self._add_body(collision, visual, position, [0, 0, 0, 1])
+        elif element.solid:
+            self._add_box(
+                element.center, element.size, element.top, 0.0, element.yaw_deg, element.color
+            )
+        else:  # floor paint, stacked in file order so later zones lie on top
+            self._add_box(
+                element.center,
+                element.size,
+                1e-4,
+                1e-4 * layer,
+                element.yaw_deg,
+                element.color,
+                solid=False,
+            )
+
+    def _build_world(self) -> None:
+        world = self.world
+        self._add_box((0, 0), world.size, 1e-3, -1e-3, 0, world.floor_color, solid=False)
+        for layer, element in enumerate(world.border_walls() + world.elements):
+            self._add_element(element, layer)
+        self._solids = Solids(world.border_walls() + world.solids)
+        self._floor_rgb = np.round(np.asarray(world.floor_color) * 255).astype(np.uint8)
+        self._zone_rgb = [
+            (zone, np.round(np.asarray(zone.color) * 255).astype(np.uint8))
+            for zone in world.floor_zones
+        ]
+
+    def _add_robot(self, x: float, y: float, theta: float) -> None:
+        """A fresh robot body (no contact caches from a previous run), at rest at the pose."""
+        if self._body is not None:
+            self.client.removeBody(self._body)
+        spec, c = self.spec, self.client
+        radius, height = spec.radius, spec.body.height_mm / 1000
+        collision = c.createCollisionShape(p.GEOM_CYLINDER, radius=radius, height=height)
+        visual = c.createVisualShapeArray(  # the body and a yellow mark showing its front
+            shapeTypes=[p.GEOM_CYLINDER, p.GEOM_BOX],
+            radii=[radius, 0],
+            lengths=[height, 0],
+            halfExtents=[[0, 0, 0], [0.006, 0.004, 0.001]],
+            visualFramePositions=[[0, 0, 0], [0.01, 0, height / 2 + 0.001]],
+            rgbaColors=[ROBOT_COLOR, [1.0, 0.85, 0.0, 1.0]],
+        )
+        z = spec.body.ground_clearance_mm / 1000 + height / 2
+        tiny = 1e-4  # kg: the two massless-in-spirit carriages of the planar chain
+        self._body = c.createMultiBody(
+            baseMass=0,
+            basePosition=[0, 0, z],
+            linkMasses=[tiny, tiny, spec.body.mass_kg],
+            linkCollisionShapeIndices=[-1, -1, collision],
+            linkVisualShapeIndices=[-1, -1, visual],
+            linkPositions=[[0, 0, 0]] * 3,
+            linkOrientations=[[0, 0, 0, 1]] * 3,
+            linkInertialFramePositions=[[0, 0, 0]] * 3,
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * 3,
+            linkParentIndices=[0, 1, 2],
+            linkJointTypes=[p.JOINT_PRISMATIC, p.JOINT_PRISMATIC, p.JOINT_REVOLUTE],
+            linkJointAxis=[[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+        )
+        for joint in range(3):
+            c.changeDynamics(
+                self._body,
+                joint,
+                linearDamping=0,
+                angularDamping=0,
+                jointDamping=0,
+                lateralFriction=spec.physics.friction,
+            )
+        for joint, value in enumerate((x, y, theta)):
+            c.resetJointState(self._body, joint, value, 0.0)
+        c.setCollisionFilterGroupMask(self._body, 2, ROBOT, OBSTACLE)
+
+    def _prepare_sensors(self) -> None:
+        spec = self.spec
+        poses = spec.sensor_poses()
+        back = RAY_BACKOFF * np.c_[np.cos(poses[:, 2]), np.sin(poses[:, 2])]
+        self._ir_start = (poses[:, :2] - back).tolist()
+        self._ir_heading = poses[:, 2].tolist()
+        table, noise = spec.ir.response, spec.ir.noise
+        self._ir_response = ([q.distance_mm for q in table], [q.value for q in table])
+        self._ir_noise = ([q.distance_mm for q in noise], [q.relative_sd for q in noise])
+        self._ir_length = spec.ir.range_mm / 1000 + RAY_BACKOFF
+        self._ir_z = spec.ir.height_mm / 1000
+        self._ir_max = max(point.value for point in spec.ir.response)
+        cam = spec.camera
+        self._cam_pos = np.array([cam.x_mm, cam.y_mm, cam.height_mm]) / 1000
+        # Bottom-row pixel rays in the robot frame, through pixel centres.
+        tan_v = math.tan(math.radians(cam.fov_deg) / 2)
+        tan_h = tan_v * cam.width / cam.height
+        across = (np.arange(cam.width) + 0.5) / cam.width * 2 - 1  # -1 left edge .. 1 right
+        down = 1 - 1 / cam.height
+        tilt = math.radians(cam.tilt_deg)
+        forward = np.array([math.cos(tilt), 0, -math.sin(tilt)])
+        up = np.array([math.sin(tilt), 0, math.cos(tilt)])
+        right = np.array([0, -1.0, 0])
+        rays = forward + np.outer(across * tan_h, right) - down * tan_v * up
+        self._row_dirs = rays / np.linalg.norm(rays, axis=1, keepdims=True)
+        self._cam_range = cam.max_range_mm / 1000
+
+    # -- the Environment protocol ------------------------------------------------------------
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Robot to the world's start pose (random starts drawn from rng), records cleared."""
+        self.rng = rng
+        x, y, theta = self.world.start_pose(rng, self.spec.radius + 0.005)
+        if len(self._solids.center) and self._solids.gaps(np.array([x, y, 0.0])).min() < (
+            self.spec.radius
+        ):
+            where = Location(self.world.name)
+            raise UserError(Problem(where, f"start ({x}, {y}) puts the robot inside a solid"))
+        self._add_robot(x, y, theta)
+        self.pose = (x, y, theta)
+        self.supervisor.reset(x, y)
+        self.left = self.right = 0
+        self.clamped_commands = 0
+        self._warned = False
+        self.steps = 0
+        self.ir = np.zeros(len(self._ir_heading))
+        self.motion = np.zeros(3)
+        self._row_cache: tuple[int, np.ndarray] | None = None
+
+    def sense(self) -> None:
+        """Read the IR sensors (one batched ray test for all) at the current pose."""
+        x, y, theta = self.pose
+        c, s = math.cos(theta), math.sin(theta)
+        z, length = self._ir_z, self._ir_length
+        starts, ends = [], []
+        for (u, v), heading in zip(self._ir_start, self._ir_heading, strict=True):
+            sx, sy = x + c * u - s * v, y + s * u + c * v
+            starts.append((sx, sy, z))
+            ends.append(
+                (
+                    sx + length * math.cos(theta + heading),
+                    sy + length * math.sin(theta + heading),
+                    z,
+                )
+            )
+        hits = self._ray_batch(starts, ends, numThreads=1, collisionFilterMask=OBSTACLE)
+        fraction = np.array([hit[2] if hit[0] >= 0 else 1.0 for hit in hits])
+        distance_mm = np.maximum(fraction * length - RAY_BACKOFF, 0.0) * 1000
+        value = np.interp(distance_mm, *self._ir_response)
+        noise_sd = np.interp(distance_mm, *self._ir_noise) * value
+        reading = value + noise_sd * self.rng.standard_normal(len(value))
+        self.ir = np.minimum(np.maximum(reading, 0.0, out=reading), self._ir_max, out=reading)
+
+    def set_motors(self, left: float, right: float) -> None:
+        """Wheel commands, integers in the robot's range; others are rounded and clamped."""
+        low, high = self.spec.motors.command_min, self.spec.motors.command_max
+        commands = []
+        for value in (left, right):
+            if not math.isfinite(value):
+                raise ValueError(f"motor command {value} is not a finite number")
+            if not low <= value <= high:
+                self.clamped_commands += 1
+                if not self._warned:
+                    warnings.warn(f"motor command {value} clamped to {low}..{high}", stacklevel=2)
+                    self._warned = True
+                value = min(max(value, low), high)
+            commands.append(int(round(value)))
+        self.left, self.right = commands
+
+    def act(self) -> None:
+        """Drive one control period at the commanded wheel speeds, then let the supervisor look."""
+        body, spec = self._body, self.spec
+        v_left, v_right = self.left * spec.speed_per_unit, self.right * spec.speed_per_unit
+        speed, turn = (v_left + v_right) / 2, (v_right - v_left) / spec.wheel_base
+        force = spec.physics.motor_force_n
+        forces = [force, force, force * spec.radius]
+        h = self.dt / self.substeps
+        x0, y0, theta0 = self.pose
+        for k in range(self.substeps):
+            mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
+            velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
+            self._motors(body, JOINTS, p.VELOCITY_CONTROL, targetVelocities=velocity, forces=forces)
+            self._step()
+        x, y, theta = (state[0] for state in self._joint_states(body, JOINTS))
+        if not math.isfinite(x + y + theta):
+            raise RuntimeError(f"physics diverged at step {self.steps}: pose {(x, y, theta)}")
+        self.pose = (x, y, theta)
+        dx, dy = x - x0, y - y0
+        cos0, sin0 = math.cos(theta0), math.sin(theta0)
+        forward, lateral, rotation = cos0 * dx + sin0 * dy, -sin0 * dx + cos0 * dy, theta - theta0
+        self.motion = np.array([forward * 1000, lateral * 1000, rotation])
+        tolerance = spec.physics.contact_tolerance_mm / 1000
+        contact = any(point[8] < tolerance for point in self._contacts(bodyA=body))
+        half_base = spec.wheel_base / 2
+        commanded = max(abs(v_left), abs(v_right)) * self.dt
+        moved = max(abs(forward - rotation * half_base), abs(forward + rotation * half_base))
+        wrapped = math.atan2(math.sin(theta), math.cos(theta))
+        self.supervisor.update((x, y, wrapped), math.hypot(dx, dy), contact, commanded, moved)
+        self.steps += 1
+
+    def ground_truth(self) -> dict[str, np.ndarray]:
+        return self.supervisor.ground_truth()
+
+    def close(self) -> None:
+        if self.client is not None:
+            self.client.disconnect()
+            self.client = None
+
+    # -- more sensors ------------------------------------------------------------------------
+
+    @property
+    def danger(self) -> bool:
+        """The supervisor's danger signal: inside a forbidden zone (river, green)."""
+        return self.supervisor.danger
+
+    def camera_row(self) -> np.ndarray:
+        """Colours (width, 3) uint8 of the camera's bottom row, left to right.
+
+        Each pixel's ray is cast against the solids (``raycast.Solids``); a ray that reaches
+        the floor first takes the colour of the floor zone it lands in. Computed at most once
+        per control step.
+        """
+        if self._row_cache is not None and self._row_cache[0] == self.steps:
+            return self._row_cache[1]
+        x, y, theta = self.pose
+        c, s = math.cos(theta), math.sin(theta)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        eye = np.array([x, y, 0.0]) + rot @ self._cam_pos
+        dirs = self._row_dirs @ rot.T
+        down = -dirs[:, 2]
+        to_floor = np.where(down > 1e-9, eye[2] / np.maximum(down, 1e-9), np.inf)
+        reach = min(float(to_floor.max()), self._cam_range)
+        distance, index = self._solids.cast(eye, dirs, reach)
+        row = np.zeros((len(dirs), 3), np.uint8)
+        solid = (distance <= to_floor) & (distance <= self._cam_range)
+        floor = ~solid & (to_floor <= self._cam_range)
+        row[solid] = self._solids.colors[index[solid]]
+        landing = eye + dirs[floor] * to_floor[floor, None]
+        row[floor] = self._floor_colors(landing[:, 0], landing[:, 1])
+        self._row_cache = (self.steps, row)
+        return row
+
+    def _floor_colors(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Floor colour at each point: the last zone in the file containing it, else the floor."""
+        colors = np.empty((len(x), 3), np.uint8)
+        colors[:] = self._floor_rgb
+        for zone, rgb in self._zone_rgb:
+            colors[zone.contains(x, y)] = rgb
+        return colors
+
+    def camera_frame(self) -> np.ndarray:
+        """The full camera image (height, width, 3) uint8, by the tiny renderer.
+
+        Lit by ambient light only, so each element shows its own colour, as in camera_row.
+        """
+        cam = self.spec.camera
+        x, y, theta = self.pose
+        c, s = math.cos(theta), math.sin(theta)
+        eye = [
+            x + c * self._cam_pos[0] - s * self._cam_pos[1],
+            y + s * self._cam_pos[0] + c * self._cam_pos[1],
+            self._cam_pos[2],
+        ]
+        tilt = math.radians(cam.tilt_deg)
+        look = [c * math.cos(tilt), s * math.cos(tilt), -math.sin(tilt)]
+        up = [c * math.sin(tilt), s * math.sin(tilt), math.cos(tilt)]
+        view = self.client.computeViewMatrix(eye, [e + d for e, d in zip(eye, look)], up)
+        projection = self.client.computeProjectionMatrixFOV(
+            cam.fov_deg, cam.width / cam.height, 0.002, self._cam_range
+        )
+        _, _, rgba, _, _ = self.client.getCameraImage(
+            cam.width,
+            cam.height,
+            view,
+            projection,
+            renderer=p.ER_TINY_RENDERER,
+            flags=p.ER_NO_SEGMENTATION_MASK,
+            lightAmbientCoeff=1.0,
+            lightDiffuseCoeff=0.0,
+            lightSpecularCoeff=0.0,
+            shadow=0,
+        )
+        return np.asarray(rgba, np.uint8).reshape(cam.height, cam.width, 4)[:, :, :3].copy()

@@ -1,0 +1,149 @@
+"""The robot description (``sims/khepera.yaml``) as a validated model.
+
+Every number about the robot lives in the YAML file; code reads it from here, converted to
+SI units (metres, radians) by the properties at the bottom of ``RobotSpec``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from appraisal_flow.data import data_dir
+from appraisal_flow.sim.spec import load_model
+
+
+class Spec(BaseModel):
+    """Base for the file's sections: unknown keys are errors, not silently ignored."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Body(Spec):
+    diameter_mm: float = Field(gt=0)
+    height_mm: float = Field(gt=0)
+    mass_kg: float = Field(gt=0)
+    ground_clearance_mm: float = Field(ge=0, description="gap between floor and body shell")
+
+
+class Wheels(Spec):
+    radius_mm: float = Field(gt=0)
+    base_mm: float = Field(gt=0, description="distance between the two wheels")
+
+
+class Motors(Spec):
+    command_min: int
+    command_max: int
+    mm_per_s_per_unit: float = Field(gt=0, description="wheel surface speed per command unit")
+
+
+class ResponsePoint(Spec):
+    distance_mm: float = Field(ge=0)
+    value: float
+
+
+class NoisePoint(Spec):
+    distance_mm: float = Field(ge=0)
+    relative_sd: float = Field(ge=0)
+
+
+class Sensor(Spec):
+    x_mm: float
+    y_mm: float
+    heading_deg: float
+
+
+def _increasing(points: list, what: str) -> None:
+    distances = [point.distance_mm for point in points]
+    if any(b <= a for a, b in zip(distances, distances[1:], strict=False)):
+        raise ValueError(f"{what} distances must increase")
+
+
+class Infrared(Spec):
+    height_mm: float = Field(gt=0)
+    range_mm: float = Field(gt=0)
+    response: list[ResponsePoint] = Field(min_length=2)
+    noise: list[NoisePoint] = Field(min_length=1)
+    sensors: list[Sensor] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _tables_sorted(self) -> Infrared:
+        _increasing(self.response, "response")
+        _increasing(self.noise, "noise")
+        return self
+
+
+class Camera(Spec):
+    x_mm: float
+    y_mm: float
+    height_mm: float = Field(gt=0)
+    tilt_deg: float = Field(description="downwards from horizontal")
+    fov_deg: float = Field(gt=0, lt=180, description="vertical field of view")
+    width: int = Field(ge=1)
+    height: int = Field(ge=1)
+    max_range_mm: float = Field(gt=0)
+
+
+class Control(Spec):
+    period_s: float = Field(gt=0)
+    substeps: int = Field(ge=1)
+
+
+class Physics(Spec):
+    contact_tolerance_mm: float = Field(ge=0)
+    motor_force_n: float = Field(gt=0)
+    friction: float = Field(ge=0)
+
+
+class RobotSpec(Spec):
+    """A differential-drive robot with IR rangers and a forward camera."""
+
+    name: str
+    body: Body
+    wheels: Wheels
+    motors: Motors
+    ir: Infrared
+    camera: Camera
+    control: Control
+    physics: Physics
+
+    @property
+    def radius(self) -> float:
+        """Body radius, m."""
+        return self.body.diameter_mm / 2000
+
+    @property
+    def wheel_base(self) -> float:
+        """Distance between the wheels, m."""
+        return self.wheels.base_mm / 1000
+
+    @property
+    def speed_per_unit(self) -> float:
+        """Wheel surface speed per motor command unit, m/s."""
+        return self.motors.mm_per_s_per_unit / 1000
+
+    def sensor_poses(self) -> np.ndarray:
+        """IR sensors as rows (x m, y m, heading rad) in the robot frame."""
+        return np.array(
+            [(s.x_mm / 1000, s.y_mm / 1000, math.radians(s.heading_deg)) for s in self.ir.sensors]
+        )
+
+    def ir_value(self, distance_mm: np.ndarray) -> np.ndarray:
+        """Noise-free IR reading for each distance, by the response table."""
+        table = self.ir.response
+        return np.interp(distance_mm, [p.distance_mm for p in table], [p.value for p in table])
+
+    def ir_noise_sd(self, distance_mm: np.ndarray) -> np.ndarray:
+        """Relative noise sd for each distance, by the noise table."""
+        table = self.ir.noise
+        return np.interp(
+            distance_mm, [p.distance_mm for p in table], [p.relative_sd for p in table]
+        )
+
+
+def load_robot(path: Path | str | None = None) -> RobotSpec:
+    """The robot file at ``path``, by default the bundled ``sims/khepera.yaml``."""
+    return load_model(RobotSpec, path or data_dir("sims") / "khepera.yaml")

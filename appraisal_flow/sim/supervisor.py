@@ -1,0 +1,100 @@
+"""The supervisor: ground truth the robot's controller never sees directly.
+
+Each control step it records the pose, whether the robot touches an obstacle, whether it
+is stuck, which forbidden zone it is in and the distance it travelled. It also raises the
+danger signal while the robot is inside a forbidden zone (the paper's "policeman").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from appraisal_flow.sim.world import Element
+
+# Column name -> dtype of each per-step record.
+FIELDS = {
+    "x": np.float64,  # m
+    "y": np.float64,  # m
+    "theta": np.float64,  # rad, in (-pi, pi]
+    "contact": np.bool_,  # touching an obstacle
+    "contact_onset": np.bool_,  # touching now, not on the step before
+    "stuck": np.bool_,  # commanded to move but (almost) did not
+    "zone": np.int16,  # index into zone_names, -1 outside every forbidden zone
+    "zone_entry": np.bool_,  # entered a forbidden zone this step
+    "danger": np.bool_,  # the danger signal sent to the robot
+    "distance": np.float64,  # m travelled by the centre this step
+}
+
+
+class Records:
+    """Per-step columns that grow by doubling, so a step costs one write per column."""
+
+    def __init__(self, capacity: int = 4096):
+        self.n = 0
+        self.columns = {name: np.zeros(capacity, dtype) for name, dtype in FIELDS.items()}
+
+    def append(self, row: tuple) -> None:
+        if self.n == len(self.columns["x"]):
+            for name, column in self.columns.items():
+                self.columns[name] = np.concatenate([column, np.zeros_like(column)])
+        for column, value in zip(self.columns.values(), row, strict=True):
+            column[self.n] = value
+        self.n += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Copies of the columns, trimmed to the steps recorded so far."""
+        return {name: column[: self.n].copy() for name, column in self.columns.items()}
+
+
+class Supervisor:
+    """Watches forbidden zones with hysteresis and records ground truth every step.
+
+    The robot is in a zone once its centre is inside it, and leaves only when its centre is
+    ``hysteresis`` (m) outside it, so wobbling on an edge counts as one entry.
+    """
+
+    def __init__(self, zones: list[Element], hysteresis: float = 0.01, stuck_ratio: float = 0.1):
+        self.zones = zones
+        self.zone_names = [zone.name or f"{zone.kind} {i}" for i, zone in enumerate(zones)]
+        self.hysteresis = hysteresis
+        self.stuck_ratio = stuck_ratio
+        self.reset(0.0, 0.0)
+
+    def reset(self, x: float, y: float) -> None:
+        """Forget the records; start in whatever zone (x, y) is in."""
+        self.records = Records()
+        self.zone = -1
+        self.zone = self._zone_at(x, y)
+        self.contact = False
+
+    @property
+    def danger(self) -> bool:
+        return self.zone >= 0
+
+    def _zone_at(self, x: float, y: float) -> int:
+        if self.zone >= 0 and self.zones[self.zone].contains_point(x, y, self.hysteresis):
+            return self.zone
+        for i, zone in enumerate(self.zones):
+            if zone.contains_point(x, y):
+                return i
+        return -1
+
+    def update(
+        self,
+        pose: tuple[float, float, float],
+        distance: float,
+        contact: bool,
+        commanded: float,
+        moved: float,
+    ) -> None:
+        """Record one control step: ``commanded`` and ``moved`` are wheel travels (m)."""
+        x, y, theta = pose
+        zone = self._zone_at(x, y)
+        entry = zone >= 0 and zone != self.zone
+        onset = contact and not self.contact
+        stuck = commanded > 1e-9 and moved < self.stuck_ratio * commanded
+        self.zone, self.contact = zone, contact
+        self.records.append((x, y, theta, contact, onset, stuck, zone, entry, zone >= 0, distance))
+
+    def ground_truth(self) -> dict[str, np.ndarray]:
+        return self.records.arrays()

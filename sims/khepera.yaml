@@ -1,0 +1,58 @@
+# Khepera I, as Webots modelled it (DESIGN.md section 4). Axes: x forward, y left, z up;
+# angles counter-clockwise. Lengths in mm, angles in degrees, times in seconds.
+name: khepera1
+
+body:
+  diameter_mm: 55
+  height_mm: 30
+  mass_kg: 0.08
+  ground_clearance_mm: 3      # gap under the body shell: an 8-10 mm plate hits the shell
+
+wheels:
+  radius_mm: 7.5
+  base_mm: 52                 # distance between the wheels (at y = +-26 mm)
+
+motors:
+  command_min: -20
+  command_max: 20
+  mm_per_s_per_unit: 8        # 1 command unit = 8 mm/s of wheel surface speed
+
+ir:
+  height_mm: 14.5             # above the floor; plates lower than this are invisible
+  range_mm: 50
+  # Webots Khepera1 lookup table: distance mm -> value, linear between rows.
+  response:
+    - {distance_mm: 0, value: 1023}
+    - {distance_mm: 50, value: 0}
+  # Relative standard deviation of the Gaussian noise, linear in distance between rows.
+  noise:
+    - {distance_mm: 0, relative_sd: 0.0}
+    - {distance_mm: 50, relative_sd: 0.01}
+  sensors:                    # Webots Khepera1.proto; 0-5 are the six front sensors
+    - {x_mm: 12, y_mm: 24.5, heading_deg: 85}     # 0 left
+    - {x_mm: 21, y_mm: 18.5, heading_deg: 45}     # 1 front-left
+    - {x_mm: 27, y_mm: 7.5, heading_deg: 0}       # 2 front
+    - {x_mm: 27, y_mm: -7.5, heading_deg: 0}      # 3 front
+    - {x_mm: 21, y_mm: -18.5, heading_deg: -45}   # 4 front-right
+    - {x_mm: 12, y_mm: -24.5, heading_deg: -85}   # 5 right
+    - {x_mm: -26, y_mm: -9, heading_deg: 180}     # 6 rear
+    - {x_mm: -26, y_mm: 9, heading_deg: 180}      # 7 rear
+
+camera:
+  x_mm: 25                    # at the front edge of the top, looking forward
+  y_mm: 0
+  height_mm: 38
+  tilt_deg: 10                # downwards: the bottom row meets the floor ~8 cm ahead
+  fov_deg: 45                 # vertical field of view
+  width: 160
+  height: 120
+  max_range_mm: 1000          # rays beyond this see nothing (black)
+
+control:
+  period_s: 0.032             # Webots' classic Khepera step
+  substeps: 2                 # physics steps per control period
+
+physics:
+  contact_tolerance_mm: 0.2   # a contact point closer than this counts as touching
+  motor_force_n: 2.0          # how hard the drive holds its commanded speed
+  friction: 0.3

@@ -1,0 +1,95 @@
+"""World and robot files: bundled ones load, bad ones point at the line to fix, maps draw."""
+
+from __future__ import annotations
+
+import textwrap
+
+import numpy as np
+import pytest
+
+from appraisal_flow.core.errors import UserError
+from appraisal_flow.reports.maps import save_trajectory, save_world_map
+from appraisal_flow.sim import bundled_worlds, load_robot, load_world, make_environment
+
+
+def test_bundled_worlds_load_with_the_kinds_they_promise():
+    assert {"arena", "city"} <= set(bundled_worlds())
+    kinds = {e.kind for e in load_world("city").elements}
+    assert {"building", "river", "green", "plate"} <= kinds
+    assert {"wall", "cylinder"} <= {e.kind for e in load_world("arena").elements}
+
+
+def test_city_plates_lie_below_the_ir_and_above_the_body_shell():
+    robot = load_robot()
+    for plate in (e for e in load_world("city").elements if e.kind == "plate"):
+        assert robot.body.ground_clearance_mm / 1000 < plate.top < robot.ir.height_mm / 1000
+
+
+def test_robot_file_has_the_khepera_numbers():
+    robot = load_robot()
+    assert robot.radius == pytest.approx(0.0275)
+    assert len(robot.ir.sensors) == 8 and robot.camera.width == 160
+
+
+def test_bad_world_file_reports_every_problem_with_its_line(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(
+        textwrap.dedent("""\
+        name: bad
+        size: [1.0, 1.0]
+        elements:
+          - {kind: cylinder, center: [0.1, 0.1], color: "#ff0000"}
+          - kind: tower
+            center: [0.2, 0.2]
+            size: [0.1, 0.1]
+            color: red
+          - {kind: wall, center: [0, 0], size: [0.1, 0.02], colour: "#000000"}
+        starts:
+          - {x: 0, y: 0}
+        """)
+    )
+    with pytest.raises(UserError) as caught:
+        load_world(path)
+    lines = {(p.location.file, p.location.line) for p in caught.value.problems}
+    assert (str(path), 4) in lines  # cylinder without radius
+    assert (str(path), 5) in lines  # unknown kind
+    assert (str(path), 8) in lines  # bad colour
+    assert (str(path), 9) in lines  # 'colour' is not a key; 'color' is missing
+    assert all(p.location.line > 0 for p in caught.value.problems)
+
+
+def test_duplicate_keys_and_missing_sections_are_user_errors(tmp_path):
+    path = tmp_path / "dup.yaml"
+    path.write_text("name: a\nname: b\nsize: [1, 1]\n")
+    with pytest.raises(UserError) as caught:
+        load_world(path)
+    assert "duplicate key" in str(caught.value)
+
+
+def test_unknown_world_name_lists_the_bundled_worlds():
+    with pytest.raises(UserError) as caught:
+        load_world("atlantis")
+    assert "arena" in str(caught.value) and "city" in str(caught.value)
+
+
+def test_maps_draw_the_world_and_a_trajectory(tmp_path):
+    env = make_environment("city", 0.032)
+    for _ in range(50):
+        env.sense()
+        env.set_motors(15, 12)
+        env.act()
+    save_world_map(env.world, tmp_path / "city.png")
+    save_trajectory(env.world, env.ground_truth(), tmp_path / "path.png")
+    env.close()
+    assert (tmp_path / "city.png").stat().st_size > 1000
+    assert (tmp_path / "path.png").stat().st_size > 1000
+    assert np.isfinite(env.ground_truth()["x"]).all()
+
+
+def test_a_start_inside_a_solid_is_a_user_error():
+    from appraisal_flow.sim import KheperaEnvironment
+    from tests.sim.conftest import make_world
+
+    post = {"kind": "cylinder", "center": [0.02, 0.0], "radius": 0.02, "color": "#ff0000"}
+    with pytest.raises(UserError, match="inside a solid"):
+        KheperaEnvironment(make_world(post))
