@@ -11,18 +11,46 @@ body back out (``substeps: 3`` in the robot file brings that under 1 mm).
 
 from __future__ import annotations
 
+import ctypes
 import math
+import os
+import sys
 import warnings
+from contextlib import contextmanager
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
 
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.sim.raycast import Solids
 from appraisal_flow.sim.robot import RobotSpec, load_robot
 from appraisal_flow.sim.supervisor import Supervisor
 from appraisal_flow.sim.world import Element, World
+
+
+@contextmanager
+def _quiet_c_output():
+    """Silence what PyBullet's C code prints on import and connect ("pybullet build time",
+    "argv[0]="), which would otherwise litter ``--json`` output, logs and test reports."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        for fd in saved:
+            os.dup2(devnull, fd)
+        yield
+    finally:
+        ctypes.CDLL(None).fflush(None)  # C stdio buffers a pipe: empty it while silenced
+        for fd, copy in saved.items():
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+with _quiet_c_output():
+    import pybullet as p  # noqa: E402
+    from pybullet_utils.bullet_client import BulletClient  # noqa: E402
+
 
 # Collision groups. Bullet's ray tests belong to group 1, so obstacles (group 1) accept
 # rays and the robot (group 2) does not: the robot's rays never hit its own body.
@@ -62,7 +90,8 @@ class KheperaEnvironment:
         self.dt = dt
         finest = self.spec.control.period_s / self.spec.control.substeps
         self.substeps = max(1, math.ceil(dt / finest - 1e-9))
-        self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
+        with _quiet_c_output():
+            self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         self.client.setGravity(0, 0, 0)
         self.client.setPhysicsEngineParameter(
             fixedTimeStep=dt / self.substeps, numSubSteps=1, deterministicOverlappingPairs=1
