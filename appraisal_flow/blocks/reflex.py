@@ -7,6 +7,7 @@ so there are 25 configurations (12 is standing still, 18 is 10 forward on both w
 
 from __future__ import annotations
 
+from operator import mul
 from typing import Literal
 
 import numpy as np
@@ -222,9 +223,12 @@ class Braitenberg(Block):
     right = Out(Integer(-20, 20))
 
     def reset(self, rng):
-        self.weights = np.array([self.params.left_weights, self.params.right_weights]) / IR_MAX
+        self.base = self.params.forward_speed
+        self.left_weights = [w / IR_MAX for w in self.params.left_weights]
+        self.right_weights = [w / IR_MAX for w in self.params.right_weights]
 
     def step(self, ir):
-        left, right = self.weights @ ir
-        base = self.params.forward_speed
-        return (max(-20, min(20, round(base + left))), max(-20, min(20, round(base + right))))
+        values = ir.tolist()  # plain floats: 8 products cost less than numpy's call overhead
+        left = round(self.base + sum(map(mul, self.left_weights, values)))
+        right = round(self.base + sum(map(mul, self.right_weights, values)))
+        return max(-20, min(20, left)), max(-20, min(20, right))

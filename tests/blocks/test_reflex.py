@@ -3,11 +3,12 @@
 import math
 
 import numpy as np
+import pytest
 import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from appraisal_flow.blocks.reflex import MotorDecode, MotorEncode, Reflex, motor_speeds
+from appraisal_flow.blocks.reflex import Braitenberg, MotorDecode, MotorEncode, Reflex, motor_speeds
 from appraisal_flow.blocks.sensing import HitDetector
 from appraisal_flow.data import data_dir
 from appraisal_flow.testing import check_block
@@ -235,3 +236,29 @@ def test_the_reflex_gets_the_robot_out_of_any_corner(opening, heading, gap_a, ga
     assert longest < 200, "a turn that never ends: the robot is stuck"
     assert min(walls.gap(px, py) for px, py in poses) > 0, "the robot went into a wall"
     assert max(math.hypot(px, py) for px, py in poses) > 300, "it never left the corner"
+
+
+# -- braitenberg ----------------------------------------------------------------------
+
+
+def test_braitenberg_passes_the_block_contract():
+    check_block(Braitenberg)
+
+
+@pytest.mark.parametrize("sensor,turns", [(0, "right"), (1, "right"), (4, "left"), (5, "left")])
+def test_braitenberg_turns_away_from_the_side_it_sees(sensor, turns):
+    vehicle = Braitenberg()
+    vehicle.reset(None)
+    ir = np.zeros(8)
+    ir[sensor] = 1023.0
+    left, right = vehicle.step(ir)
+    assert (left > right) if turns == "right" else (right > left)
+
+
+def test_braitenberg_backs_off_from_a_wall_ahead_and_drives_on_when_clear():
+    vehicle = Braitenberg()
+    vehicle.reset(None)
+    ahead = np.zeros(8)
+    ahead[2:4] = 1023.0
+    assert all(speed < 0 for speed in vehicle.step(ahead))
+    assert vehicle.step(np.zeros(8)) == (10, 10)

@@ -1,0 +1,99 @@
+"""Simulator speed on one core: the bare backend, then bundled graphs on it.
+
+Backend: control steps/s with IR only, with IR and the camera's bottom row, with IR and
+the full 160x120 frame. Graphs (braitenberg, exp1): steps/s and the framework's share of
+a step (time in the graph / total). Last, the peak RSS of a 100k-step ``exp1`` run in its
+own process. Each figure is the median of the repeats, all measured in this one run.
+
+    python benchmarks/bench_sim.py [--world city] [--steps 2000] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from appraisal_flow.cli import graph_path
+from appraisal_flow.core.runner import Runner
+from appraisal_flow.core.spec import load_graph
+from appraisal_flow.core.validate import validate
+from appraisal_flow.sim import make_environment
+
+
+def steps_per_second(world: str, steps: int, camera: str | None) -> float:
+    """One timed run of ``steps`` control steps with a simple wandering controller."""
+    env = make_environment(world, 0.032)
+    env.reset(np.random.default_rng(0))
+    start = time.perf_counter()
+    for _ in range(steps):
+        env.sense()
+        if camera == "row":
+            env.camera_row()
+        elif camera == "frame":
+            env.camera_frame()
+        if env.ir[:6].max() > 200 or env.danger:
+            env.set_motors(-10, 10)
+        else:
+            env.set_motors(20, 17)
+        env.act()
+    elapsed = time.perf_counter() - start
+    env.close()
+    return steps / elapsed
+
+
+def graph_figures(name: str, steps: int) -> tuple[float, float]:
+    """Steps/s of a bundled graph on its own world, and the graph's share of the step."""
+    spec = load_graph(graph_path(name))
+    env = make_environment(spec.world, spec.dt)
+    runner = Runner(validate(spec), env, record=[], timed=True)
+    runner.reset(0)
+    start = time.perf_counter()
+    runner.run(steps, chunk=steps)
+    elapsed = time.perf_counter() - start
+    env_time, graph_time = runner.timing
+    env.close()
+    return steps / elapsed, graph_time / (env_time + graph_time)
+
+
+def peak_rss_mb(name: str, steps: int) -> float:
+    """Peak resident memory of ``appraisal-flow run NAME --steps N`` in a fresh process."""
+    with tempfile.TemporaryDirectory() as out:
+        subprocess.run([sys.executable, "-m", "appraisal_flow", "run", name, "--steps",
+                        str(steps), "--out", out, "--quiet"], check=True, capture_output=True)
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--world", default="city")
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    loads = (
+        ("IR only", None, args.steps),
+        ("IR + camera row", "row", args.steps),
+        ("IR + full frame", "frame", args.steps),
+    )
+    print(f"world {args.world}, median of {args.repeats} repeats")
+    for label, camera, steps in loads:
+        rates = [steps_per_second(args.world, steps, camera) for _ in range(args.repeats)]
+        print(f"{label:18s} {statistics.median(rates):9.0f} steps/s  ({steps} steps per repeat)")
+    graph_steps = args.steps * 5
+    for name in ("braitenberg", "exp1"):
+        figures = [graph_figures(name, graph_steps) for _ in range(args.repeats)]
+        rate = statistics.median(f[0] for f in figures)
+        share = statistics.median(f[1] for f in figures)
+        print(f"graph {name:12s} {rate:9.0f} steps/s  framework share {share:5.1%}  "
+              f"({graph_steps} steps per repeat, its own world)")
+    print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
