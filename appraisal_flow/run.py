@@ -26,6 +26,7 @@ SUPERVISOR_METRICS = {
     "danger_entries": ("supervisor.zone_entry", "sum"),
     "danger_steps": ("supervisor.danger", "sum"),
     "distance_m": ("supervisor.distance", "sum"),
+    "spin_steps": ("supervisor.spinning", "sum"),
 }
 
 

@@ -7,6 +7,8 @@ danger signal while the robot is inside a forbidden zone (the paper's "policeman
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from appraisal_flow.sim.world import Element
@@ -23,7 +25,10 @@ FIELDS = {
     "zone_entry": np.bool_,  # entered a forbidden zone this step
     "danger": np.bool_,  # the danger signal sent to the robot
     "distance": np.float64,  # m travelled by the centre this step
+    "spinning": np.bool_,  # turned in place: more than SPIN_TURN with the centre (almost) still
 }
+SPIN_TURN = math.radians(2.0)  # rad per step; spinning in place at 10/-10 turns ~5.6 deg a step
+SPIN_DISTANCE = 0.0005  # m per step; driving forward at 10 covers 2.6 mm a step
 
 
 class Records:
@@ -66,6 +71,7 @@ class Supervisor:
         self.zone = -1
         self.zone = self._zone_at(x, y)
         self.contact = False
+        self.theta: float | None = None
 
     @property
     def danger(self) -> bool:
@@ -93,8 +99,11 @@ class Supervisor:
         entry = zone >= 0 and zone != self.zone
         onset = contact and not self.contact
         stuck = commanded > 1e-9 and moved < self.stuck_ratio * commanded
-        self.zone, self.contact = zone, contact
-        self.records.append((x, y, theta, contact, onset, stuck, zone, entry, zone >= 0, distance))
+        turn = 0.0 if self.theta is None else abs(math.remainder(theta - self.theta, math.tau))
+        spinning = turn > SPIN_TURN and distance < SPIN_DISTANCE
+        self.zone, self.contact, self.theta = zone, contact, theta
+        row = (x, y, theta, contact, onset, stuck, zone, entry, zone >= 0, distance, spinning)
+        self.records.append(row)
 
     def ground_truth(self) -> dict[str, np.ndarray]:
         return self.records.arrays()
