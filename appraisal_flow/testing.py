@@ -170,8 +170,10 @@ def value_strategy(port_type: PortType) -> st.SearchStrategy[Any]:
     Floats are finite; values lie within the type's low/high when it has them.
     """
     if not port_type.resolved:
-        raise ValueError(f"port type {port_type.describe()} is not resolved: build the block "
-                         "with build_block(..., input_types=...) first")
+        raise ValueError(
+            f"port type {port_type.describe()} is not resolved: build the block "
+            "with build_block(..., input_types=...) first"
+        )
     kind = port_type.kind
     if kind == "bool":
         element = st.booleans()
@@ -188,8 +190,10 @@ def inputs_strategy(block: Block) -> st.SearchStrategy[tuple[Any, ...]]:
     """One step's inputs for a built block, in declared order (its types resolved)."""
     unresolved = [n for n, t in block.inputs.items() if not t.resolved]
     if unresolved:
-        raise ValueError(f"{_name(block)}: inputs {', '.join(unresolved)} have open types; "
-                         "build the block with build_block(..., input_types=...)")
+        raise ValueError(
+            f"{_name(block)}: inputs {', '.join(unresolved)} have open types; "
+            "build the block with build_block(..., input_types=...)"
+        )
     return st.tuples(*(value_strategy(block.inputs[n]) for n in block.input_ports))
 
 
@@ -212,16 +216,19 @@ def build_block(
     given_types = dict(input_types or {})
     unknown = set(given_types) - set(block.input_ports)
     if unknown:
-        raise ValueError(f"{_name(block)} has no input ports {sorted(unknown)} "
-                         f"(inputs: {', '.join(block.input_ports) or 'none'})")
+        raise ValueError(
+            f"{_name(block)} has no input ports {sorted(unknown)} "
+            f"(inputs: {', '.join(block.input_ports) or 'none'})"
+        )
     inputs: dict[str, PortType] = {}
     for port, declared in block.inputs.items():
         if port in given_types:
             t = given_types[port]
             why = None if declared.like else compatible(t, declared)
             if not t.resolved or why:
-                raise ValueError(f"{_name(block)}.{port}: cannot take {t.describe()}"
-                                 f" ({why or 'not resolved'})")
+                raise ValueError(
+                    f"{_name(block)}.{port}: cannot take {t.describe()} ({why or 'not resolved'})"
+                )
             inputs[port] = t
         elif declared.like is None:
             inputs[port] = _choose(declared)
@@ -232,8 +239,10 @@ def build_block(
     block.outputs = block.resolve_outputs(block.inputs)
     open_outputs = [n for n, t in block.outputs.items() if not t.resolved]
     if open_outputs:
-        raise ValueError(f"{_name(block)}: cannot work out the types of outputs "
-                         f"{', '.join(open_outputs)} from inputs {_describe(inputs)}")
+        raise ValueError(
+            f"{_name(block)}: cannot work out the types of outputs "
+            f"{', '.join(open_outputs)} from inputs {_describe(inputs)}"
+        )
     return block
 
 
@@ -263,8 +272,10 @@ def check_block(
     AssertionError naming the block, the check, the params and the step.
     """
     if block_class.environment:
-        raise TypeError(f"{block_class.__name__} needs a {block_class.environment} simulator; "
-                        "check_block runs blocks alone")
+        raise TypeError(
+            f"{block_class.__name__} needs a {block_class.environment} simulator; "
+            "check_block runs blocks alone"
+        )
     if isinstance(params, dict):
         params = block_class.Params(**params)
     drawn_params = st.just(params) if params is not None else params_strategy(block_class)
@@ -301,14 +312,25 @@ class _Contract:
         first = self.fresh()
         state = _snapshot(self.call(first, "state_dict"))
         outputs = self.run(first, sequence, strict=True)
-        self.compare(outputs, self.run(self.fresh(), sequence), "same seed gives same outputs",
-                     "from a second instance reset with the same seed")
+        self.compare(
+            outputs,
+            self.run(self.fresh(), sequence),
+            "same seed gives same outputs",
+            "from a second instance reset with the same seed",
+        )
         self.call(first, "reset", np.random.default_rng(self.seed))
         if not _same(state, _snapshot(self.call(first, "state_dict"))):
-            self.fail("reset restores the initial state", 0,
-                      "state_dict() after a second reset differs from after the first")
-        self.compare(outputs, self.run(first, sequence), "reset restores the initial state",
-                     "after a reset with the same seed")
+            self.fail(
+                "reset restores the initial state",
+                0,
+                "state_dict() after a second reset differs from after the first",
+            )
+        self.compare(
+            outputs,
+            self.run(first, sequence),
+            "reset restores the initial state",
+            "after a reset with the same seed",
+        )
 
     def fresh(self) -> Block:
         block = build_block(self.block_class, self.params, self.input_types)
@@ -327,8 +349,11 @@ class _Contract:
                 self.check_step(block, inputs, before, values, i)
                 for j, (kept, now) in enumerate(zip(outputs, returned, strict=True)):
                     if not _same(kept, now):
-                        self.fail("earlier outputs are not modified", i,
-                                  f"an output array returned at step {j} was changed")
+                        self.fail(
+                            "earlier outputs are not modified",
+                            i,
+                            f"an output array returned at step {j} was changed",
+                        )
             outputs.append(copy.deepcopy(values))
             returned.append(values)
         return outputs
@@ -336,13 +361,19 @@ class _Contract:
     def check_step(self, block, inputs, before, values, i) -> None:
         for port, value, kept in zip(block.input_ports, inputs, before, strict=True):
             if not _same(kept, value):
-                self.fail("inputs are not mutated", i,
-                          f"input {port!r} was changed by step: {kept!r} became {value!r}")
+                self.fail(
+                    "inputs are not mutated",
+                    i,
+                    f"input {port!r} was changed by step: {kept!r} became {value!r}",
+                )
         for (port, t), value in zip(block.outputs.items(), values, strict=True):
             why = t.check_value(value)
             if why:
-                self.fail("outputs match their declared types", i,
-                          f"output {port!r} ({t.describe()}): {why}")
+                self.fail(
+                    "outputs match their declared types",
+                    i,
+                    f"output {port!r} ({t.describe()}): {why}",
+                )
 
     def values(self, result: Any, i: int) -> list[Any]:
         n = len(self.block_class.output_ports)
@@ -351,16 +382,18 @@ class _Contract:
         if n == 1:
             return [result]
         if not isinstance(result, tuple) or len(result) != n:
-            self.fail("step returns one value per output", i,
-                      f"expected a tuple of {n} values, got {type(result).__name__}")
+            self.fail(
+                "step returns one value per output",
+                i,
+                f"expected a tuple of {n} values, got {type(result).__name__}",
+            )
         return list(result)
 
     def compare(self, expected, got, check: str, how: str) -> None:
         for i, (a, b) in enumerate(zip(expected, got, strict=True)):
             for port, x, y in zip(self.block_class.output_ports, a, b, strict=True):
                 if not _same(x, y):
-                    self.fail(check, i, f"output {port!r} was {x!r} on the first run, "
-                                        f"{y!r} {how}")
+                    self.fail(check, i, f"output {port!r} was {x!r} on the first run, {y!r} {how}")
 
     def call(self, block: Block, method: str, *args: Any, step: int = 0) -> Any:
         try:
@@ -372,8 +405,10 @@ class _Contract:
 
     def fail(self, check: str, step: int, detail: str, cause: BaseException | None = None):
         name = f"{self.block_class.__name__} ({self.block_class.type_name})"
-        message = (f"{name}: check {check!r} failed at step {step} with {self.params!r}, "
-                   f"seed {self.seed}: {detail}")
+        message = (
+            f"{name}: check {check!r} failed at step {step} with {self.params!r}, "
+            f"seed {self.seed}: {detail}"
+        )
         raise AssertionError(message) from cause
 
 

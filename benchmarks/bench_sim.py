@@ -65,8 +65,22 @@ def graph_figures(name: str, steps: int) -> tuple[float, float]:
 def peak_rss_mb(name: str, steps: int) -> float:
     """Peak resident memory of ``appraisal-flow run NAME --steps N`` in a fresh process."""
     with tempfile.TemporaryDirectory() as out:
-        subprocess.run([sys.executable, "-m", "appraisal_flow", "run", name, "--steps",
-                        str(steps), "--out", out, "--quiet"], check=True, capture_output=True)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "appraisal_flow",
+                "run",
+                name,
+                "--steps",
+                str(steps),
+                "--out",
+                out,
+                "--quiet",
+            ],
+            check=True,
+            capture_output=True,
+        )
     return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
 
 
@@ -90,8 +104,10 @@ def main() -> None:
         figures = [graph_figures(name, graph_steps) for _ in range(args.repeats)]
         rate = statistics.median(f[0] for f in figures)
         share = statistics.median(f[1] for f in figures)
-        print(f"graph {name:12s} {rate:9.0f} steps/s  framework share {share:5.1%}  "
-              f"({graph_steps} steps per repeat, its own world)")
+        print(
+            f"graph {name:12s} {rate:9.0f} steps/s  framework share {share:5.1%}  "
+            f"({graph_steps} steps per repeat, its own world)"
+        )
     print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")
 
 

@@ -114,8 +114,10 @@ def test_hold_gives_initial_until_the_first_sample():
 
 def test_hold_keeps_last_sample_until_when_is_true():
     block = started(Hold)
-    outputs = [block.step(x, when) for x, when in [(1.0, True), (2.0, False), (3.0, False),
-                                                   (4.0, True), (5.0, False)]]
+    outputs = [
+        block.step(x, when)
+        for x, when in [(1.0, True), (2.0, False), (3.0, False), (4.0, True), (5.0, False)]
+    ]
     assert outputs == [1.0, 1.0, 1.0, 4.0, 4.0]
 
 

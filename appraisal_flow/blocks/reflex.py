@@ -210,11 +210,15 @@ class Braitenberg(Block):
     class Params(BlockParams):
         forward_speed: int = Field(10, ge=-20, le=20, description="both wheels with nothing seen")
         left_weights: list[float] = Field(
-            [10, 14, 8, -24, -14, -10, 0, 0], min_length=8, max_length=8,
+            [10, 14, 8, -24, -14, -10, 0, 0],
+            min_length=8,
+            max_length=8,
             description="left wheel speed added per sensor at full reading (1023)",
         )
         right_weights: list[float] = Field(
-            [-10, -14, -24, 8, 14, 10, 0, 0], min_length=8, max_length=8,
+            [-10, -14, -24, 8, 14, 10, 0, 0],
+            min_length=8,
+            max_length=8,
             description="right wheel speed added per sensor at full reading (1023)",
         )
 

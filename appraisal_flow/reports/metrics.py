@@ -84,7 +84,9 @@ def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> 
         if "when" in column and column["when"] not in available:
             problems.add(where, f"metrics column {name!r}: no series {column['when']!r} for when")
         if "when" in column and column.get("agg", "sum") not in ("sum", "count", "count_nonzero"):
-            problems.add(where, f"metrics column {name!r}: when goes with sum, count, count_nonzero")
+            problems.add(
+                where, f"metrics column {name!r}: when goes with sum, count, count_nonzero"
+            )
     plots = metrics.get("plots") or {}
     if not isinstance(plots, dict):
         problems.add(_at(metrics, "plots", top), "metrics.plots must map a file name to {columns}")

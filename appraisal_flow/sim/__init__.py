@@ -15,6 +15,15 @@ if TYPE_CHECKING:
 
 def make_environment(world: str | Path, dt: float, gui: bool = False) -> KheperaEnvironment:
     """A Khepera in ``world`` (a bundled name such as ``city``, or a file path)."""
+    import os
+
+    from appraisal_flow.core.errors import UserError
+
+    if gui and not os.environ.get("DISPLAY"):
+        raise UserError(
+            "--gui needs a display and DISPLAY is not set: run without --gui, "
+            "or under a virtual screen (xvfb-run appraisal-flow run ... --gui)"
+        )
     from appraisal_flow.sim.khepera import KheperaEnvironment
     from appraisal_flow.sim.robot import load_robot
     from appraisal_flow.sim.world import load_world

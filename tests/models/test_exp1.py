@@ -21,19 +21,28 @@ FREE_WITHIN_STEPS = 94  # 3 s of simulated time at 32 ms
 
 
 def square(x: float, y: float, theta_deg: float) -> World:
-    return World.model_validate({
-        "name": "square", "size": [1.0, 1.0], "elements": [],
-        "starts": [{"x": x, "y": y, "theta_deg": theta_deg}],
-    })
+    return World.model_validate(
+        {
+            "name": "square",
+            "size": [1.0, 1.0],
+            "elements": [],
+            "starts": [{"x": x, "y": y, "theta_deg": theta_deg}],
+        }
+    )
 
 
 # robot placed nose-in at each corner of the 1 m square, head-on and at angles to a wall
 PLACEMENTS = {
-    "corner NE": (0.44, 0.44, 45), "corner NW": (-0.44, 0.44, 135),
-    "corner SW": (-0.44, -0.44, -135), "corner SE": (0.44, -0.44, -45),
-    "corner NE off-axis": (0.44, 0.42, 30), "corner SW off-axis": (-0.42, -0.44, -120),
-    "wall head-on": (0.45, 0.0, 0), "wall at 30 deg": (0.45, 0.0, 30),
-    "wall at 60 deg": (0.0, 0.45, 150), "wall at 80 deg": (0.0, -0.45, -10),
+    "corner NE": (0.44, 0.44, 45),
+    "corner NW": (-0.44, 0.44, 135),
+    "corner SW": (-0.44, -0.44, -135),
+    "corner SE": (0.44, -0.44, -45),
+    "corner NE off-axis": (0.44, 0.42, 30),
+    "corner SW off-axis": (-0.42, -0.44, -120),
+    "wall head-on": (0.45, 0.0, 0),
+    "wall at 30 deg": (0.45, 0.0, 30),
+    "wall at 60 deg": (0.0, 0.45, 150),
+    "wall at 80 deg": (0.0, -0.45, -10),
 }
 
 
@@ -60,14 +69,26 @@ def test_reflex_frees_the_robot_from_every_corner_and_wall(place):
 def test_exp1_short_run_leaves_a_complete_run_directory(tmp_path):
     spec = load_graph(graph_path("exp1"))
     spec.metrics["window"] = 100
-    result = run_graph(spec, validate(spec), RunSettings(steps=600, seed=2, out=tmp_path,
-                                                         progress=False))
+    result = run_graph(
+        spec, validate(spec), RunSettings(steps=600, seed=2, out=tmp_path, progress=False)
+    )
     assert result.status == "completed"
     metrics = pd.read_csv(tmp_path / "metrics.csv")
     assert len(metrics) == 6
-    for column in ("hit_onsets", "hit_steps", "hits_left", "hits_front", "hits_right",
-                   "reflex_share", "learned_share", "default_share", "associations",
-                   "contacts", "stuck_steps", "distance_m"):
+    for column in (
+        "hit_onsets",
+        "hit_steps",
+        "hits_left",
+        "hits_front",
+        "hits_right",
+        "reflex_share",
+        "learned_share",
+        "default_share",
+        "associations",
+        "contacts",
+        "stuck_steps",
+        "distance_m",
+    ):
         assert column in metrics and metrics[column].notna().all(), column
     shares = metrics[["reflex_share", "learned_share", "default_share"]].sum(axis=1)
     assert np.allclose(shares, 1.0)
@@ -105,7 +126,8 @@ def test_exp1_learning_makes_hits_fall(seed, tmp_path):
     for the three seeds; opt in with ``-m slow``)."""
     spec = load_graph(graph_path("exp1"))
     spec.metrics["window"] = 50_000
-    result = run_graph(spec, validate(spec), RunSettings(steps=400_000, seed=seed,
-                                                         out=tmp_path, progress=False))
+    result = run_graph(
+        spec, validate(spec), RunSettings(steps=400_000, seed=seed, out=tmp_path, progress=False)
+    )
     hits = result.metrics["hit_onsets"]
     assert hits.iloc[-1] < 0.75 * hits.iloc[0], hits.tolist()

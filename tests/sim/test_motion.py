@@ -133,3 +133,12 @@ def test_random_start_is_free_and_drawn_from_the_rng(robot):
         assert world.free(env.pose[0], env.pose[1], robot.radius)
     env.close()
     assert poses[0] == poses[1] != poses[2]
+
+
+def test_supervisor_marks_turning_in_place_as_spinning_and_driving_as_not(env_for, robot):
+    env = env_for(make_world())
+    drive(env, 10, -10, 20)
+    drive(env, 10, 10, 20)
+    spinning = env.ground_truth()["spinning"]
+    assert spinning[1:20].all()
+    assert not spinning[21:].any()
