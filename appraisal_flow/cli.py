@@ -274,6 +274,10 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("world", metavar="NAME|FILE")
     show.add_argument("-o", "--output", default="map.png")
     show.set_defaults(func=cmd_world_show)
+
+    from appraisal_flow.sweep import add_sweep_commands
+
+    add_sweep_commands(sub)
     return parser
 
 

@@ -20,7 +20,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from appraisal_flow.core.spec import GraphSpec
 
@@ -59,6 +58,8 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
 
 def write_trace(path: Path, series: dict[str, np.ndarray], steps: int) -> None:
     """A flat table: ``step`` then one column per scalar, ``name[i]`` per vector element."""
+    import pandas as pd  # only runs write traces; keeps ``validate`` and ``blocks`` quick
+
     columns: dict[str, Any] = {"step": np.arange(steps)}
     for name, values in series.items():
         values = np.asarray(values)[:steps]

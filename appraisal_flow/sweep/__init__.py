@@ -1,0 +1,275 @@
+"""Sweeps: one graph over seeds and param values, run in parallel, summarised in tables and plots.
+
+    appraisal-flow sweep GRAPH_OR_SWEEP_FILE --seeds 0-9 --set block.param=v1,v2 --steps N
+                         [--world W] [--executor local|ray] [--workers K] [--address ADDR]
+                         --out DIR
+    appraisal-flow sweep-report DIR
+
+Each member is an ordinary run (``run_graph``) into ``DIR/runs/<member>/``. Running the same
+sweep into the same DIR again skips the members already completed with the same graph and
+settings, and redoes the failed or interrupted ones. See docs/sweeps.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import signal
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from appraisal_flow import rundir
+from appraisal_flow.core.errors import Problem, UserError
+from appraisal_flow.sweep.execute import Tally, Task, read_json, run_local, run_ray
+from appraisal_flow.sweep.spec import (
+    HERE,
+    Sweep,
+    build_graph,
+    combine,
+    is_sweep_file,
+    load_sweep,
+    parse_seeds,
+    parse_set_values,
+    resolve_target,
+)
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+DEFAULT_STEPS = 1000
+
+__all__ = ["Sweep", "add_sweep_commands", "load_sweep", "main", "run_sweep"]
+
+
+def run_sweep(
+    sweep: Sweep,
+    executor: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    quiet: bool = False,
+    band: str = "sd",
+) -> int:
+    """Run every member not yet completed, then write the report. 0 all completed, else 1."""
+    name = sweep.name or sweep.graph.stem
+    out = sweep.out or Path("sweeps") / name
+    expected = _expected(sweep)
+    members = sweep.members()
+    out.mkdir(parents=True, exist_ok=True)
+    rundir.write_json(out / "sweep.json", sweep.to_dict())
+    tasks = []
+    for member in members:
+        run = out / "runs" / member.id
+        if not _completed(
+            run, {**expected[member.variant], "seed": member.seed, "steps": sweep.steps}
+        ):
+            shutil.rmtree(run, ignore_errors=True)  # a stale, failed or interrupted run
+            tasks.append(
+                Task(
+                    member.id,
+                    str(sweep.graph.resolve()),
+                    member.overrides,
+                    member.seed,
+                    sweep.steps,
+                    sweep.world,
+                    str(run),
+                )
+            )
+        run.mkdir(parents=True, exist_ok=True)
+        rundir.write_json(
+            run / "member.json",
+            {
+                "id": member.id,
+                "variant": member.variant,
+                "overrides": member.overrides,
+                "seed": member.seed,
+            },
+        )
+    workers = workers or os.cpu_count() or 1
+    print(
+        f"{name}: {len(members)} members ({len(sweep.variants)} variant(s) x "
+        f"{len(sweep.seeds)} seed(s)), {len(members) - len(tasks)} already completed, "
+        f"{len(tasks)} to run ({executor}, {workers} workers) -> {out}"
+    )
+
+    interrupted = False
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        with _progress(len(tasks), quiet) as tally:
+            if executor == "ray":
+                run_ray(tasks, workers, address, tally)
+            elif tasks:
+                run_local(tasks, workers, tally)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    from appraisal_flow.sweep.report import describe, write_report  # pandas, matplotlib
+
+    summary = write_report(out, band)
+    print(describe(summary, out))
+    if interrupted:
+        print("interrupted: run the same command again to resume", file=sys.stderr)
+    return EXIT_OK if not interrupted and (summary["status"] == "completed").all() else EXIT_FAILED
+
+
+def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
+    """Validate every variant before anything runs; what a completed member's run.json holds."""
+    problems: list[Problem] = []
+    expected = {}
+    for variant in sweep.variants:
+        try:
+            spec, graph = build_graph(sweep.graph, variant)
+        except UserError as exc:
+            problems += [p for p in exc.problems if p not in problems]
+            continue
+        world = sweep.world or spec.world
+        if graph.environment and world is None:
+            problems.append(
+                Problem(
+                    HERE,
+                    f"{sweep.graph}: the graph uses simulator blocks but "
+                    "names no world: add 'world:' or pass --world",
+                )
+            )
+        expected[variant.label] = {
+            "graph_hash": rundir.graph_hash(spec),
+            "world": world if graph.environment else None,
+        }
+    if problems:
+        raise UserError(problems)
+    worlds = {e["world"] for e in expected.values() if e["world"] is not None}
+    if worlds:
+        from appraisal_flow.sim.world import load_world
+
+        for world in worlds:
+            load_world(world)  # a bad world file is bad input, found before any member runs
+    return expected
+
+
+def _completed(run: Path, expected: dict[str, Any]) -> bool:
+    info = read_json(run / "run.json")
+    return info.get("status") == "completed" and all(info.get(k) == v for k, v in expected.items())
+
+
+@contextmanager
+def _progress(total: int, quiet: bool) -> Iterator[Tally]:
+    """A rich bar over members: done / running / failed and the aggregate steps/s."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    columns = (
+        TextColumn("[bold]members"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total} done"),
+        TextColumn("{task.fields[running]} running"),
+        TextColumn("{task.fields[failed]} failed"),
+        TextColumn("{task.fields[rate]:,.0f} steps/s"),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, disable=quiet) as bar:
+        task = bar.add_task("sweep", total=total, running=0, failed=0, rate=0.0)
+
+        def update(tally: Tally) -> None:
+            bar.update(
+                task,
+                completed=tally.done,
+                running=tally.running,
+                failed=tally.failed,
+                rate=tally.rate,
+            )
+
+        yield Tally(total, update)
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt
+
+
+# -- command line ---------------------------------------------------------------------------
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    cli_grid = parse_set_values(args.set)
+    target = resolve_target(args.target)
+    if is_sweep_file(target):
+        sweep = load_sweep(target, cli_grid)
+    else:
+        sweep = Sweep(target, DEFAULT_STEPS, [0], combine([], cli_grid))
+    if args.steps is not None:
+        if args.steps < 1:
+            raise UserError(Problem(HERE, f"--steps must be >= 1, got {args.steps}"))
+        sweep.steps = args.steps
+    if args.seeds is not None:
+        try:
+            sweep.seeds = parse_seeds(args.seeds)
+        except ValueError as exc:
+            raise UserError(Problem(HERE, f"--seeds: {exc}")) from None
+    if args.workers is not None and args.workers < 1:
+        raise UserError(Problem(HERE, f"--workers must be >= 1, got {args.workers}"))
+    if args.address and args.executor != "ray":
+        raise UserError(Problem(HERE, "--address names a Ray cluster: use it with --executor ray"))
+    sweep.world = args.world or sweep.world
+    sweep.out = args.out or sweep.out
+    return run_sweep(sweep, args.executor, args.workers, args.address, args.quiet, args.band)
+
+
+def cmd_sweep_report(args: argparse.Namespace) -> int:
+    from appraisal_flow.sweep.report import describe, write_report
+
+    summary = write_report(args.directory, args.band)
+    print(describe(summary, args.directory))
+    return EXIT_OK
+
+
+def add_sweep_commands(subparsers: Any) -> None:
+    """Add ``sweep`` and ``sweep-report`` to the CLI's argparse subparsers."""
+    p = subparsers.add_parser("sweep", help="run a graph over seeds and param values in parallel")
+    p.add_argument(
+        "target",
+        metavar="GRAPH_OR_SWEEP_FILE",
+        help="a graph (file or bundled name) or a sweep file (graphs/sweeps/*.yaml)",
+    )
+    p.add_argument("--seeds", metavar="SEEDS", help="0-9, or 0,3,7 (default: 0)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="BLOCK.PARAM=V1,V2",
+        help="a grid axis: commas separate values, a YAML list [1,2] is one value",
+    )
+    p.add_argument("--steps", type=int, help=f"steps per member (default {DEFAULT_STEPS})")
+    p.add_argument("--world", metavar="NAME|FILE", help="overrides the graph's world")
+    p.add_argument("--executor", choices=["local", "ray"], default="local")
+    p.add_argument("--workers", type=int, metavar="K", help="parallel members (default: cores)")
+    p.add_argument("--address", metavar="ADDR", help="an existing Ray cluster (--executor ray)")
+    p.add_argument("--out", type=Path, metavar="DIR", help="default: sweeps/<graph or sweep>")
+    p.add_argument(
+        "--band",
+        choices=["sd", "minmax"],
+        default="sd",
+        help="plot band: mean +- 1 sd (default) or min to max over seeds",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)
+
+    p = subparsers.add_parser("sweep-report", help="rebuild a sweep's tables and plots from DIR")
+    p.add_argument("directory", type=Path, metavar="DIR")
+    p.add_argument("--band", choices=["sd", "minmax"], default="sd")
+    p.set_defaults(func=cmd_sweep_report)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``sweep`` and ``sweep-report`` on their own, with the CLI's exit codes."""
+    parser = argparse.ArgumentParser(prog="appraisal-flow")
+    add_sweep_commands(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except UserError as exc:
+        for problem in exc.problems:
+            print(problem, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_FAILED

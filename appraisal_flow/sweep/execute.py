@@ -1,0 +1,293 @@
+"""Executors: run members in parallel, one member per process task, and report as they end.
+
+``local`` uses a process pool with the ``spawn`` start method (PyBullet is not fork-safe once
+connected); ``ray`` sends one Ray task per member to a local or existing Ray cluster. Either
+way a member is exactly ``run_graph`` into its own run directory, so its results are the
+same bit for bit as ``appraisal-flow run`` with the same seed and overrides.
+
+A member failing in its own code (a block raising) is marked failed and not retried; a
+member whose worker process dies is retried up to ``RETRIES`` times.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import signal
+import sys
+import time
+import traceback
+from collections import Counter
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from appraisal_flow import rundir
+from appraisal_flow.core.errors import Problem, UserError
+from appraisal_flow.sweep.spec import HERE, Variant, build_graph
+
+RETRIES = 2  # extra attempts for a member whose worker died
+# One thread per member: BLAS pools of parallel members would fight over the cores (on 2
+# cores, exp1 runs 2x slower with them). A user's own setting wins.
+SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs to run one member (plain data: it crosses process boundaries)."""
+
+    member: str
+    graph: str
+    overrides: dict[str, Any]
+    seed: int
+    steps: int
+    world: str | None
+    out: str
+
+
+def run_member(task: Task) -> dict[str, Any]:
+    """Run one member here; a failure of the member's own is returned, not raised."""
+    from appraisal_flow.run import RunSettings, run_graph
+
+    out = Path(task.out)
+    try:
+        spec, graph = build_graph(Path(task.graph), Variant(task.member, task.overrides))
+        settings = RunSettings(
+            steps=task.steps, seed=task.seed, world=task.world, out=out, progress=False
+        )
+        result = run_graph(spec, graph, settings)
+    except Exception as exc:  # bad input seen only here (a world file) or a bug: the member failed
+        error = (
+            str(exc)
+            if isinstance(exc, UserError)
+            else (f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
+        )
+        return mark_ended(task, "failed", error)
+    return {"member": task.member, "status": result.status, "steps": result.steps_done}
+
+
+def mark_ended(task: Task, status: str, error: str = "") -> dict[str, Any]:
+    """Record a member that ended before or outside ``run_graph`` (its run.json says
+    running, or is missing): failed with ``error``, or interrupted."""
+    out = Path(task.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "run.json"
+    info = read_json(path)
+    if info.get("status") in (None, "running"):
+        info.update(
+            seed=task.seed,
+            steps=task.steps,
+            status=status,
+            steps_done=info.get("steps_done", 0),
+            **({"error": error} if error else {}),
+        )
+        rundir.write_json(path, info)
+    return {"member": task.member, "status": status, "steps": 0}
+
+
+@dataclass
+class Tally:
+    """Counts for the progress bar: done / running / failed and aggregate steps/s."""
+
+    total: int
+    on_change: Callable[[Tally], None] = lambda tally: None
+    done: int = 0
+    failed: int = 0
+    running: int = 0
+    steps: int = 0
+    start: float = field(default_factory=time.perf_counter)
+
+    def finished(self, result: dict[str, Any]) -> None:
+        if result["status"] == "cancelled":  # never started: the sweep was stopped
+            return
+        self.done += 1
+        self.failed += result["status"] != "completed"
+        self.steps += result.get("steps", 0)
+        self.on_change(self)
+
+    def set_running(self, n: int) -> None:
+        if n != self.running:
+            self.running = n
+            self.on_change(self)
+
+    @property
+    def rate(self) -> float:
+        return self.steps / max(time.perf_counter() - self.start, 1e-9)
+
+
+# -- local ---------------------------------------------------------------------------------
+
+_stop: Any = None  # in a worker: the sweep's stop event
+
+
+def run_local(tasks: list[Task], workers: int, tally: Tally) -> None:
+    """Run tasks in a pool of ``spawn``ed processes; Ctrl-C interrupts running members."""
+    context = multiprocessing.get_context("spawn")
+    stop = context.Event()
+    todo, tries = list(tasks), Counter()
+    with _environ(SINGLE_THREAD):  # what spawned workers start with
+        _run_pools(todo, tries, workers, context, stop, tally)
+
+
+def _run_pools(todo, tries, workers, context, stop, tally) -> None:
+    """Pools until every task has ended; a broken pool (a dead worker) is replaced."""
+    while todo:
+        pool = ProcessPoolExecutor(
+            min(workers, len(todo)), mp_context=context, initializer=_init_worker, initargs=(stop,)
+        )
+        futures = {pool.submit(_local_member, task): task for task in todo}
+        todo, pending = [], set(futures)
+        try:
+            while pending:
+                done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                for future in done:
+                    task = futures[future]
+                    try:
+                        tally.finished(future.result())
+                    except CancelledError:
+                        continue
+                    except BrokenProcessPool:  # a worker died (killed, crashed in C code)
+                        tries[task.member] += 1
+                        if tries[task.member] <= RETRIES:
+                            todo.append(task)
+                        else:
+                            tally.finished(mark_ended(task, "failed", "the worker process died"))
+                tally.set_running(min(len(pending), workers))
+        except KeyboardInterrupt:
+            stop.set()
+            for future in futures:
+                future.cancel()
+            _interrupt(pool)
+            pool.shutdown(wait=True)  # running members write their interrupted directories
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+@contextmanager
+def _environ(values: dict[str, str]) -> Iterator[None]:
+    added = {k: v for k, v in values.items() if k not in os.environ}
+    os.environ.update(added)
+    try:
+        yield
+    finally:
+        for key in added:
+            os.environ.pop(key, None)
+
+
+def _init_worker(stop) -> None:
+    global _stop
+    _stop = stop
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # an idle worker must not die on Ctrl-C
+
+
+def _local_member(task: Task) -> dict[str, Any]:
+    if _stop is not None and _stop.is_set():
+        return {"member": task.member, "status": "cancelled"}
+    signal.signal(signal.SIGINT, _interrupt_once)
+    signal.signal(signal.SIGTERM, _interrupt_once)
+    try:
+        return run_member(task)
+    except KeyboardInterrupt:  # before or after run_graph's own handling
+        return mark_ended(task, "interrupted")
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _interrupt_once(signum, frame):
+    """The first signal interrupts the run; a second must not break its final writes."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise KeyboardInterrupt
+
+
+def _interrupt(pool: ProcessPoolExecutor) -> None:
+    """Pass Ctrl-C on to the workers (a SIGTERM to this process alone reaches no worker)."""
+    for process in list(getattr(pool, "_processes", {}).values()):
+        try:
+            os.kill(process.pid, signal.SIGINT)
+        except (OSError, AttributeError):
+            pass
+
+
+# -- ray -----------------------------------------------------------------------------------
+
+
+def start_ray(workers: int, address: str | None = None) -> None:
+    """Join the cluster at ``address``, or start a local Ray of ``workers`` CPUs whose
+    workers see this process's import path (so custom blocks named by import path load)."""
+    import ray
+
+    env = {k: os.environ.get(k, v) for k, v in SINGLE_THREAD.items()}
+    if address:
+        ray.init(
+            address=address,
+            logging_level="ERROR",
+            log_to_driver=False,
+            runtime_env={"env_vars": env},
+        )
+        return
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, sys.path))
+    ray.init(
+        num_cpus=workers,
+        include_dashboard=False,
+        logging_level="ERROR",
+        log_to_driver=False,
+        runtime_env={"env_vars": env},
+    )
+
+
+def run_ray(tasks: list[Task], workers: int, address: str | None, tally: Tally) -> None:
+    """One Ray task per member; results stream back as members end (``ray.wait``)."""
+    try:
+        import ray
+        from ray.exceptions import RayError, RayTaskError
+    except ImportError:
+        raise UserError(
+            Problem(HERE, "--executor ray needs Ray: pip install 'appraisal-flow[ray]'")
+        ) from None
+    started = not ray.is_initialized()  # else: reuse the Ray the caller started
+    if started:
+        start_ray(workers, address)
+    remote = ray.remote(num_cpus=1, max_retries=RETRIES)(run_member)
+    capacity = max(1, int(ray.cluster_resources().get("CPU", workers)))
+    refs = {remote.remote(task): task for task in tasks}
+    tries = Counter()
+    try:
+        while refs:
+            done, _ = ray.wait(list(refs), num_returns=1, timeout=0.5)
+            for ref in done:
+                task = refs.pop(ref)
+                try:
+                    tally.finished(ray.get(ref))
+                except RayTaskError as exc:  # raised in our own code: not a worker death
+                    tally.finished(mark_ended(task, "failed", str(exc)))
+                except RayError as exc:  # the worker or its node died, after Ray's own retries
+                    tries[task.member] += 1
+                    if tries[task.member] <= RETRIES:
+                        refs[remote.remote(task)] = task
+                    else:
+                        tally.finished(mark_ended(task, "failed", f"the worker died: {exc}"))
+            tally.set_running(min(len(refs), capacity))
+    except KeyboardInterrupt:
+        for ref in refs:
+            ray.cancel(ref)  # a running member gets KeyboardInterrupt: an interrupted directory
+        ray.wait(list(refs), num_returns=len(refs), timeout=30)
+        raise
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON file's content, or ``{}`` when it is missing or unreadable."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}

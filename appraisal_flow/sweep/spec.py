@@ -1,0 +1,378 @@
+"""What a sweep runs: one graph over seeds and param variants, from a file or the command line.
+
+A sweep file (``graphs/sweeps/*.yaml``)::
+
+    graph: ../exp1_reflex_association.yaml   # a bundled name, or a path relative to this file
+    world: arena                             # optional; else the graph's own world
+    steps: 1000000
+    seeds: 0-9                               # or [0, 1, 2], or "0-4,8"
+    grid:                                    # optional: the cartesian product of these lists
+      selector.threshold: [25, 50, 100]
+    variants:                                # optional: named sets of overrides
+      - {name: deaf, set: {hits.level: 1023}}
+    out: sweeps/fig3                         # optional; relative to the working directory
+
+Members are (variants x grid points) x seeds. A member's id is readable and stable:
+``selector.threshold=50-s3`` (a short hash is added when the label had to be cleaned).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.spec import GraphSpec, load_graph
+from appraisal_flow.core.validate import Graph, validate
+from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml
+from appraisal_flow.data import bundled, data_dir
+
+COMMAND_LINE = "<command line>"
+HERE = Location(COMMAND_LINE)
+SAFE = re.compile(r"[^A-Za-z0-9._=,+-]")
+
+
+# -- the sweep file schema ----------------------------------------------------------
+
+
+class VariantModel(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(min_length=1, description="the variant's label in tables and plots")
+    set: dict[str, Any] = Field(default_factory=dict, description="block.param -> value")
+
+
+class SweepFile(BaseModel):
+    """The keys of a sweep file; unknown keys are errors."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    graph: str = Field(description="a bundled graph name or a path relative to the sweep file")
+    description: str = ""
+    world: str | None = None
+    steps: int = Field(ge=1)
+    seeds: list[int] = Field(default_factory=lambda: [0])
+    grid: dict[str, list[Any]] = Field(default_factory=dict)
+    variants: list[VariantModel] = Field(default_factory=list)
+    out: str | None = None
+
+    @field_validator("seeds", mode="before")
+    @classmethod
+    def _seeds(cls, value: Any) -> list[int]:
+        return parse_seeds(value)
+
+    @field_validator("grid")
+    @classmethod
+    def _grid(cls, value: dict[str, list[Any]]) -> dict[str, list[Any]]:
+        for key, values in value.items():
+            if not values:
+                raise ValueError(f"grid {key!r} lists no values")
+        return value
+
+
+# -- the resolved sweep ---------------------------------------------------------------
+
+
+@dataclass
+class Variant:
+    """One set of overrides; ``where`` says where each override was written."""
+
+    label: str
+    overrides: dict[str, Any]
+    where: dict[str, Location] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Member:
+    id: str
+    variant: str
+    overrides: dict[str, Any]
+    seed: int
+
+
+@dataclass
+class Sweep:
+    graph: Path
+    steps: int
+    seeds: list[int]
+    variants: list[Variant]
+    world: str | None = None
+    out: Path | None = None
+    source: str = COMMAND_LINE
+    name: str = ""  # the sweep file's stem or the graph's: the default DIR is sweeps/<name>
+
+    def members(self) -> list[Member]:
+        members = [
+            Member(member_id(v, s), v.label, v.overrides, s)
+            for v in self.variants
+            for s in self.seeds
+        ]
+        ids = [m.id for m in members]
+        twice = sorted({i for i in ids if ids.count(i) > 1})
+        if twice:
+            raise UserError(
+                Problem(
+                    Location(self.source),
+                    f"members repeat: {', '.join(twice)} "
+                    "(a grid or variant lists the same overrides twice)",
+                )
+            )
+        return members
+
+    def to_dict(self) -> dict[str, Any]:
+        """What ``sweep.json`` records: the definition and its members."""
+        return {
+            "graph": str(self.graph),
+            "world": self.world,
+            "steps": self.steps,
+            "seeds": self.seeds,
+            "source": self.source,
+            "variants": [{"label": v.label, "overrides": v.overrides} for v in self.variants],
+            "members": [
+                {"id": m.id, "variant": m.variant, "overrides": m.overrides, "seed": m.seed}
+                for m in self.members()
+            ],
+        }
+
+
+def member_id(variant: Variant, seed: int) -> str:
+    """``label-sSEED``, the label cleaned for a folder name (plus a hash if it was changed)."""
+    label = SAFE.sub("_", variant.label)
+    if label != variant.label or len(label) > 80:
+        digest = hashlib.sha1(json.dumps(variant.overrides, sort_keys=True, default=str).encode())
+        label = f"{label[:60]}-{digest.hexdigest()[:8]}"
+    return f"{label}-s{seed}"
+
+
+def build_graph(graph_file: Path, variant: Variant) -> tuple[GraphSpec, Graph]:
+    """Load the graph, apply the variant's overrides, validate: what one member runs."""
+    spec = load_graph(graph_file)
+    for key, value in variant.overrides.items():
+        spec.set_param(key, value, variant.where.get(key, HERE))
+    return spec, validate(spec)
+
+
+# -- parsing values ---------------------------------------------------------------------
+
+
+def parse_seeds(value: Any) -> list[int]:
+    """``3``, ``[0, 1, 2]``, ``"0-9"`` or ``"0-4,8"`` to a list of distinct seeds >= 0."""
+    if isinstance(value, str):
+        seeds = []
+        for part in value.split(","):
+            low, sep, high = part.strip().partition("-")
+            if not (low.isdigit() and (not sep or high.isdigit())):
+                raise ValueError(f"seeds {value!r}: expected a range like 0-9 or a list 0,3,7")
+            seeds += range(int(low), int(high if sep else low) + 1)
+    elif isinstance(value, int) and not isinstance(value, bool):
+        seeds = [value]
+    elif isinstance(value, list):
+        seeds = list(value)
+    else:
+        raise ValueError(
+            f"seeds must be a list of whole numbers or a range like 0-9, got {value!r}"
+        )
+    if not seeds:
+        raise ValueError(f"seeds {value!r} names no seed")
+    for seed in seeds:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ValueError(f"seed {seed!r} must be a whole number >= 0")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds {value!r} repeat a seed")
+    return seeds
+
+
+def parse_set_values(items: list[str]) -> dict[str, list[Any]]:
+    """``--set block.param=v1,v2`` to grid axes; a YAML list ``[1,2]`` stays one value."""
+    grid: dict[str, list[Any]] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not re.fullmatch(r"[A-Za-z_][\w.]*\.[A-Za-z_]\w*", key):
+            raise UserError(Problem(HERE, f"--set {item!r}: expected block.param=value[,value...]"))
+        if key in grid:
+            raise UserError(
+                Problem(
+                    HERE, f"--set {key} is given twice: list its values once, separated by commas"
+                )
+            )
+        values = []
+        for piece in split_values(text):
+            if not piece.strip():
+                raise UserError(Problem(HERE, f"--set {item!r}: an empty value"))
+            try:
+                values.append(yaml.safe_load(piece))
+            except yaml.YAMLError:
+                raise UserError(Problem(HERE, f"--set {item!r}: cannot read {piece!r}")) from None
+        grid[key] = values
+    return grid
+
+
+def split_values(text: str) -> list[str]:
+    """Split at commas outside brackets, braces and quotes."""
+    pieces, depth, quote, start = [], 0, "", 0
+    for i, char in enumerate(text):
+        if quote:
+            quote = "" if char == quote else quote
+        elif char in "'\"":
+            quote = char
+        elif char in "[{":
+            depth += 1
+        elif char in "]}":
+            depth -= 1
+        elif char == "," and depth == 0:
+            pieces.append(text[start:i])
+            start = i + 1
+    return [*pieces, text[start:]]
+
+
+# -- loading ----------------------------------------------------------------------------
+
+
+def is_sweep_file(path: Path) -> bool:
+    """A YAML file whose top level has ``graph:`` and ``seeds:``, ``grid:`` or ``variants:``."""
+    if path.suffix not in (".yaml", ".yml") or not path.is_file():
+        return False
+    data = load_yaml(path)
+    return (
+        isinstance(data, dict)
+        and "graph" in data
+        and bool({"seeds", "grid", "variants"} & set(data))
+    )
+
+
+def resolve_target(name: str) -> Path:
+    """A file path, or the name of a bundled graph or sweep (``demo``, ``sweeps/fig3``)."""
+    if Path(name).is_file():
+        return Path(name)
+    for found in (bundled(name, "graphs"), bundled(f"sweeps/{name}", "graphs")):
+        if found is not None:
+            return found
+    root = data_dir("graphs")
+    names = sorted(p.stem for p in root.glob("*.yaml"))
+    sweeps = sorted(f"sweeps/{p.stem}" for p in root.glob("sweeps/*.yaml"))
+    raise UserError(
+        Problem(
+            Location(name),
+            f"no graph or sweep file {name!r} (bundled: {', '.join(names + sweeps)})",
+        )
+    )
+
+
+def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Sweep:
+    """Read and check a sweep file; ``cli_grid`` (from ``--set``) adds or replaces grid axes."""
+    data = load_yaml(path)
+    file = str(path)
+    if not isinstance(data, YamlMap):
+        raise UserError(
+            Problem(
+                Location(file, 1, 1), "a sweep file must be a mapping with graph, steps and seeds"
+            )
+        )
+    try:
+        model = SweepFile.model_validate(dict(data))
+    except ValidationError as exc:
+        raise UserError([_problem(data, error, file) for error in exc.errors()]) from None
+    graph = _graph_file(path, model.graph, data.value_at("graph"))
+    named = [
+        Variant(v.name, dict(v.set), _locations(data["variants"][i].get("set")))
+        for i, v in enumerate(model.variants)
+    ]
+    grid = {**model.grid, **(cli_grid or {})}
+    where = _locations(data.get("grid"))
+    _check_keys(named, grid, where, data)
+    out = Path(model.out) if model.out else None
+    variants = combine(named, grid, where)
+    return Sweep(graph, model.steps, model.seeds, variants, model.world, out, file, path.stem)
+
+
+def combine(
+    named: list[Variant], grid: dict[str, list[Any]], where: dict[str, Location] | None = None
+) -> list[Variant]:
+    """Each named variant (or none) with each point of the grid's cartesian product."""
+    where = where or {}
+    variants = []
+    for base in named or [Variant("", {})]:
+        for point in itertools.product(*grid.values()):
+            values = dict(zip(grid, point))
+            parts = [base.label] if base.label else []
+            parts += [f"{k}={_text(v)}" for k, v in values.items()]
+            variants.append(
+                Variant(
+                    ",".join(parts) or "base",
+                    {**base.overrides, **values},
+                    {**base.where, **{k: where.get(k, HERE) for k in values}},
+                )
+            )
+    return variants
+
+
+def _graph_file(sweep_file: Path, graph: str, where: Location) -> Path:
+    candidate = sweep_file.parent / graph
+    if candidate.is_file():
+        return candidate
+    found = bundled(graph, "graphs")
+    if found is None:
+        raise UserError(
+            Problem(
+                where,
+                f"graph {graph!r}: no such file beside the sweep file, "
+                "and no bundled graph of that name",
+            )
+        )
+    return found
+
+
+def _check_keys(named, grid, where, data) -> None:
+    problems = []
+    names = [v.label for v in named]
+    for i, v in enumerate(named):
+        if v.label in names[:i]:
+            problems.append(
+                Problem(data["variants"].at(i), f"variant name {v.label!r} is used twice")
+            )
+        for key in v.overrides:
+            if "." not in key:
+                problems.append(Problem(v.where.get(key, HERE), f"{key!r}: expected block.param"))
+    for key in grid:
+        if "." not in key:
+            problems.append(Problem(where.get(key, HERE), f"grid {key!r}: expected block.param"))
+    if problems:
+        raise UserError(problems)
+
+
+def _locations(mapping: Any) -> dict[str, Location]:
+    return {k: mapping.value_at(k) for k in mapping} if isinstance(mapping, YamlMap) else {}
+
+
+def _problem(data: YamlMap, error: dict[str, Any], file: str) -> Problem:
+    """A pydantic error at the line and column of the key or value it is about."""
+    node: Any = data
+    where = data.where
+    for key in error["loc"]:
+        if isinstance(node, YamlMap) and key in node:
+            where = node.at(key) if error["type"] == "extra_forbidden" else node.value_at(key)
+            node = node[key]
+        elif isinstance(node, YamlList) and isinstance(key, int) and key < len(node):
+            where, node = node.at(key), node[key]
+    path = ".".join(str(k) for k in error["loc"])
+    message = error["msg"].removeprefix("Value error, ")
+    if error["type"] == "extra_forbidden":
+        message = f"unknown key {path!r} (known: {', '.join(SweepFile.model_fields)})"
+    elif error["type"] == "missing":
+        message = f"missing key {path!r}"
+    else:
+        message = f"{path}: {message}"
+    return Problem(where if where.file == file else Location(file, 1, 1), message)
+
+
+def _text(value: Any) -> str:
+    return value if isinstance(value, str) else json.dumps(value, default=str)

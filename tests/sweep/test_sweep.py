@@ -1,0 +1,338 @@
+"""Sweeps on the local executor: outputs, failure isolation, resume, Ctrl-C, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from appraisal_flow.core.errors import UserError
+from appraisal_flow.sweep.spec import load_sweep, parse_seeds, parse_set_values
+
+ROOT = Path(__file__).resolve().parents[2]
+SWEEP_MAIN = "import sys; from appraisal_flow.sweep import main; sys.exit(main(sys.argv[1:]))"
+
+
+def cli(*args, env=None, **kwargs):
+    return subprocess.run(
+        [sys.executable, "-c", SWEEP_MAIN, *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        **kwargs,
+    )
+
+
+def status(out: Path, member: str) -> str:
+    return json.loads((out / "runs" / member / "run.json").read_text())["status"]
+
+
+def test_a_sweep_writes_every_members_run_summary_windows_and_band_plots(tmp_path, sweep):
+    out = tmp_path / "sw"
+    code = sweep(
+        "sweep",
+        "demo",
+        "--seeds",
+        "0-1",
+        "--set",
+        "leak.k=0.5,0.9",
+        "--steps",
+        200,
+        "--workers",
+        2,
+        "--out",
+        out,
+        "--quiet",
+    )
+    assert code == 0
+    summary = pd.read_csv(out / "summary.csv")
+    assert sorted(summary["member"]) == [
+        "leak.k=0.5-s0",
+        "leak.k=0.5-s1",
+        "leak.k=0.9-s0",
+        "leak.k=0.9-s1",
+    ]
+    assert (summary["status"] == "completed").all() and (summary["steps_done"] == 200).all()
+    assert {"leak.k", "seed", "wall_time_s", "steps_per_s", "final_level"} <= set(summary)
+    fast = summary[summary["leak.k"] == 0.9]["final_level"]
+    slow = summary[summary["leak.k"] == 0.5]["final_level"]
+    assert fast.min() > slow.max()  # the override reached the graph
+    windows = pd.read_parquet(out / "windows.parquet")
+    assert len(windows) == 4 * 20  # window 10, 200 steps
+    assert {"member", "variant", "leak.k", "seed", "window", "level"} <= set(windows)
+    for member in summary["member"]:
+        run = out / "runs" / member
+        assert {"run.json", "graph.yaml", "metrics.csv", "trace.parquet", "state.npz"} <= {
+            p.name for p in run.iterdir()
+        }
+    assert (out / "plots" / "level.png").is_file() and (out / "plots" / "full_share.png").is_file()
+    definition = json.loads((out / "sweep.json").read_text())
+    assert definition["steps"] == 200 and len(definition["members"]) == 4
+
+
+def test_the_bundled_demo_sweep_file_runs_and_sweep_report_rebuilds_its_outputs(tmp_path, sweep):
+    out = tmp_path / "demo"
+    assert sweep("sweep", "sweeps/demo", "--out", out, "--quiet") == 0
+    before = pd.read_csv(out / "summary.csv")
+    assert len(before) == 6  # 2 variants x 3 seeds
+    for name in ("summary.csv", "windows.parquet"):
+        (out / name).unlink()
+    for plot in (out / "plots").iterdir():
+        plot.unlink()
+    assert sweep("sweep-report", out) == 0
+    pd.testing.assert_frame_equal(pd.read_csv(out / "summary.csv"), before)
+    assert len(pd.read_parquet(out / "windows.parquet")) == 6 * 30
+    assert (out / "plots" / "level.png").is_file()
+
+
+def test_a_failing_member_is_marked_failed_and_the_others_complete(tmp_path, sweep, noisy):
+    out = tmp_path / "sw"
+    code = sweep(
+        "sweep",
+        noisy,
+        "--seeds",
+        "0-1",
+        "--set",
+        "boom.fail_at=-1,120",
+        "--steps",
+        300,
+        "--out",
+        out,
+        "--quiet",
+    )
+    assert code == 1
+    summary = pd.read_csv(out / "summary.csv").set_index("member")
+    failed = summary[summary["boom.fail_at"] == 120]
+    assert (failed["status"] == "failed").all()
+    assert failed["error"].str.contains("block 'boom' failed at step 120").all()
+    assert (failed["steps_done"] == 120).all()  # what ran before the failure is kept
+    fine = summary[summary["boom.fail_at"] == -1]
+    assert (fine["status"] == "completed").all() and (fine["steps_done"] == 300).all()
+    windows = pd.read_parquet(out / "windows.parquet")
+    assert set(windows["status"]) == {"completed", "failed"}
+
+
+def test_resume_skips_completed_members_and_redoes_failed_and_interrupted_ones(
+    tmp_path, sweep, noisy
+):
+    out = tmp_path / "sw"
+    args = (
+        "sweep",
+        noisy,
+        "--seeds",
+        "0-1",
+        "--set",
+        "boom.fail_at=-1,50",
+        "--steps",
+        100,
+        "--out",
+        out,
+        "--quiet",
+    )
+    assert sweep(*args) == 1
+    runs = out / "runs"
+    done, interrupted = runs / "boom.fail_at=-1-s0", runs / "boom.fail_at=-1-s1"
+    info = json.loads((interrupted / "run.json").read_text())
+    (interrupted / "run.json").write_text(json.dumps({**info, "status": "interrupted"}))
+    stamps = {p.name: (p / "run.json").stat().st_mtime_ns for p in runs.iterdir()}
+    time.sleep(0.05)
+
+    assert sweep(*args) == 1  # the failing members fail again
+    after = {p.name: (p / "run.json").stat().st_mtime_ns for p in runs.iterdir()}
+    assert after[done.name] == stamps[done.name]  # completed: skipped
+    assert after[interrupted.name] > stamps[interrupted.name]  # interrupted: redone
+    assert status(out, interrupted.name) == "completed"
+    assert all(after[n] > stamps[n] for n in ("boom.fail_at=50-s0", "boom.fail_at=50-s1"))
+
+    assert sweep(*args[:-5], "--steps", 120, "--out", out, "--quiet") == 1  # other settings
+    assert all(
+        status(out, p.name) != "completed"
+        or json.loads((p / "run.json").read_text())["steps"] == 120
+        for p in runs.iterdir()
+    )
+
+
+def test_a_member_whose_worker_process_dies_is_retried(tmp_path, sweep, noisy):
+    out, flag = tmp_path / "sw", tmp_path / "crashed-once"
+    code = sweep(
+        "sweep",
+        noisy,
+        "--seeds",
+        "0-1",
+        "--set",
+        "boom.fail_at=40",
+        "--set",
+        f"boom.crash_flag={flag}",
+        "--steps",
+        80,
+        "--out",
+        out,
+        "--quiet",
+    )
+    assert code == 0 and flag.exists()
+    assert (pd.read_csv(out / "summary.csv")["status"] == "completed").all()
+
+
+def test_ctrl_c_keeps_finished_members_writes_the_summary_and_the_sweep_resumes(
+    tmp_path, sweep, noisy, env
+):
+    out = tmp_path / "sw"
+    args = (
+        "sweep",
+        noisy,
+        "--seeds",
+        "0-3",
+        "--set",
+        "boom.sleep_s=0.002",
+        "--steps",
+        600,
+        "--workers",
+        2,
+        "--out",
+        out,
+        "--quiet",
+    )
+    process = subprocess.Popen(
+        [sys.executable, "-c", SWEEP_MAIN, *map(str, args)],
+        cwd=ROOT,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not any(
+        '"completed"' in p.read_text() for p in out.glob("runs/*/run.json")
+    ):
+        time.sleep(0.1)
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 1, stderr
+    assert "Traceback" not in stderr
+    summary = pd.read_csv(out / "summary.csv")
+    assert len(summary) == 4
+    finished = summary[summary["status"] == "completed"]["member"].tolist()
+    assert finished and set(summary["status"]) <= {"completed", "interrupted", "pending"}
+    stamps = {m: (out / "runs" / m / "run.json").stat().st_mtime_ns for m in finished}
+
+    assert sweep(*args) == 0
+    assert (pd.read_csv(out / "summary.csv")["status"] == "completed").all()
+    assert {m: (out / "runs" / m / "run.json").stat().st_mtime_ns for m in finished} == stamps
+
+
+# -- bad input -------------------------------------------------------------------------------
+
+BAD_FILES = {
+    "unknown_key": ("graph: demo\nsteps: 10\nseeds: 0-1\nsteeps: 3\n", 4, "unknown key 'steeps'"),
+    "steps_zero": ("graph: demo\nsteps: 0\nseeds: 0-1\n", 2, "steps"),
+    "bad_seeds": ("graph: demo\nsteps: 10\nseeds: a-b\n", 3, "seeds"),
+    "grid_not_list": ("graph: demo\nsteps: 10\nseeds: 0\ngrid:\n  leak.k: 0.5\n", 5, "grid.leak.k"),
+    "no_graph": ("graph: nowhere\nsteps: 10\nseeds: 0\n", 1, "nowhere"),
+    "unknown_block": ("graph: demo\nsteps: 10\nseeds: 0\ngrid:\n  leek.k: [1.0]\n", 5, "leek"),
+    "bad_param": (
+        "graph: demo\nsteps: 10\nseeds: 0\nvariants:\n  - name: a\n    set: {leak.k: fast}\n",
+        6,
+        "k",
+    ),
+    "variant_twice": (
+        "graph: demo\nsteps: 10\nseeds: 0\nvariants:\n  - {name: a}\n  - {name: a}\n",
+        6,
+        "used twice",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", BAD_FILES)
+def test_a_bad_sweep_file_is_reported_at_its_line_with_exit_2(tmp_path, sweep, capsys, name):
+    text, line, words = BAD_FILES[name]
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text)
+    assert sweep("sweep", path, "--out", tmp_path / "out", "--quiet") == 2
+    first = capsys.readouterr().err.splitlines()[0]
+    assert first.startswith(f"{path}:{line}:"), first
+    assert words in first
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--set", "leak.k"], "expected block.param=value"),
+        (["--set", "leak.k=0.5,"], "an empty value"),
+        (["--set", "nope.k=1"], "no block 'nope'"),
+        (["--set", "leak.k=fast,0.5"], "leak"),
+        (["--set", "leak.k=[1"], "cannot read"),
+        (["--seeds", "x"], "--seeds"),
+        (["--steps", "0"], "--steps"),
+        (["--workers", "0"], "--workers"),
+        (["--address", "auto"], "--executor ray"),
+    ],
+)
+def test_bad_arguments_exit_2_with_a_message(tmp_path, sweep, capsys, args, words):
+    assert sweep("sweep", "demo", *args, "--out", tmp_path / "out", "--quiet") == 2
+    err = capsys.readouterr().err
+    assert err.startswith("<command line>") and words in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_input_through_the_command_line_prints_no_traceback(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("graph: demo\nsteps: ten\nseeds: 0\n")
+    result = cli("sweep", path, "--out", tmp_path / "out")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.startswith(f"{path}:2:8: steps")
+    result = cli("sweep", "demo", "--set", "leak.k=fast", "--out", tmp_path / "out")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.startswith("<command line>")
+
+
+# -- values --------------------------------------------------------------------------------
+
+
+def test_commas_split_set_values_but_a_yaml_list_stays_one_value():
+    grid = parse_set_values(["a.k=1,2.5,x", "b.v=[1,2],[3, 4]", "c.m={p: 1, q: 2}"])
+    assert grid == {"a.k": [1, 2.5, "x"], "b.v": [[1, 2], [3, 4]], "c.m": [{"p": 1, "q": 2}]}
+    with pytest.raises(UserError):
+        parse_set_values(["a.k=1", "a.k=2"])
+
+
+def test_seeds_read_as_ranges_lists_or_one_seed():
+    assert parse_seeds("0-9") == list(range(10))
+    assert parse_seeds("0-2,7") == [0, 1, 2, 7]
+    assert parse_seeds([4, 1]) == [4, 1] and parse_seeds(3) == [3]
+    for bad in ("9-", [-1], "1,1", [], True):
+        with pytest.raises(ValueError):
+            parse_seeds(bad)
+
+
+def test_grid_and_variants_combine_into_readable_stable_member_ids(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        "graph: demo\nsteps: 10\nseeds: [0, 5]\n"
+        "variants:\n  - {name: weak, set: {drive.value: 0.5}}\n  - {name: strong}\n"
+        "grid:\n  leak.k: [0.5, 0.9]\n  full.level: [0.5]\n"
+    )
+    members = load_sweep(path).members()
+    assert len(members) == 2 * 2 * 2
+    assert members[0].id == "weak,leak.k=0.5,full.level=0.5-s0"
+    assert members[0].overrides == {"drive.value": 0.5, "leak.k": 0.5, "full.level": 0.5}
+    assert [m.id for m in load_sweep(path).members()] == [m.id for m in members]
+
+
+def test_the_bundled_fig3_sweep_is_the_first_model_at_threshold_50_over_10_seeds():
+    from appraisal_flow.sweep.spec import resolve_target
+
+    sweep = load_sweep(resolve_target("sweeps/fig3"))
+    assert sweep.graph.name == "exp1_reflex_association.yaml"
+    assert sweep.steps == 1_000_000 and sweep.seeds == list(range(10))
+    assert [v.overrides["selector.threshold"] for v in sweep.variants] == [50]
