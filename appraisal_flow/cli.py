@@ -206,6 +206,7 @@ def cmd_run(args) -> int:
         debug=args.debug,
         record=args.record or [],
         progress=not args.quiet,
+        initial_state=args.load_state,
     )
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
@@ -266,6 +267,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--gui", action="store_true", help="show the PyBullet window")
     p.add_argument("--debug", action="store_true", help="check every value against its port type")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--load-state",
+        type=Path,
+        metavar="STATE.NPZ",
+        help="start from the block state of an earlier run (its state.npz)",
+    )
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("world", help="worlds: show a top-down map")

@@ -40,6 +40,7 @@ class RunSettings:
     debug: bool = False
     record: list[str] = field(default_factory=list)
     progress: bool = True
+    initial_state: Path | None = None  # a state.npz to start the blocks from
 
 
 @dataclass
@@ -104,6 +105,8 @@ def _run(spec, graph, settings, env) -> RunResult:
     )
     runner = Runner(graph, env, record=record, debug=settings.debug)
     runner.reset(settings.seed)
+    if settings.initial_state is not None:
+        runner.load_state(_read_state(settings.initial_state, runner))
 
     out = rundir.new_run_dir(settings.out, spec, settings.seed)
     spec.dump(out / "graph.yaml")
@@ -158,6 +161,36 @@ def _run(spec, graph, settings, env) -> RunResult:
     rundir.write_json(out / "run.json", info)
     summary = _summary(spec, status, steps, wall, table, out, error)
     return RunResult(out, status, steps, wall, table, summary)
+
+
+def _read_state(path: Path, runner: Runner) -> dict[str, Any]:
+    """A run's ``state.npz``, checked against the graph's blocks, as a bad input if not."""
+    import numpy as np
+
+    where = Location(str(path))
+    try:
+        with np.load(path) as data:
+            state = {key: data[key] for key in data.files}
+    except (OSError, ValueError) as exc:
+        raise UserError(Problem(where, f"cannot read block state: {exc}")) from None
+    expected = runner.state_dict()
+    problems = [
+        Problem(where, f"state {key!r}: no such block state in this graph")
+        for key in state
+        if key not in expected
+    ]
+    problems += [
+        Problem(
+            where,
+            f"state {key!r}: shape {state[key].shape}, the graph's block "
+            f"holds {expected[key].shape}",
+        )
+        for key in state
+        if key in expected and state[key].shape != expected[key].shape
+    ]
+    if problems:
+        raise UserError(problems)
+    return state
 
 
 def _step_with_progress(runner: Runner, settings: RunSettings) -> None:

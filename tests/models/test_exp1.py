@@ -131,3 +131,27 @@ def test_exp1_learning_makes_hits_fall(seed, tmp_path):
     )
     hits = result.metrics["hit_onsets"]
     assert hits.iloc[-1] < 0.75 * hits.iloc[0], hits.tolist()
+
+
+def test_a_run_continues_from_the_learned_state_of_an_earlier_run(tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    spec = load_graph(graph_path("exp1"))
+    run_graph(spec, validate(spec), RunSettings(steps=3000, out=first, progress=False))
+    learned = np.load(first / "state.npz")["matrix.weights"]
+    assert learned.sum() > 0
+    spec = load_graph(graph_path("exp1"))
+    settings = RunSettings(steps=1, out=second, progress=False, initial_state=first / "state.npz")
+    run_graph(spec, validate(spec), settings)
+    assert (np.load(second / "state.npz")["matrix.weights"] >= learned).all()
+
+
+def test_a_state_file_of_another_graph_is_a_user_error(tmp_path):
+    from appraisal_flow.core.errors import UserError
+
+    np.savez(tmp_path / "other.npz", **{"matrix.weights": np.zeros((3, 3), np.uint16)})
+    spec = load_graph(graph_path("exp1"))
+    settings = RunSettings(
+        steps=1, out=tmp_path / "r", progress=False, initial_state=tmp_path / "other.npz"
+    )
+    with pytest.raises(UserError, match="shape"):
+        run_graph(spec, validate(spec), settings)
