@@ -40,7 +40,7 @@ from appraisal_flow.sweep.spec import (
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_STEPS = 1000
 
-__all__ = ["Sweep", "add_sweep_commands", "load_sweep", "main", "run_sweep"]
+__all__ = ["Sweep", "add_sweep_commands", "load_sweep", "run_sweep"]
 
 
 def run_sweep(
@@ -258,18 +258,3 @@ def add_sweep_commands(subparsers: Any) -> None:
     p.add_argument("--band", choices=["sd", "minmax"], default="sd")
     p.set_defaults(func=cmd_sweep_report)
 
-
-def main(argv: list[str] | None = None) -> int:
-    """``sweep`` and ``sweep-report`` on their own, with the CLI's exit codes."""
-    parser = argparse.ArgumentParser(prog="appraisal-flow")
-    add_sweep_commands(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except UserError as exc:
-        for problem in exc.problems:
-            print(problem, file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return EXIT_FAILED

@@ -11,19 +11,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from tests.support import cli
+
 ROOT = Path(__file__).resolve().parents[2]
 INVALID = sorted((ROOT / "tests" / "graphs" / "invalid").glob("*.yaml"))
-
-
-def cli(*args, env=None):
-    return subprocess.run(
-        [sys.executable, "-m", "appraisal_flow", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        env=env,
-        timeout=120,
-    )
 
 
 def test_validate_accepts_the_bundled_demo():

@@ -4,24 +4,13 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 
+from tests.support import cli
+
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def cli(*args, env=None):
-    return subprocess.run(
-        [sys.executable, "-m", "appraisal_flow", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-        env=env or os.environ,
-    )
 
 
 def test_world_show_draws_a_bundled_world(tmp_path):

@@ -22,7 +22,7 @@ def noisy() -> Path:
 @pytest.fixture
 def sweep():
     """``appraisal-flow sweep ...`` in this process; returns the exit code."""
-    from appraisal_flow.sweep import main
+    from appraisal_flow.cli import main
 
     return lambda *args: main([str(a) for a in args])
 

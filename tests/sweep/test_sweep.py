@@ -15,21 +15,9 @@ import pytest
 
 from appraisal_flow.core.errors import UserError
 from appraisal_flow.sweep.spec import load_sweep, parse_seeds, parse_set_values
+from tests.support import cli
 
 ROOT = Path(__file__).resolve().parents[2]
-SWEEP_MAIN = "import sys; from appraisal_flow.sweep import main; sys.exit(main(sys.argv[1:]))"
-
-
-def cli(*args, env=None, **kwargs):
-    return subprocess.run(
-        [sys.executable, "-c", SWEEP_MAIN, *map(str, args)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-        **kwargs,
-    )
 
 
 def status(out: Path, member: str) -> str:
@@ -202,7 +190,7 @@ def test_ctrl_c_keeps_finished_members_writes_the_summary_and_the_sweep_resumes(
         "--quiet",
     )
     process = subprocess.Popen(
-        [sys.executable, "-c", SWEEP_MAIN, *map(str, args)],
+        [sys.executable, "-m", "appraisal_flow", *map(str, args)],
         cwd=ROOT,
         env=env,
         start_new_session=True,
