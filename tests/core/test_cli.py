@@ -139,3 +139,10 @@ def test_render_svg_with_graphviz(tmp_path):
     result = cli("render", "demo", "--format", "svg", "-o", target)
     assert result.returncode == 0, result.stderr
     assert "<svg" in target.read_text()
+
+
+def test_the_models_page_in_docs_is_generated_from_the_bundled_graphs():
+    import subprocess
+
+    check = subprocess.run([sys.executable, "docs/render_models.py", "--check"], cwd=ROOT)
+    assert check.returncode == 0, "docs/models.md is stale: run python docs/render_models.py"
