@@ -20,6 +20,12 @@ motors:
 ir:
   height_mm: 14.5             # above the floor; plates lower than this are invisible
   range_mm: 50
+  # Each sensor's beam: rays spread evenly across the aperture, the nearest hit counts.
+  # One ray per sensor (the default, the fastest: ~8 us a ray in PyBullet 3.2.7) leaves
+  # blind gaps between the axes, where a thin wall end can touch the hull unseen: the
+  # paper's "no signal" problem. 3 rays across 30 deg close most gaps at ~2x the IR cost.
+  rays_per_sensor: 1
+  aperture_deg: 0
   # Webots Khepera1 lookup table: distance mm -> value, linear between rows.
   response:
     - {distance_mm: 0, value: 1023}

@@ -214,7 +214,18 @@ class KheperaEnvironment:
         spec = self.spec
         poses = spec.sensor_poses()
         back = RAY_BACKOFF * np.c_[np.cos(poses[:, 2]), np.sin(poses[:, 2])]
-        self._ir_start = (poses[:, :2] - back).tolist()
+        # Each sensor is a cone of rays_per_sensor rays across aperture_deg; it reads the
+        # nearest thing any of its rays meets, so a thin edge between two sensors' axes
+        # is still seen, as by the real sensor's wide beam.
+        rays = spec.ir.rays_per_sensor
+        spread = np.radians(spec.ir.aperture_deg) * (
+            np.linspace(-0.5, 0.5, rays) if rays > 1 else np.zeros(1)
+        )
+        start = np.repeat(poses[:, :2] - back, rays, axis=0)
+        heading = (poses[:, 2:3] + spread).ravel()
+        self._ir_u, self._ir_v = start[:, 0], start[:, 1]
+        self._ir_cos, self._ir_sin = np.cos(heading), np.sin(heading)
+        self._ir_shape = (len(poses), rays)
         self._ir_heading = poses[:, 2].tolist()
         table, noise = spec.ir.response, spec.ir.noise
         self._ir_response = ([q.distance_mm for q in table], [q.value for q in table])
@@ -264,19 +275,16 @@ class KheperaEnvironment:
         x, y, theta = self.pose
         c, s = math.cos(theta), math.sin(theta)
         z, length = self._ir_z, self._ir_length
-        starts, ends = [], []
-        for (u, v), heading in zip(self._ir_start, self._ir_heading, strict=True):
-            sx, sy = x + c * u - s * v, y + s * u + c * v
-            starts.append((sx, sy, z))
-            ends.append(
-                (
-                    sx + length * math.cos(theta + heading),
-                    sy + length * math.sin(theta + heading),
-                    z,
-                )
-            )
+        u, v = self._ir_u, self._ir_v
+        sx, sy = x + c * u - s * v, y + s * u + c * v
+        dx = c * self._ir_cos - s * self._ir_sin  # ray directions in the world frame
+        dy = s * self._ir_cos + c * self._ir_sin
+        height = np.full_like(sx, z)
+        starts = np.column_stack([sx, sy, height]).tolist()
+        ends = np.column_stack([sx + length * dx, sy + length * dy, height]).tolist()
         hits = self._ray_batch(starts, ends, numThreads=1, collisionFilterMask=OBSTACLE)
         fraction = np.array([hit[2] if hit[0] >= 0 else 1.0 for hit in hits])
+        fraction = fraction.reshape(self._ir_shape).min(axis=1)
         distance_mm = np.maximum(fraction * length - RAY_BACKOFF, 0.0) * 1000
         value = np.interp(distance_mm, *self._ir_response)
         noise_sd = np.interp(distance_mm, *self._ir_noise) * value

@@ -68,6 +68,8 @@ class Infrared(Spec):
     response: list[ResponsePoint] = Field(min_length=2)
     noise: list[NoisePoint] = Field(min_length=1)
     sensors: list[Sensor] = Field(min_length=1)
+    rays_per_sensor: int = Field(1, ge=1, le=15)
+    aperture_deg: float = Field(0.0, ge=0, le=120)
 
     @model_validator(mode="after")
     def _tables_sorted(self) -> Infrared:

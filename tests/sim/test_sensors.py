@@ -26,7 +26,8 @@ def test_front_ir_follows_the_response_table(env_for, robot, distance_mm):
     sd = 0.01 * distance_mm / 50 * expected
     assert abs(readings.mean() - expected) < 1.0 + 2 * sd
     assert readings.std() <= 2 * sd + 1e-9
-    assert (env.ir[[5, 6, 7]] == 0).all()  # side and rear see nothing
+    assert (env.ir[[6, 7]] == 0).all()  # the rear sees nothing
+    assert env.ir[5] < 0.1 * env.ir[2]  # the right beam's edge at most grazes the wall ahead
 
 
 def test_ir_reads_nothing_beyond_range(env_for):
@@ -97,3 +98,24 @@ def test_camera_row_matches_the_rendered_frame_while_wandering(env_for):
             mismatched += int((diff.max(axis=1) > 8).sum())
             total += 160
     assert mismatched <= 0.03 * total
+
+
+def test_a_thin_post_off_a_sensor_axis_is_seen_by_a_beam_not_by_a_single_ray(robot):
+    """A 4 mm post 12 degrees off front sensor 2's axis, clear of every other sensor."""
+    from appraisal_flow.sim.khepera import KheperaEnvironment
+
+    post = {"kind": "cylinder", "center": [0.0515, 0.0127], "radius": 0.002, "color": "#000000"}
+
+    def with_beams(rays: int, aperture_deg: float):
+        ir = robot.ir.model_copy(update={"rays_per_sensor": rays, "aperture_deg": aperture_deg})
+        return robot.model_copy(update={"ir": ir})
+
+    readings = []
+    for spec in (with_beams(3, 30.0), with_beams(1, 0.0)):
+        env = KheperaEnvironment(make_world(post), spec)
+        env.sense()
+        readings.append(env.ir[:6].copy())
+        env.close()
+    beam, ray = readings
+    assert beam[2] > 300
+    assert (ray == 0).all()
