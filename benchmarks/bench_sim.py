@@ -25,11 +25,21 @@ from appraisal_flow.core.runner import Runner
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
 from appraisal_flow.sim import make_environment
+from appraisal_flow.sim.khepera import KheperaEnvironment
+from appraisal_flow.sim.robot import load_robot
+from appraisal_flow.sim.world import load_world
 
 
-def steps_per_second(world: str, steps: int, camera: str | None) -> float:
+def beams_robot(rays: int, aperture_deg: float):
+    """The bundled Khepera with wider IR beams (the robot file's rays_per_sensor)."""
+    robot = load_robot()
+    ir = robot.ir.model_copy(update={"rays_per_sensor": rays, "aperture_deg": aperture_deg})
+    return robot.model_copy(update={"ir": ir})
+
+
+def steps_per_second(world: str, steps: int, camera: str | None, robot=None) -> float:
     """One timed run of ``steps`` control steps with a simple wandering controller."""
-    env = make_environment(world, 0.032)
+    env = KheperaEnvironment(load_world(world), robot or load_robot(), dt=0.032)
     env.reset(np.random.default_rng(0))
     start = time.perf_counter()
     for _ in range(steps):
@@ -91,13 +101,14 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     loads = (
-        ("IR only", None, args.steps),
-        ("IR + camera row", "row", args.steps),
-        ("IR + full frame", "frame", args.steps),
+        ("IR only", None, args.steps, None),
+        ("IR, 3-ray beams", None, args.steps, beams_robot(3, 30.0)),
+        ("IR + camera row", "row", args.steps, None),
+        ("IR + full frame", "frame", args.steps, None),
     )
     print(f"world {args.world}, median of {args.repeats} repeats")
-    for label, camera, steps in loads:
-        rates = [steps_per_second(args.world, steps, camera) for _ in range(args.repeats)]
+    for label, camera, steps, robot in loads:
+        rates = [steps_per_second(args.world, steps, camera, robot) for _ in range(args.repeats)]
         print(f"{label:18s} {statistics.median(rates):9.0f} steps/s  ({steps} steps per repeat)")
     graph_steps = args.steps * 5
     for name in ("braitenberg", "exp1"):

@@ -223,8 +223,15 @@ class KheperaEnvironment:
         )
         start = np.repeat(poses[:, :2] - back, rays, axis=0)
         heading = (poses[:, 2:3] + spread).ravel()
-        self._ir_u, self._ir_v = start[:, 0], start[:, 1]
-        self._ir_cos, self._ir_sin = np.cos(heading), np.sin(heading)
+        # plain floats: a Python loop over a few rays costs less than numpy's call overhead
+        self._ir_rays = list(
+            zip(
+                start[:, 0].tolist(),
+                start[:, 1].tolist(),
+                np.cos(heading).tolist(),
+                np.sin(heading).tolist(),
+            )
+        )
         self._ir_shape = (len(poses), rays)
         self._ir_heading = poses[:, 2].tolist()
         table, noise = spec.ir.response, spec.ir.noise
@@ -275,16 +282,17 @@ class KheperaEnvironment:
         x, y, theta = self.pose
         c, s = math.cos(theta), math.sin(theta)
         z, length = self._ir_z, self._ir_length
-        u, v = self._ir_u, self._ir_v
-        sx, sy = x + c * u - s * v, y + s * u + c * v
-        dx = c * self._ir_cos - s * self._ir_sin  # ray directions in the world frame
-        dy = s * self._ir_cos + c * self._ir_sin
-        height = np.full_like(sx, z)
-        starts = np.column_stack([sx, sy, height]).tolist()
-        ends = np.column_stack([sx + length * dx, sy + length * dy, height]).tolist()
+        starts, ends = [], []
+        for u, v, cos_h, sin_h in self._ir_rays:
+            sx, sy = x + c * u - s * v, y + s * u + c * v
+            starts.append((sx, sy, z))
+            ends.append(
+                (sx + length * (c * cos_h - s * sin_h), sy + length * (s * cos_h + c * sin_h), z)
+            )
         hits = self._ray_batch(starts, ends, numThreads=1, collisionFilterMask=OBSTACLE)
         fraction = np.array([hit[2] if hit[0] >= 0 else 1.0 for hit in hits])
-        fraction = fraction.reshape(self._ir_shape).min(axis=1)
+        if self._ir_shape[1] > 1:
+            fraction = fraction.reshape(self._ir_shape).min(axis=1)  # the beam's nearest
         distance_mm = np.maximum(fraction * length - RAY_BACKOFF, 0.0) * 1000
         value = np.interp(distance_mm, *self._ir_response)
         noise_sd = np.interp(distance_mm, *self._ir_noise) * value
