@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from appraisal_flow.core.yamlio import load_model
 from appraisal_flow.data import data_dir
-from appraisal_flow.sim.spec import load_model
 
 
 class Spec(BaseModel):

@@ -17,8 +17,8 @@ import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.yamlio import load_model
 from appraisal_flow.data import data_dir
-from appraisal_flow.sim.spec import load_model
 
 SOLID_KINDS = ("wall", "box", "building", "cylinder", "plate")
 FLOOR_KINDS = ("street", "river", "green")

@@ -257,4 +257,3 @@ def add_sweep_commands(subparsers: Any) -> None:
     p.add_argument("directory", type=Path, metavar="DIR")
     p.add_argument("--band", choices=["sd", "minmax"], default="sd")
     p.set_defaults(func=cmd_sweep_report)
-

@@ -32,7 +32,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
-from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml
+from appraisal_flow.core.yamlio import YamlMap, load_yaml, locate
 from appraisal_flow.data import bundled, data_dir
 
 COMMAND_LINE = "<command line>"
@@ -355,14 +355,8 @@ def _locations(mapping: Any) -> dict[str, Location]:
 
 def _problem(data: YamlMap, error: dict[str, Any], file: str) -> Problem:
     """A pydantic error at the line and column of the key or value it is about."""
-    node: Any = data
-    where = data.where
-    for key in error["loc"]:
-        if isinstance(node, YamlMap) and key in node:
-            where = node.at(key) if error["type"] == "extra_forbidden" else node.value_at(key)
-            node = node[key]
-        elif isinstance(node, YamlList) and isinstance(key, int) and key < len(node):
-            where, node = node.at(key), node[key]
+    key_error = error["type"] == "extra_forbidden"
+    where = locate(data, tuple(error["loc"]), data.where, value=not key_error)
     path = ".".join(str(k) for k in error["loc"])
     message = error["msg"].removeprefix("Value error, ")
     if error["type"] == "extra_forbidden":
