@@ -10,6 +10,8 @@ blocks:
   quantizer: {type: ir_quantizer, params: {levels: 5, sensors: [0, 1, 2, 3, 4, 5]}}
   hits:      {type: hit_detector, params: {threshold: 900}}
   reflex:    {type: reflex, params: {front_turn_steps: 18, side_turn_steps: 1, hold_steps: 3}}
+  # the paper's threshold of 50 sits in two params: the selector acts on associations
+  # above it, the matrix counts them (metric 'associations'); change both together
   matrix:    {type: association_matrix, params: {dtype: uint16, increment: 1, threshold: 50}}
   selector:  {type: behaviour_selector, params: {threshold: 50, forward_speed: 10}}
   motors:    {type: khepera_motors}
