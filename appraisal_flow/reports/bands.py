@@ -14,6 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from appraisal_flow.reports.plots import MARGINS  # noqa: E402
+
 BANDS = {"sd": "mean +- 1 sd", "minmax": "min to max"}
 
 
@@ -55,7 +57,7 @@ def save_band_plots(
         ax.set_title(f"{metric} per window over seeds")
         ax.grid(alpha=0.3)
         ax.legend(title=f"line: mean; band: {BANDS[band]}", fontsize=8, title_fontsize=8)
-        fig.tight_layout()
+        fig.subplots_adjust(**MARGINS)  # fixed margins: tight_layout would draw twice
         path = folder / f"{metric.replace('/', '_')}.png"
         fig.savefig(path)
         plt.close(fig)

@@ -11,6 +11,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+# room for the axis labels of a 7 x 3.5 in figure; shared by every metric plot
+MARGINS = {"left": 0.1, "right": 0.97, "top": 0.9, "bottom": 0.15}
+
 
 def save_metric_plots(
     table: pd.DataFrame, metrics: dict[str, Any], folder: Path, dt: float
@@ -27,7 +30,7 @@ def save_metric_plots(
         ax.set_title(plot.get("title", name))
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
+        fig.subplots_adjust(**MARGINS)  # fixed margins: tight_layout would draw twice
         path = folder / f"{name}.png"
         fig.savefig(path)
         plt.close(fig)
