@@ -55,9 +55,10 @@ class RunResult:
 
 def run_graph(spec: GraphSpec, graph: Graph, settings: RunSettings) -> RunResult:
     """Run ``graph`` for ``settings.steps`` steps and leave a complete run directory."""
+    out = rundir.run_dir_path(settings.out, spec, settings.seed)
     env = _environment(spec, graph, settings)
     try:
-        return _run(spec, graph, settings, env)
+        return _run(spec, graph, settings, env, out)
     finally:
         if env is not None:
             env.close()
@@ -94,7 +95,7 @@ def check_run_metrics(spec: GraphSpec, graph: Graph) -> dict[str, Any]:
     return metrics
 
 
-def _run(spec, graph, settings, env) -> RunResult:
+def _run(spec, graph, settings, env, out) -> RunResult:
     metrics = check_run_metrics(spec, graph)
     columns = metrics["columns"]
     ports = {f"{n}.{p}" for n, b in graph.blocks.items() for p in b.outputs}
@@ -108,7 +109,7 @@ def _run(spec, graph, settings, env) -> RunResult:
     if settings.initial_state is not None:
         runner.load_state(_read_state(settings.initial_state, runner))
 
-    out = rundir.new_run_dir(settings.out, spec, settings.seed)
+    rundir.make_run_dir(out)
     spec.dump(out / "graph.yaml")
     info: dict[str, Any] = {
         "graph": spec.name,

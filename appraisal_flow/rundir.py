@@ -21,17 +21,26 @@ from typing import Any
 
 import numpy as np
 
+from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.spec import GraphSpec
 
 PACKAGES = ("appraisal-flow", "numpy", "pydantic", "networkx", "pybullet")
 
 
-def new_run_dir(out: Path | None, spec: GraphSpec, seed: int) -> Path:
-    """``out`` if given (created), else ``runs/<graph>-<time>-s<seed>``."""
+def run_dir_path(out: Path | None, spec: GraphSpec, seed: int) -> Path:
+    """``out`` if given, else ``runs/<graph>-<time>-s<seed>``; never a folder that already
+    holds a run, so no earlier results are overwritten."""
     if out is None:
         out = Path("runs") / f"{spec.name}-{time.strftime('%Y%m%d-%H%M%S')}-s{seed}"
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "plots").mkdir(exist_ok=True)
+    if (out / "run.json").exists():
+        raise UserError(
+            Problem(Location(str(out)), "already holds a run (run.json): choose another --out")
+        )
+    return out
+
+
+def make_run_dir(out: Path) -> Path:
+    (out / "plots").mkdir(parents=True, exist_ok=True)
     return out
 
 

@@ -55,6 +55,9 @@ def run_member(task: Task) -> dict[str, Any]:
     from appraisal_flow.run import RunSettings, run_graph
 
     out = Path(task.out)
+    # an earlier attempt's run.json (its worker died, or was stopped with the broken pool):
+    # the sweep owns this folder and runs the member again from scratch
+    (out / "run.json").unlink(missing_ok=True)
     try:
         spec, graph = build_graph(Path(task.graph), Variant(task.member, task.overrides))
         settings = RunSettings(

@@ -146,3 +146,12 @@ def test_the_models_page_in_docs_is_generated_from_the_bundled_graphs():
 
     check = subprocess.run([sys.executable, "docs/render_models.py", "--check"], cwd=ROOT)
     assert check.returncode == 0, "docs/models.md is stale: run python docs/render_models.py"
+
+
+def test_run_never_overwrites_an_earlier_run(tmp_path):
+    out = tmp_path / "run"
+    assert cli("run", "demo", "--steps", "5", "--out", out, "--quiet").returncode == 0
+    before = (out / "run.json").read_text()
+    again = cli("run", "demo", "--steps", "7", "--out", out, "--quiet")
+    assert again.returncode == 2 and "already holds a run" in again.stderr
+    assert (out / "run.json").read_text() == before
