@@ -122,7 +122,7 @@ def test_exp1_same_seed_gives_the_same_trajectory_bit_for_bit():
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_exp1_learning_makes_hits_fall(seed, tmp_path):
-    """Hits in the last 50k-step window are clearly below the first (about 11 min of CPU
+    """Hits in the last 50k-step window are clearly below the first (about 2.5 min of CPU
     for the three seeds; opt in with ``-m slow``)."""
     spec = load_graph(graph_path("exp1"))
     spec.metrics["window"] = 50_000
