@@ -36,7 +36,7 @@ from typing import Any
 import yaml
 
 from appraisal_flow.core.errors import GraphError, Location, Problem, Problems, UserError
-from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml, parse_yaml
+from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml, merged, parse_yaml
 
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 ENDPOINT = re.compile(r"^\s*([A-Za-z_][\w.]*)\.([A-Za-z_]\w*)\s*$")
@@ -255,7 +255,7 @@ def _read_settings(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
         if not isinstance(data["metrics"], YamlMap):
             problems.add(data.value_at("metrics"), "metrics must be a mapping")
         else:
-            spec.metrics = {**spec.metrics, **data["metrics"]}
+            spec.metrics = merged(spec.metrics, data["metrics"])
 
 
 def _read_blocks(data, spec, path, problems, stack) -> set[str]:

@@ -28,6 +28,19 @@ class YamlMap(dict):
         return self._value_locations.get(key, self.at(key))
 
 
+def merged(base: dict, override: YamlMap) -> YamlMap:
+    """``base`` updated with ``override``, each key keeping the location it came from."""
+    out = YamlMap({**base, **override})
+    out.where = override.where
+    out._locations, out._value_locations = {}, {}
+    for source in (base, override):
+        for key in source:
+            if isinstance(source, YamlMap):
+                out._locations[key] = source.at(key)
+                out._value_locations[key] = source.value_at(key)
+    return out
+
+
 class YamlList(list):
     """A list with the location of itself and of each item (``at(index)``)."""
 

@@ -155,3 +155,22 @@ def test_run_never_overwrites_an_earlier_run(tmp_path):
     again = cli("run", "demo", "--steps", "7", "--out", out, "--quiet")
     assert again.returncode == 2 and "already holds a run" in again.stderr
     assert (out / "run.json").read_text() == before
+
+
+def test_validate_reports_a_bad_metrics_section_at_its_lines(tmp_path):
+    graph = tmp_path / "bad_metrics.yaml"
+    graph.write_text(
+        f"extends: {ROOT / 'graphs' / 'demo.yaml'}\n"
+        "metrics:\n"
+        "  window: 0\n"
+        "  columns:\n"
+        "    level: {of: nope.out, agg: median}\n"
+    )
+    result = cli("validate", graph)
+    assert result.returncode == 2
+    lines = result.stderr.splitlines()
+    assert f"{graph}:3:3: metrics.window must be a whole number >= 1, got 0" in lines
+    assert any(
+        line.startswith(f"{graph}:5:5: metrics column 'level': agg must be") for line in lines
+    )
+    assert any("no port or supervisor column 'nope.out'" in line for line in lines)
