@@ -82,7 +82,7 @@ def _environment(spec: GraphSpec, graph: Graph, settings: RunSettings):
 
 def check_run_metrics(spec: GraphSpec, graph: Graph) -> dict[str, Any]:
     """The graph's metrics, checked, with the supervisor's added for simulator graphs."""
-    ports = {f"{n}.{p}" for n, b in graph.blocks.items() for p in b.outputs}
+    ports = graph.output_ports
     simulated = graph.environment is not None
     supervisor = {c for c, _ in SUPERVISOR_METRICS.values()} if simulated else set()
     check_metrics(spec.metrics, ports | supervisor, spec.source)
@@ -98,7 +98,7 @@ def check_run_metrics(spec: GraphSpec, graph: Graph) -> dict[str, Any]:
 def _run(spec, graph, settings, env, out) -> RunResult:
     metrics = check_run_metrics(spec, graph)
     columns = metrics["columns"]
-    ports = {f"{n}.{p}" for n, b in graph.blocks.items() for p in b.outputs}
+    ports = graph.output_ports
     record = list(
         dict.fromkeys(
             [*spec.record, *settings.record, *(s for s in metric_sources(metrics) if s in ports)]

@@ -177,12 +177,7 @@ def _check_environment(graph: Graph, env: Environment | None) -> None:
 
 
 def _check_record(graph: Graph, record: list[str]) -> None:
-    unknown = [
-        e
-        for e in record
-        if e.rpartition(".")[0] not in graph.blocks
-        or e.rpartition(".")[2] not in graph.blocks[e.rpartition(".")[0]].outputs
-    ]
+    unknown = [e for e in record if e not in graph.output_ports]
     if unknown:
         raise GraphError(
             Problem(

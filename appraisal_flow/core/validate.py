@@ -31,9 +31,10 @@ class Graph:
     feeds: dict[tuple[str, str], Connection]  # (block, input port) -> its connection
     environment: str | None  # the simulator kind its blocks need, if any
 
-    def output_type(self, endpoint: str) -> PortType:
-        name, _, port = endpoint.rpartition(".")
-        return self.blocks[name].outputs[port]
+    @property
+    def output_ports(self) -> set[str]:
+        """Every output port as ``block.port``: what can be recorded or summarised."""
+        return {f"{name}.{port}" for name, b in self.blocks.items() for port in b.outputs}
 
 
 def validate(spec: GraphSpec) -> Graph:
