@@ -237,6 +237,7 @@ def build_block(
             inputs[port] = inputs[declared.like]
     block.inputs = inputs
     block.outputs = block.resolve_outputs(block.inputs)
+    block.state_types = block.resolve_state(block.inputs)
     open_outputs = [n for n, t in block.outputs.items() if not t.resolved]
     if open_outputs:
         raise ValueError(

@@ -28,7 +28,7 @@ def my_blocks(monkeypatch):
 
 def test_a_graph_runs_a_block_named_by_import_path(my_blocks):
     graph = validate(load_graph(EXAMPLE / "leaky.yaml"))
-    assert isinstance(graph.blocks["leaky"], my_blocks.Leaky)
+    assert graph.blocks["leaky"].cls is my_blocks.Leaky
     runner = Runner(graph)
     assert runner.run(100) == 100
     trace = runner.trace()["leaky.out"]

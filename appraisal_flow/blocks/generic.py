@@ -6,7 +6,8 @@ import numpy as np
 from pydantic import Field
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
-from appraisal_flow.core.ports import Event, Like, PortType, Scalar, Signal, Vector
+from appraisal_flow.core.ports import Event, Integer, Like, PortType, Scalar, Signal, Vector
+from appraisal_flow.core.state import ResolvedState, State
 
 
 @block("constant")
@@ -101,22 +102,12 @@ class Hold(Block):
     in_ = In(Signal())
     when = In(Event(), default=True)
     out = Out(Like("in"))
-
-    def reset(self, rng):
-        shape = self.inputs["in"].shape
-        self.held = np.full(shape, self.params.initial) if shape else float(self.params.initial)
+    held = State(Like("in"), initial="initial")
 
     def step(self, x, when):
         if when:
             self.held = x
         return self.held
-
-    def state_dict(self):
-        return {"held": np.asarray(self.held, dtype=np.float64)}
-
-    def load_state(self, state):
-        held = state["held"]
-        self.held = held.copy() if held.shape else float(held)
 
 
 @block("threshold")
@@ -157,11 +148,12 @@ class Probe(Block):
         depth: int = Field(1000, ge=1, le=10_000_000, description="values kept")
 
     in_ = In(Signal())
+    values = State(Signal(), doc="a ring of the last depth values")
+    count = State(Integer(0, None), doc="values seen")
 
-    def reset(self, rng):
-        shape = self.inputs["in"].shape
-        self.values = np.zeros((self.params.depth, *shape))
-        self.count = 0
+    def resolve_state(self, inputs):
+        ring = PortType("float", (self.params.depth, *inputs["in"].shape))
+        return {**super().resolve_state(inputs), "values": ResolvedState(ring)}
 
     def step(self, x):
         self.values[self.count % self.params.depth] = x
@@ -173,12 +165,3 @@ class Probe(Block):
         if n <= depth:
             return self.values[:n].copy()
         return np.roll(self.values, -(n % depth), axis=0)
-
-    def state_dict(self):
-        return {"values": self.history()}
-
-    def load_state(self, state):
-        values = state["values"]
-        self.reset(None)
-        for v in values:
-            self.step(v)

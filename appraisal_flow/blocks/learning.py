@@ -16,7 +16,8 @@ from pydantic import Field
 
 from appraisal_flow.blocks.reflex import MOTOR_CONFIGS, motor_speeds
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
-from appraisal_flow.core.ports import Event, Integer, Scalar
+from appraisal_flow.core.ports import Array, Event, Integer, Scalar
+from appraisal_flow.core.state import State
 
 
 @block("association_matrix")
@@ -71,13 +72,16 @@ class AssociationMatrix(Block):
     best_motor = Out(Integer(0, "last_motor"))
     best_weight = Out(Scalar(0, None))
     learned = Out(Integer(0, "sensor_configs"))
+    weights = State(Array("sensor_configs", "motor_configs", low=0), dtype="dtype")
 
     def reset(self, rng):
         p = self.params
-        self.weights = np.zeros((p.sensor_configs, p.motor_configs), dtype=p.dtype)
         self.integral = self.weights.dtype.kind == "u"
         self.ceiling = math.floor(p.ceiling()) if self.integral else p.ceiling()
         self.increment, self.threshold = p.increment, p.threshold
+        self._cache()
+
+    def loaded(self):
         self._cache()
 
     def _cache(self) -> None:
@@ -107,16 +111,6 @@ class AssociationMatrix(Block):
         if new > best or motor == best_motor or (new == best and motor < best_motor):
             self.best_m[config], self.best_w[config] = motor, float(new)
             self.count += (new > self.threshold) - (best > self.threshold)
-
-    def state_dict(self):
-        return {"weights": self.weights.copy()}
-
-    def load_state(self, state):
-        weights = np.array(state["weights"], dtype=self.params.dtype)
-        if weights.shape != self.weights.shape:
-            raise ValueError(f"weights of shape {weights.shape}, expected {self.weights.shape}")
-        self.weights = weights
-        self._cache()
 
 
 @block("behaviour_selector")

@@ -16,6 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from appraisal_flow.blocks.sensing import IR_MAX, SensorIndex
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
 from appraisal_flow.core.ports import Event, Integer, Vector
+from appraisal_flow.core.state import State
 
 SPEEDS = (-20, -10, 0, 10, 20)  # wheel speed of each motor level
 MOTOR_CONFIGS = len(SPEEDS) ** 2
@@ -142,6 +143,10 @@ class Reflex(Block):
     ir = In(Vector(8, 0, IR_MAX), default=np.zeros(8))
     config = Out(Integer(0, MOTOR_CONFIGS - 1))
     active = Out(Event())
+    turn = State(Integer(0, MOTOR_CONFIGS - 1), initial=STOP, doc="the turn's configuration")
+    turn_left = State(Integer(), doc="steps the turn still lasts at least")
+    hold_left = State(Integer(), doc="steps the turn goes on after the hit")
+    turning = State(Event(), doc="the reflex is acting")
 
     def reset(self, rng):
         p, table = self.params, self.params.motor_table
@@ -154,30 +159,29 @@ class Reflex(Block):
         self.front_steps, self.side_steps = p.front_turn_steps, p.side_turn_steps
         self.hold = p.hold_steps
         self.left_sensors, self.right_sensors = list(p.left_sensors), list(p.right_sensors)
-        self.config, self.turn_left, self.hold_left, self.active = STOP, 0, 0, False
         # a side turn's config -> the front turn going the same way
         self.front_of = {self.side_config[0]: front_left, self.side_config[2]: front_right}
 
     def step(self, hit, onset, side, ir):
         if hit:
-            if not self.active:
+            if not self.turning:
                 self._choose(side, ir)
             elif onset and side == 0 and self.turn_left < self.front_steps:
                 self.turn_left = self.front_steps
-                self.config = self.front_of.get(self.config, self.config)
+                self.turn = self.front_of.get(self.turn, self.turn)
             self.hold_left = self.hold
         elif self.turn_left > 0 or self.hold_left > 0:
             self.hold_left -= 1
         else:
-            self.active = False
+            self.turning = False
             return STOP, False
         self.turn_left -= 1
-        self.active = True
-        return self.config, True
+        self.turning = True
+        return self.turn, True
 
     def _choose(self, side, ir):
         if side:
-            self.config, self.turn_left = self.side_config[side + 1], self.side_steps
+            self.turn, self.turn_left = self.side_config[side + 1], self.side_steps
             return
         self.turn_left = self.front_steps
         v = ir.tolist()
@@ -188,15 +192,7 @@ class Reflex(Block):
             turn_right = tie == "right" or (tie == "random" and self.rng.random() < 0.5)
         else:
             turn_right = left > right
-        self.config = self.front_config[turn_right]
-
-    def state_dict(self):
-        return {"turn": np.array([self.config, self.turn_left, self.hold_left, self.active])}
-
-    def load_state(self, state):
-        config, turn_left, hold_left, active = state["turn"].tolist()
-        self.config, self.turn_left, self.hold_left = config, turn_left, hold_left
-        self.active = bool(active)
+        self.turn = self.front_config[turn_right]
 
 
 @block("braitenberg")

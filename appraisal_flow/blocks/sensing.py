@@ -14,6 +14,7 @@ from pydantic import Field, model_validator
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
 from appraisal_flow.core.ports import Event, Integer, Scalar, Vector
+from appraisal_flow.core.state import State
 
 IR_MAX = 1023  # the largest IR reading
 FRONT = [0, 1, 2, 3, 4, 5]  # the six front sensors of a Khepera I, left to right
@@ -154,6 +155,7 @@ class HitDetector(Block):
     onset = Out(Event())
     strength = Out(Scalar(0, 1))
     side = Out(Integer(-1, 1))
+    was_hit = State(Event(), doc="a hit on the previous step")
 
     def reset(self, rng):
         p = self.params
@@ -164,7 +166,6 @@ class HitDetector(Block):
         contiguous = p.sensors == list(range(p.sensors[0], p.sensors[0] + n))
         self.window = slice(p.sensors[0], p.sensors[0] + n) if contiguous else None
         self.sensors = list(p.sensors)
-        self.was_hit = False
 
     def step(self, ir):
         v = ir.tolist()
@@ -177,9 +178,3 @@ class HitDetector(Block):
             return True, onset, strength, self.sides[values.index(top)]
         self.was_hit = False
         return False, False, 0.0, 0
-
-    def state_dict(self):
-        return {"was_hit": np.array(self.was_hit)}
-
-    def load_state(self, state):
-        self.was_hit = bool(state["was_hit"])

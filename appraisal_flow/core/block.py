@@ -1,18 +1,21 @@
 """The block: a typed step function with params, ports and state.
 
-A block class declares its params as a nested pydantic ``Params`` model and its ports
-as class attributes ``name = In(type)`` / ``name = Out(type)`` (a trailing underscore
-is dropped, so ``in_`` declares the port ``in``). ``step`` takes the inputs in declared
-order and returns the single output, a tuple of outputs in declared order, or None.
+A block class declares its params as a nested pydantic ``Params`` model, its ports as
+class attributes ``name = In(type)`` / ``name = Out(type)`` (a trailing underscore is
+dropped, so ``in_`` declares the port ``in``) and its state as ``name = State(type)``
+(``appraisal_flow.core.state``). ``step`` takes the inputs in declared order and returns
+the single output, a tuple of outputs in declared order, or None.
 
-Contract: ``reset(rng)`` builds all state from scratch; ``step`` never mutates its
-inputs nor an array it returned on an earlier step; random draws come only from the
-rng given to ``reset``.
+Contract: ``reset(rng)`` finds every declared state freshly allocated and builds the
+rest from scratch; between steps the block changes nothing but its declared state (the
+engine saves and restores it); ``step`` never mutates its inputs nor an array it returned
+on an earlier step; random draws come only from the rng given to ``reset``, kept as it is.
 """
 
 from __future__ import annotations
 
 import difflib
+import functools
 import importlib
 from dataclasses import replace
 from importlib.metadata import entry_points
@@ -22,6 +25,15 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from appraisal_flow.core.ports import PortType
+from appraisal_flow.core.state import (
+    ResolvedState,
+    State,
+    keys,
+    like,
+    resolve_declared,
+    restore,
+    save,
+)
 
 
 class BlockParams(BaseModel):
@@ -56,17 +68,23 @@ class Block:
     type_name: ClassVar[str] = ""
     input_ports: ClassVar[dict[str, In]] = {}
     output_ports: ClassVar[dict[str, Out]] = {}
+    declared_state: ClassVar[dict[str, State]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         inputs = dict(cls.input_ports)
         outputs = dict(cls.output_ports)
+        state = dict(cls.declared_state)
         for attr, value in list(vars(cls).items()):
             if isinstance(value, In):
                 inputs[attr.rstrip("_")] = value
             elif isinstance(value, Out):
                 outputs[attr.rstrip("_")] = value
-        cls.input_ports, cls.output_ports = inputs, outputs
+            elif isinstance(value, State):
+                state[attr] = value
+        cls.input_ports, cls.output_ports, cls.declared_state = inputs, outputs, state
+        if "reset" in vars(cls):
+            cls.reset = _after_fresh_state(vars(cls)["reset"])
         if not cls.type_name or cls.type_name == _inherited(cls, "type_name"):
             cls.type_name = f"{cls.__module__}:{cls.__qualname__}"
 
@@ -78,6 +96,9 @@ class Block:
         }
         self.outputs: dict[str, PortType] = {
             n: p.type.with_params(self.params) for n, p in self.output_ports.items()
+        }
+        self.state_types: dict[str, ResolvedState] = {
+            n: resolve_declared(s, self.params) for n, s in self.declared_state.items()
         }
         self.env: Any = None
 
@@ -92,6 +113,11 @@ class Block:
             for name, t in self.outputs.items()
         }
 
+    def resolve_state(self, inputs: dict[str, PortType]) -> dict[str, ResolvedState]:
+        """State types once the input types are known (a ``Like`` state takes an input's
+        kind and shape)."""
+        return {name: like(s, inputs) for name, s in self.state_types.items()}
+
     def check_inputs(self, inputs: dict[str, PortType]) -> str | None:
         """Why these resolved input types do not go together (e.g. unequal shapes), or None."""
         return None
@@ -101,19 +127,54 @@ class Block:
         self.env = env
 
     def reset(self, rng: np.random.Generator) -> None:
-        """Build the block's state from scratch."""
+        """Build the block's state from scratch (declared state is already fresh)."""
+        self.fresh_state()
 
     def step(self, *inputs: Any) -> Any:
         raise NotImplementedError(f"{type(self).__name__}.step")
 
+    def loaded(self) -> None:
+        """Rebuild what ``reset`` derived from the declared state, after a load (caches)."""
+
+    # -- declared state: allocated, saved and restored by the engine -------------------------
+
+    def fresh_state(self) -> None:
+        """Set every declared state to a new value: zeros (or its initial), an empty list."""
+        for name, declared in self.state_types.items():
+            if not declared.resolved:
+                raise TypeError(
+                    f"{type(self).__name__}.{name}: state type {declared.describe()} is not "
+                    "resolved (build the block through a graph or testing.build_block)"
+                )
+            setattr(self, name, declared.fresh())
+
     def state_dict(self) -> dict[str, np.ndarray]:
-        """The block's state as named arrays, for checkpoints and inspection."""
-        return {}
+        """The declared state as named arrays (copies): ``name``, or ``name.field`` for a
+        record list."""
+        out: dict[str, np.ndarray] = {}
+        for name, declared in self.state_types.items():
+            out.update(save(name, getattr(self, name), declared))
+        return out
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
-        """Restore what ``state_dict`` gave."""
-        if state:
-            raise NotImplementedError(f"{type(self).__name__} has no state to load")
+        """Restore what ``state_dict`` gave; a missing, unknown or ill-fitting array is a
+        ``ValueError`` naming it, and nothing is changed."""
+        for name, value in self.check_state(state).items():
+            setattr(self, name, value)
+        self.loaded()
+
+    def check_state(self, state: dict[str, np.ndarray]) -> dict[str, Any]:
+        """The declared state rebuilt from saved arrays, the block left as it is; raises
+        ``ValueError`` naming a missing, unknown or ill-fitting array."""
+        known: set[str] = set()
+        values = {}
+        for name, declared in self.state_types.items():
+            known |= set(keys(name, declared))
+            values[name] = restore(name, state, declared, declared.fresh())
+        unknown = sorted(set(state) - known)
+        if unknown:
+            raise ValueError(f"no such state: {', '.join(unknown)}")
+        return values
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, params={self.params!r})"
@@ -121,6 +182,20 @@ class Block:
 
 def _inherited(cls: type, attr: str) -> Any:
     return getattr(cls.__mro__[1], attr, None)
+
+
+def _after_fresh_state(reset):
+    """A block's own ``reset``, run once its declared state has been freshly allocated."""
+    if getattr(reset, "fresh_first", False):
+        return reset
+
+    @functools.wraps(reset)
+    def reset_after_fresh_state(self, rng):
+        self.fresh_state()
+        reset(self, rng)
+
+    reset_after_fresh_state.fresh_first = True
+    return reset_after_fresh_state
 
 
 # -- registry -----------------------------------------------------------------

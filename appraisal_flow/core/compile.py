@@ -3,8 +3,12 @@
 The plan is the graph written out as straight-line code: each block's bound ``step``
 called in topological order on local variables (one per output port), delayed values
 kept in locals and committed at the end of the step, recorded ports written into
-preallocated buffers. This is what a hand-written loop would do, so the framework
-costs little more than one: see ``benchmarks/bench_engine.py``.
+preallocated buffers. A block with ``every: N`` is called only on its steps and its
+outputs' locals keep their values between. This is what a hand-written loop would do, so
+the framework costs little more than one: see ``benchmarks/bench_engine.py``.
+
+The plan stops at a step boundary when ``stop[0]`` is set (a signal handler sets it), so
+an interrupted run never leaves a half-done step behind.
 """
 
 from __future__ import annotations
@@ -77,6 +81,7 @@ def compile_graph(
             delays.append(d)
             delay_of[(c.dst, c.dst_port)] = d
 
+    phases: dict[tuple[int, int], str] = {}  # (every, offset) -> local holding i's phase
     for i, name in enumerate(graph.order):
         block = graph.blocks[name]
         args = []
@@ -93,20 +98,28 @@ def compile_graph(
         outs = [f"x{slots[f'{name}.{p}'].index}" for p in block.outputs]
         call = f"f{i}({', '.join(args)})"
         if not outs:
-            body.append((call, name))
+            line = call
         elif len(outs) == 1:
-            body.append((f"{outs[0]} = {call}", name))
+            line = f"{outs[0]} = {call}"
         else:
-            body.append((f"{', '.join(outs)} = {call}", name))
+            line = f"{', '.join(outs)} = {call}"
+        if block.every > 1:
+            phase = phases.setdefault((block.every, block.offset), f"p{len(phases)}")
+            body.append((f"if i % {block.every} == {phase}:", name))
+            line = "    " + line
+        body.append((line, name))
 
     recorded = [e for e in record if e in slots]
-    lines = ["def run(n, buffers, state, values, delays, timing):"]
+    lines = ["def run(n, buffers, state, values, delays, timing, stop):"]
     lines += [f"    x{s.index} = values[{s.index}]" for s in slots.values()]
+    # block (every N, offset k) steps where (steps done before + i) % N == k
+    lines += [f"    {p} = ({offset} - state[0]) % {every}" for (every, offset), p in phases.items()]
     for d in delays:
         lines += [f"    d{d.index}_{k} = delays[{d.index}][{k}]" for k in range(d.depth)]
     lines += [f"    r{k} = buffers[{k}]" for k in range(len(recorded))]
     lines += ["    done = 0", "    try:", "        for i in range(n):"]
     indent = "            "
+    lines += [indent + "if stop[0]:", indent + "    break"]
     if with_environment:
         lines += [indent + "t0 = clock()"] if timed else []
         lines.append(indent + "sense()")

@@ -6,6 +6,12 @@ params, a length of ``None`` is taken from the connected producer, and
 ``Like("in")`` copies the resolved type of an input port. Validation resolves
 every type before the first step and checks each connection's ends against each
 other.
+
+A vector may name its entries (``fields``: the IR sensors ``l90, l45, ...``, a body
+representation ``front, left, right, behind``) and an int may name its values
+(``labels``: the goals ``forward, turn_left, ...`` for 0, 1, ...). Names show in
+``appraisal-flow blocks``, in traces (``body.pattern.front``) and in metrics
+(``index: front``, ``value: turn_left``); either may name a param that lists them.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import numpy as np
 KINDS = ("float", "int", "bool")
 Dim = int | str | None  # a fixed length, a param name, or None (taken from the producer)
 Bound = float | str | None  # a number, a param name, or None (unbounded)
+Names = tuple[str, ...] | str | None  # names, a param that lists them, or None
 
 
 @dataclass(frozen=True)
@@ -29,38 +36,98 @@ class PortType:
     low: Bound = None
     high: Bound = None
     like: str | None = None  # copy the resolved type of this input port
+    fields: Names = None  # names of a vector's entries
+    labels: Names = None  # names of an int's values, from low up
 
     @property
     def resolved(self) -> bool:
         if self.like is not None or self.shape is None:
             return False
         dims_known = all(isinstance(d, int) for d in self.shape)
-        return dims_known and not any(isinstance(b, str) for b in (self.low, self.high))
+        named = not isinstance(self.fields, str) and not isinstance(self.labels, str)
+        return dims_known and named and not any(isinstance(b, str) for b in (self.low, self.high))
 
     def describe(self) -> str:
         if self.like:
             return f"like {self.like}"
         text = self.kind if self.shape == () else f"{self.kind}{_shape(self)}"
+        if isinstance(self.fields, tuple):
+            text = text[:-1] + ": " + ", ".join(self.fields) + "]"
         if self.low is not None or self.high is not None:
             low = "-inf" if self.low is None else _fmt(self.low)
             high = "inf" if self.high is None else _fmt(self.high)
             text += f" in [{low}, {high}]"
+        if isinstance(self.labels, tuple):
+            text += " (" + ", ".join(self.value_names()) + ")"
         return text
 
     def with_params(self, params: Any) -> PortType:
-        """Fill in lengths and bounds named after params."""
+        """Fill in lengths, bounds and names named after params."""
 
         def look(value):
             if isinstance(value, str):
                 return getattr(params, value)
             return value
 
+        def names(value):
+            return tuple(look(value)) if isinstance(value, str) else value
+
         return replace(
             self,
             shape=None if self.shape is None else tuple(look(d) for d in self.shape),
             low=look(self.low),
             high=look(self.high),
+            fields=names(self.fields),
+            labels=names(self.labels),
         )
+
+    def field_index(self, name: str | int) -> int | None:
+        """The position of entry ``name`` (a field name or an index), or None."""
+        if isinstance(name, int) and not isinstance(name, bool):
+            return name if self.shape and 0 <= name < self.shape[0] else None
+        if isinstance(self.fields, tuple) and name in self.fields:
+            return self.fields.index(name)
+        return None
+
+    def value_names(self) -> list[str]:
+        """``value=label`` for each labelled value of an int port."""
+        first = int(self.low) if isinstance(self.low, (int, float)) else 0
+        return [f"{first + k}={label}" for k, label in enumerate(self.labels or ())]
+
+    def label_value(self, name: Any) -> Any:
+        """The int a label stands for (``turn_left`` -> 1); anything else as it is."""
+        if isinstance(name, str) and isinstance(self.labels, tuple) and name in self.labels:
+            first = int(self.low) if isinstance(self.low, (int, float)) else 0
+            return first + self.labels.index(name)
+        return name
+
+    def column_names(self, endpoint: str) -> list[str]:
+        """Trace column names of this port's values: ``endpoint`` for a scalar, then
+        ``endpoint.field`` for named entries, else ``endpoint[k]`` (flattened)."""
+        if not self.shape:
+            return [endpoint]
+        if isinstance(self.fields, tuple) and len(self.shape) == 1:
+            return [f"{endpoint}.{name}" for name in self.fields]
+        size = int(np.prod(self.shape))
+        return [f"{endpoint}[{k}]" for k in range(size)]
+
+    def check_names(self) -> str | None:
+        """Why the resolved fields or labels do not fit the shape and range, or None."""
+        if isinstance(self.fields, tuple):
+            if len(self.shape or ()) != 1:
+                return (
+                    f"fields {list(self.fields)} name the entries of a vector, not {_shape(self)}"
+                )
+            if len(self.fields) != self.shape[0]:
+                return f"{len(self.fields)} fields {list(self.fields)} for length {self.shape[0]}"
+            if len(set(self.fields)) != len(self.fields):
+                return f"fields {list(self.fields)} repeat a name"
+        if isinstance(self.labels, tuple):
+            if self.kind != "int":
+                return f"labels {list(self.labels)} name the values of an int, not a {self.kind}"
+            if len(set(self.labels)) != len(self.labels):
+                return f"labels {list(self.labels)} repeat a name"
+        return None
 
     def zero(self) -> Any:
         """The value a delayed connection holds before its producer's first step."""
@@ -94,8 +161,10 @@ class PortType:
         return None
 
 
-def compatible(producer: PortType, consumer: PortType) -> str | None:
-    """Why a producer of one type may not feed a consumer of another, or None."""
+def compatible(producer: PortType, consumer: PortType, relabel: bool = False) -> str | None:
+    """Why a producer of one type may not feed a consumer of another, or None.
+
+    Named entries must agree unless the connection says ``relabel: true``."""
     kinds_ok = producer.kind == consumer.kind or (producer.kind, consumer.kind) in {
         ("int", "float"),
         ("bool", "int"),
@@ -114,6 +183,12 @@ def compatible(producer: PortType, consumer: PortType) -> str | None:
     ):
         if cons is not None and prod is not None and outside(prod, cons):
             return f"range {producer.describe()} exceeds {consumer.describe()} at the {end} end"
+    named = isinstance(producer.fields, tuple) and isinstance(consumer.fields, tuple)
+    if named and producer.fields != consumer.fields and not relabel:
+        return (
+            f"fields ({', '.join(producer.fields)}) differ from ({', '.join(consumer.fields)}):"
+            " add 'relabel: true' to the connection if the order is meant"
+        )
     return None
 
 
@@ -122,9 +197,10 @@ def Scalar(low: Bound = None, high: Bound = None) -> PortType:  # noqa: N802
     return PortType("float", (), low, high)
 
 
-def Integer(low: Bound = None, high: Bound = None) -> PortType:  # noqa: N802
-    """An int (an index, a level, a count), optionally within [low, high]."""
-    return PortType("int", (), low, high)
+def Integer(low: Bound = None, high: Bound = None, labels: Names = None) -> PortType:  # noqa: N802
+    """An int (an index, a level, a count), optionally within [low, high]; ``labels`` name
+    the values from ``low`` up (``labels=("forward", "turn_left")``: 0 forward, 1 turn_left)."""
+    return PortType("int", (), low, high, labels=labels)
 
 
 def Event() -> PortType:  # noqa: N802
@@ -132,9 +208,23 @@ def Event() -> PortType:  # noqa: N802
     return PortType("bool")
 
 
-def Vector(n: Dim = None, low: Bound = None, high: Bound = None, kind: str = "float") -> PortType:  # noqa: N802
-    """A 1-d array of length n (a number, a param name, or None: from the producer)."""
-    return PortType(kind, (n,), low, high)
+def Vector(  # noqa: N802
+    n: Dim = None,
+    low: Bound = None,
+    high: Bound = None,
+    kind: str = "float",
+    fields: Names = None,
+) -> PortType:
+    """A 1-d array of length n (a number, a param name, or None: from the producer).
+
+    ``fields`` names the entries (a tuple, or a param that lists them); with a tuple of
+    names the length may be left out: ``Vector(fields=("front", "left", "right", "behind"))``.
+    """
+    if n is None and isinstance(fields, (tuple, list)):
+        n = len(fields)
+    return PortType(
+        kind, (n,), low, high, fields=tuple(fields) if isinstance(fields, list) else fields
+    )
 
 
 def Array(*shape: Dim, low: Bound = None, high: Bound = None, kind: str = "float") -> PortType:  # noqa: N802

@@ -3,6 +3,12 @@
 One step: the environment senses, the plan calls every block in order, delayed
 values are committed, the environment acts (applies motors, advances physics).
 ``reset(seed)`` seeds every block and the environment from one ``SeedSequence``.
+
+The runner owns the run's whole state: its own block instances (built from the graph's
+descriptions, so two runners on one graph never share anything), every random generator
+it handed out, the delay lines, the last value of every port and the step count.
+``checkpoint()`` gives all of it (and the environment's) as named arrays; ``restore``
+puts it back, so a run continued from a checkpoint equals the uninterrupted run bit for bit.
 """
 
 from __future__ import annotations
@@ -13,11 +19,16 @@ from typing import Any
 
 import numpy as np
 
+from appraisal_flow.core.block import Block
 from appraisal_flow.core.compile import PLAN_FILE, compile_graph
 from appraisal_flow.core.environment import Environment
 from appraisal_flow.core.errors import GraphError, Location, Problem, UserError
 from appraisal_flow.core.ports import NUMPY_DTYPES, PortType
+from appraisal_flow.core.state import PYTHON_SCALARS
 from appraisal_flow.core.validate import Graph
+
+CHECKPOINT_FORMAT = 1
+ENV_RNG = "<environment>"
 
 
 class BlockFailure(RuntimeError):
@@ -26,6 +37,14 @@ class BlockFailure(RuntimeError):
     def __init__(self, block: str, step: int, error: BaseException):
         self.block, self.step, self.error = block, step, error
         super().__init__(f"block {block!r} failed at step {step}: {type(error).__name__}: {error}")
+
+
+class StateMismatch(ValueError):
+    """Saved state that does not fit this graph: each line names what is wrong."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = problems
+        super().__init__("; ".join(problems))
 
 
 class Runner:
@@ -40,16 +59,16 @@ class Runner:
         timed: bool = False,
     ):
         self.graph, self.env = graph, env
-        self.record = list(graph.spec.record if record is None else record)
+        self.record = _record_ports(graph, graph.spec.record if record is None else record)
         _check_environment(graph, env)
-        _check_record(graph, self.record)
-        for block in graph.blocks.values():
+        self.blocks: dict[str, Block] = {name: info.build() for name, info in graph.blocks.items()}
+        for block in self.blocks.values():
             if block.environment:
                 block.bind(env)
         self.plan = compile_graph(graph, self.record, env is not None, timed)
         namespace: dict[str, Any] = {"clock": time.perf_counter}
         for i, name in enumerate(self.plan.order):
-            block = graph.blocks[name]
+            block = self.blocks[name]
             namespace[f"f{i}"] = _checked(block) if debug else block.step
         for k, value in enumerate(self.plan.constants):
             namespace[f"c{k}"] = value
@@ -57,6 +76,7 @@ class Runner:
             namespace["sense"], namespace["act"] = env.sense, env.act
         self._run = self.plan.build(namespace)
         self.timing = [0.0, 0.0]  # seconds in the environment, in the graph (timed=True)
+        self._stop = [False]
         self.reset(0)
 
     # -- state --------------------------------------------------------------------------
@@ -64,23 +84,36 @@ class Runner:
         """Start again: every block and the environment reseeded from ``seed``."""
         self.seed = seed
         root = np.random.SeedSequence(seed)
-        names = sorted(self.graph.blocks)
+        names = sorted(self.blocks)
         children = root.spawn(len(names) + 1)
+        self._rngs: dict[str, np.random.Generator] = {}
         if self.env is not None:
-            self.env.reset(np.random.default_rng(children[0]))
+            self._rngs[ENV_RNG] = np.random.default_rng(children[0])
+            self.env.reset(self._rngs[ENV_RNG])
         for name, child in zip(names, children[1:]):
-            self.graph.blocks[name].reset(np.random.default_rng(child))
+            self._rngs[name] = np.random.default_rng(child)
+            self.blocks[name].reset(self._rngs[name])
         self._values = [s.type.zero() for s in self.plan.slots.values()]
         self._delays = [
             [_initial(d.initial, d.type) for _ in range(d.depth)] for d in self.plan.delays
         ]
         self._state = [0]
+        self._stop[0] = False
         self._chunks: dict[str, list[np.ndarray]] = {e: [] for e in self.plan.recorded}
         self.timing[:] = [0.0, 0.0]
 
     @property
     def steps_done(self) -> int:
         return self._state[0]
+
+    def request_stop(self) -> None:
+        """Stop at the end of the step under way (safe to call from a signal handler)."""
+        self._stop[0] = True
+
+    @property
+    def stopped(self) -> bool:
+        """Whether a stop was requested (``run`` then returns early, at a step boundary)."""
+        return self._stop[0]
 
     # -- stepping -----------------------------------------------------------------------
     def run(
@@ -95,12 +128,14 @@ class Runner:
         completed before it; the exception propagates (a block's as ``BlockFailure``).
         """
         start = self.steps_done
-        while self.steps_done - start < steps:
+        while self.steps_done - start < steps and not self._stop[0]:
             n = min(chunk, steps - (self.steps_done - start))
             buffers = [_buffer(n, self.plan.slots[e].type) for e in self.plan.recorded]
             before = self.steps_done
             try:
-                self._run(n, buffers, self._state, self._values, self._delays, self.timing)
+                self._run(
+                    n, buffers, self._state, self._values, self._delays, self.timing, self._stop
+                )
             except Exception as exc:
                 raise self._failure(exc) from exc
             finally:
@@ -121,31 +156,140 @@ class Runner:
         return self._values[self.plan.slots[endpoint].index]
 
     def trace(self) -> dict[str, np.ndarray]:
-        """Every recorded port over the steps run, one array each (steps first)."""
+        """Every recorded port over the steps run (since the last ``take_trace``), one array
+        each, steps first."""
         out = {}
         for e, chunks in self._chunks.items():
             t = self.plan.slots[e].type
             out[e] = np.concatenate(chunks) if chunks else _buffer(0, t)
         return out
 
+    def take_trace(self) -> dict[str, np.ndarray]:
+        """``trace()``, then forget it: a long run writes its trace out piece by piece."""
+        out = self.trace()
+        for chunks in self._chunks.values():
+            chunks.clear()
+        return out
+
+    # -- saving and restoring ------------------------------------------------------------
     def state_dict(self) -> dict[str, np.ndarray]:
-        """The state of every block, keyed ``block.key`` (dotted names throughout)."""
+        """The declared state of every block, keyed ``block.key`` (dotted names throughout)."""
         return {
             f"{name}.{key}": value
-            for name, block in self.graph.blocks.items()
+            for name, block in self.blocks.items()
             for key, value in block.state_dict().items()
         }
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
-        for name, block in self.graph.blocks.items():
-            prefix = name + "."
-            own = {
-                k[len(prefix) :]: v
-                for k, v in state.items()
-                if k.startswith(prefix) and "." not in k[len(prefix) :]
-            }
-            if own:
-                block.load_state(own)
+        """Put saved block state back (``state_dict`` of a runner of the same graph).
+
+        Every key must name a block's declared state; a block missing from ``state`` keeps
+        its own. Raises ``StateMismatch`` listing every problem, before changing anything.
+        """
+        problems, own = [], {}
+        for key in state:
+            name = _owner(key, self.blocks)
+            if name is None:
+                problems.append(f"{key!r}: no block of this graph holds such state")
+            else:
+                own.setdefault(name, {})[key[len(name) + 1 :]] = state[key]
+        for name, values in own.items():
+            try:
+                self.blocks[name].check_state(values)  # nothing changes yet
+            except ValueError as exc:
+                problems.append(f"block {name!r}: {exc}")
+        if problems:
+            raise StateMismatch(problems)
+        for name, values in own.items():
+            self.blocks[name].load_state(values)
+
+    def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Everything needed to go on bit for bit: (named arrays, JSON-able metadata).
+
+        Arrays: ``block/<name>/<key>`` every declared state, ``value/<k>`` the last value of
+        every port, ``delay/<k>/<j>`` the delay lines, ``env/<key>`` the environment's own.
+        Metadata: the step count, the seed and the state of every random generator.
+        """
+        arrays: dict[str, np.ndarray] = {}
+        for name, block in self.blocks.items():
+            for key, value in block.state_dict().items():
+                arrays[f"block/{name}/{key}"] = value
+        for k, value in enumerate(self._values):
+            arrays[f"value/{k}"] = np.array(value)
+        for k, line in enumerate(self._delays):
+            for j, value in enumerate(line):
+                arrays[f"delay/{k}/{j}"] = np.array(value)
+        if self.env is not None:
+            for key, value in self.env.state().items():
+                arrays[f"env/{key}"] = value
+        meta = {
+            "format": CHECKPOINT_FORMAT,
+            "step": self.steps_done,
+            "seed": self.seed,
+            "rngs": {name: rng.bit_generator.state for name, rng in self._rngs.items()},
+            "ports": [s.endpoint for s in self.plan.slots.values()],
+        }
+        return arrays, meta
+
+    def restore(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+        """Continue from ``checkpoint()``'s output (of a runner of the same graph, reset
+        with the same seed). Raises ``StateMismatch`` when anything does not fit."""
+        problems: list[str] = []
+        if meta.get("format") != CHECKPOINT_FORMAT:
+            problems.append(f"checkpoint format {meta.get('format')!r}, expected 1")
+        if meta.get("ports") != [s.endpoint for s in self.plan.slots.values()]:
+            problems.append("its ports differ from this graph's")
+        if meta.get("seed") != self.seed:
+            problems.append(f"it was made with seed {meta.get('seed')!r}, not {self.seed}")
+        rngs = meta.get("rngs")
+        if not isinstance(rngs, dict) or set(rngs) != set(self._rngs):
+            problems.append("its random generators differ from this graph's")
+        step = meta.get("step")
+        if isinstance(step, bool) or not isinstance(step, int) or step < 0:
+            problems.append(f"step count {step!r} is not a whole number >= 0")
+        if problems:
+            raise StateMismatch(problems)
+        blocks = {}
+        for key, value in arrays.items():
+            if key.startswith("block/"):
+                _, name, state_key = key.split("/", 2)
+                blocks[f"{name}.{state_key}"] = value
+        self.load_state(blocks)
+        values = [
+            self._saved_value(arrays, f"value/{k}", s.type)
+            for k, s in enumerate(self.plan.slots.values())
+        ]
+        delays = [
+            [self._saved_value(arrays, f"delay/{k}/{j}", d.type) for j in range(d.depth)]
+            for k, d in enumerate(self.plan.delays)
+        ]
+        if self.env is not None:
+            env = {k[4:]: v for k, v in arrays.items() if k.startswith("env/")}
+            try:
+                self.env.load_state(env)
+            except ValueError as exc:
+                raise StateMismatch([f"environment: {exc}"]) from None
+        for name, rng in self._rngs.items():
+            try:
+                rng.bit_generator.state = rngs[name]
+            except (TypeError, ValueError, KeyError) as exc:
+                raise StateMismatch([f"random generator of {name!r}: {exc}"]) from None
+        self._values[:] = values
+        self._delays[:] = delays
+        self._state[0] = step
+        for chunks in self._chunks.values():
+            chunks.clear()
+
+    @staticmethod
+    def _saved_value(arrays: dict[str, np.ndarray], key: str, t: PortType) -> Any:
+        if key not in arrays:
+            raise StateMismatch([f"{key}: missing"])
+        value = np.asarray(arrays[key])
+        if value.shape != tuple(t.shape):
+            raise StateMismatch([f"{key}: shape {value.shape}, the port gives {tuple(t.shape)}"])
+        if not t.shape:
+            return PYTHON_SCALARS[t.kind](value.item())
+        return value.copy()
 
     def _failure(self, exc: Exception) -> Exception:
         tb = exc.__traceback__
@@ -176,14 +320,32 @@ def _check_environment(graph: Graph, env: Environment | None) -> None:
         )
 
 
-def _check_record(graph: Graph, record: list[str]) -> None:
-    unknown = [e for e in record if e not in graph.output_ports]
+def _record_ports(graph: Graph, record: list[str]) -> list[str]:
+    """The output ports to trace for these record entries (a named entry: its port)."""
+    ports, unknown = [], []
+    for entry in record:
+        found = graph.endpoint(entry)
+        if found is None:
+            unknown.append(entry)
+        elif found[0] not in ports:
+            ports.append(found[0])
     if unknown:
         raise GraphError(
             Problem(
                 Location(graph.spec.source), f"cannot record {', '.join(unknown)}: not output ports"
             )
         )
+    return ports
+
+
+def _owner(key: str, blocks: dict[str, Block]) -> str | None:
+    """The block a ``block.state`` key belongs to (block names may hold dots)."""
+    name = key
+    while "." in name:
+        name = name.rpartition(".")[0]
+        if name in blocks:
+            return name
+    return None
 
 
 def _buffer(n: int, t: PortType) -> np.ndarray:

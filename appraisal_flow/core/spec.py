@@ -12,10 +12,12 @@ The YAML format::
       src:  {type: constant, params: {value: 1.0}}
       gain: {type: gain, params: {k: 0.5}}
       seq:  {include: sec.yaml, params: {novelty: {threshold: 0.2}}}   # a subgraph
+      slow: {type: gain, every: 4, offset: 1}   # steps on control steps 1, 5, 9, ...
       old:  null                                # in a derived graph: remove a base block
     connections:
       - src.out -> gain.in
       - {from: gain.out, to: sum.b, delay: 1}
+      - {from: body.pattern, to: mirror.in, relabel: true}   # named entries renamed on purpose
     inputs:  {stimulus: [novelty.stimulus]}     # a subgraph's ports, for ``include``
     outputs: {significance: goal.significance}
     record: [gain.out]                          # ports written to the trace
@@ -46,6 +48,7 @@ TOP_KEYS = {
     "inputs", "outputs", "record", "metrics",
 }  # fmt: skip
 HERE = Location("<python>")
+BLOCK_KEYS = ("type", "params", "include", "every", "offset")
 
 
 @dataclass
@@ -57,9 +60,22 @@ class BlockSpec:
     where: Location = HERE
     type_where: Location = HERE
     param_where: dict[str, Location] = field(default_factory=dict)
+    every: Any = 1  # steps on every Nth control step (checked by validation)
+    offset: Any = 0  # ... starting at this one
+    rate_where: dict[str, Location] = field(default_factory=dict)
 
     def param_location(self, name: str) -> Location:
         return self.param_where.get(name, self.where)
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"type": self.type}
+        if self.params:
+            out["params"] = dict(self.params)
+        if self.every != 1:
+            out["every"] = self.every
+        if self.offset != 0:
+            out["offset"] = self.offset
+        return out
 
 
 @dataclass
@@ -73,6 +89,7 @@ class Connection:
     delay: int = 0
     initial: Any = None
     where: Location = HERE
+    relabel: bool = False  # the consumer's named entries differ from the producer's on purpose
 
     @property
     def source(self) -> str:
@@ -83,11 +100,15 @@ class Connection:
         return f"{self.dst}.{self.dst_port}"
 
     def to_yaml(self) -> Any:
-        if self.delay == 0 and self.initial is None:
+        if self.delay == 0 and self.initial is None and not self.relabel:
             return f"{self.source} -> {self.target}"
-        out: dict[str, Any] = {"from": self.source, "to": self.target, "delay": self.delay}
+        out: dict[str, Any] = {"from": self.source, "to": self.target}
+        if self.delay:
+            out["delay"] = self.delay
         if self.initial is not None:
             out["initial"] = self.initial
+        if self.relabel:
+            out["relabel"] = True
         return out
 
 
@@ -109,16 +130,26 @@ class GraphSpec:
     where: dict[str, Location] = field(default_factory=dict)  # top-level keys
 
     # -- building in Python ----------------------------------------------------
-    def add(self, name: str, type: str, **params: Any) -> GraphSpec:
-        """Add a block; returns the spec so calls can be chained."""
-        self.blocks[name] = BlockSpec(type, dict(params))
+    def add(self, name: str, type: str, *, every: int = 1, offset: int = 0, **params: Any):
+        """Add a block (stepping every ``every`` control steps from ``offset``); returns the
+        spec so calls can be chained."""
+        self.blocks[name] = BlockSpec(type, dict(params), every=every, offset=offset)
         return self
 
-    def connect(self, source: str, target: str, delay: int = 0, initial: Any = None) -> GraphSpec:
+    def connect(
+        self,
+        source: str,
+        target: str,
+        delay: int = 0,
+        initial: Any = None,
+        relabel: bool = False,
+    ) -> GraphSpec:
         """Connect ``"block.port"`` to ``"block.port"``."""
         src, src_port = _split_endpoint(source)
         dst, dst_port = _split_endpoint(target)
-        self.connections.append(Connection(src, src_port, dst, dst_port, delay, initial))
+        self.connections.append(
+            Connection(src, src_port, dst, dst_port, delay, initial, HERE, relabel)
+        )
         return self
 
     def set_param(self, dotted: str, value: Any, where: Location = HERE) -> None:
@@ -139,10 +170,7 @@ class GraphSpec:
         out["dt"] = self.dt
         if self.world is not None:
             out["world"] = self.world
-        out["blocks"] = {
-            name: {"type": b.type, **({"params": dict(b.params)} if b.params else {})}
-            for name, b in self.blocks.items()
-        }
+        out["blocks"] = {name: b.to_dict() for name, b in self.blocks.items()}
         out["connections"] = [c.to_yaml() for c in self.connections]
         for key in ("inputs", "outputs", "record", "metrics"):
             if getattr(self, key):
@@ -285,10 +313,10 @@ def _read_blocks(data, spec, path, problems, stack) -> set[str]:
             problems.add(where, f"block {name!r} must be a mapping with 'type' (and 'params')")
             continue
         for key in entry:
-            if key not in ("type", "params", "include"):
+            if key not in BLOCK_KEYS:
                 problems.add(
                     entry.at(key),
-                    f"block {name!r}: unknown key {key!r} (use type, params, include)",
+                    f"block {name!r}: unknown key {key!r} (use {', '.join(BLOCK_KEYS)})",
                 )
         params = entry.get("params", YamlMap())
         if params is None:
@@ -322,6 +350,10 @@ def _one_block(name, entry, params, spec, problems, where) -> None:
     for key, value in params.items():
         block_spec.params[key] = value
         block_spec.param_where[key] = params.at(key)
+    for key in ("every", "offset"):
+        if key in entry:
+            setattr(block_spec, key, entry[key])
+            block_spec.rate_where[key] = entry.value_at(key)
 
 
 def _include(name, entry, params, spec, path, problems, stack) -> None:
@@ -386,17 +418,25 @@ def _connection(item: Any, where: Location, problems: Problems) -> Connection | 
             problems.add(where, f"connection {item!r} must read 'block.port -> block.port'")
             return None
         source, target, delay, initial = match.group(1), match.group(2), 0, None
+        relabel = False
     elif isinstance(item, YamlMap):
         for key in item:
-            if key not in ("from", "to", "delay", "initial"):
+            if key not in ("from", "to", "delay", "initial", "relabel"):
                 problems.add(
-                    item.at(key), f"connection: unknown key {key!r} (use from, to, delay, initial)"
+                    item.at(key),
+                    f"connection: unknown key {key!r} (use from, to, delay, initial, relabel)",
                 )
         if "from" not in item or "to" not in item:
             problems.add(where, "connection needs 'from' and 'to'")
             return None
         source, target = item["from"], item["to"]
         delay, initial = item.get("delay", 0), item.get("initial")
+        relabel = item.get("relabel", False)
+        if not isinstance(relabel, bool):
+            problems.add(
+                item.value_at("relabel"), f"relabel must be true or false, got {relabel!r}"
+            )
+            return None
         if isinstance(delay, bool) or not isinstance(delay, int) or not 0 <= delay <= 1000:
             problems.add(
                 item.value_at("delay"),
@@ -414,7 +454,7 @@ def _connection(item: Any, where: Location, problems: Problems) -> Connection | 
             return None
         ends.append(parsed.groups())
     (src, src_port), (dst, dst_port) = ends
-    return Connection(src, src_port, dst, dst_port, delay, initial, where)
+    return Connection(src, src_port, dst, dst_port, delay, initial, where, relabel)
 
 
 def _through_subgraphs(c: Connection, spec: GraphSpec, problems: Problems) -> list[Connection]:
@@ -424,7 +464,8 @@ def _through_subgraphs(c: Connection, spec: GraphSpec, problems: Problems) -> li
         src, src_port = _split_endpoint(spec.outputs[c.source])
     targets = spec.inputs.get(c.target, [c.target])
     return [
-        Connection(src, src_port, *_split_endpoint(t), c.delay, c.initial, c.where) for t in targets
+        Connection(src, src_port, *_split_endpoint(t), c.delay, c.initial, c.where, c.relabel)
+        for t in targets
     ]
 
 

@@ -1,67 +1,148 @@
-"""Validation: a declared ``GraphSpec`` becomes a checked ``Graph`` ready to compile.
+"""Validation: a declared ``GraphSpec`` becomes a checked, immutable ``Graph`` ready to compile.
 
-Stages, each collecting every problem it finds before the next one runs on what
-survived: resolve (block types, params), wire (ports exist, each input fed once,
-required inputs fed), type (resolve every port type, check both ends of every
-connection), order (no cycle without a delay; a topological order for the runner).
+Stages, each run on whatever the earlier ones left standing so that one pass reports every
+problem of a file (a bad param in one block and a cycle elsewhere come out together):
+resolve (block types, params, rates), wire (ports exist, each input fed once, required
+inputs fed), order (no cycle without a delay; a topological order), type (resolve every
+port and state type, check both ends of every connection). A ``Graph`` holds no live
+blocks: each ``Runner`` builds its own from the ``BlockInfo`` descriptions.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import difflib
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 from typing import Any
 
 import networkx as nx
 import numpy as np
 from pydantic import ValidationError
 
-from appraisal_flow.core.block import Block, UnknownBlockType, block_class
+from appraisal_flow.core.block import Block, BlockParams, In, Out, UnknownBlockType, block_class
 from appraisal_flow.core.errors import Location, Problems
 from appraisal_flow.core.ports import NUMPY_DTYPES, PortType, compatible
-from appraisal_flow.core.spec import Connection, GraphSpec
+from appraisal_flow.core.spec import BlockSpec, Connection, GraphSpec
+from appraisal_flow.core.state import ResolvedState
+from appraisal_flow.core.yamlio import locate
+
+MAX_EVERY = 1_000_000
 
 
-@dataclass
+@dataclass(frozen=True)
+class BlockInfo:
+    """One validated block: class, params, resolved port and state types, rate.
+
+    ``build()`` makes a fresh live block with these types; nothing here is ever stepped.
+    """
+
+    name: str
+    cls: type[Block]
+    params: BlockParams
+    inputs: Mapping[str, PortType]
+    outputs: Mapping[str, PortType]
+    state: Mapping[str, ResolvedState]
+    every: int = 1
+    offset: int = 0
+
+    @property
+    def type_name(self) -> str:
+        return self.cls.type_name
+
+    @property
+    def environment(self) -> str | None:
+        return self.cls.environment
+
+    @property
+    def input_ports(self) -> dict[str, In]:
+        return self.cls.input_ports
+
+    @property
+    def output_ports(self) -> dict[str, Out]:
+        return self.cls.output_ports
+
+    def build(self) -> Block:
+        block = self.cls(self.params, name=self.name)
+        block.inputs = dict(self.inputs)
+        block.outputs = dict(self.outputs)
+        block.state_types = dict(self.state)
+        return block
+
+
+@dataclass(frozen=True)
 class Graph:
-    """A validated graph: live blocks, resolved port types, an execution order."""
+    """A validated graph: block descriptions, resolved types, an execution order."""
 
     spec: GraphSpec
-    blocks: dict[str, Block]
-    order: list[str]
-    feeds: dict[tuple[str, str], Connection]  # (block, input port) -> its connection
+    blocks: Mapping[str, BlockInfo]
+    order: tuple[str, ...]
+    feeds: Mapping[tuple[str, str], Connection]  # (block, input port) -> its connection
     environment: str | None  # the simulator kind its blocks need, if any
+    port_types: Mapping[str, PortType] = field(default_factory=dict)  # "block.port" -> type
 
     @property
     def output_ports(self) -> set[str]:
         """Every output port as ``block.port``: what can be recorded or summarised."""
-        return {f"{name}.{port}" for name, b in self.blocks.items() for port in b.outputs}
+        return set(self.port_types)
+
+    def endpoint(self, text: str) -> tuple[str, int | None] | None:
+        """What ``text`` names: (``block.port``, entry index or None), or None.
+
+        Accepts ``block.port``, a subgraph's exposed output (``seq.significance``) and one
+        named entry of a vector port (``body.pattern.front``, or ``ir.values.3``).
+        """
+        text = self.spec.outputs.get(text, text)
+        if text in self.port_types:
+            return text, None
+        port, _, entry = text.rpartition(".")
+        port = self.spec.outputs.get(port, port)
+        t = self.port_types.get(port)
+        if t is None:
+            return None
+        index = t.field_index(int(entry) if entry.isdigit() else entry)
+        return None if index is None else (port, index)
 
 
 def validate(spec: GraphSpec) -> Graph:
-    """Check a spec and build its blocks; raises ``GraphError`` listing every problem."""
+    """Check a spec; raises ``GraphError`` listing every problem found in one pass."""
     problems = Problems()
-    blocks = _resolve_blocks(spec, problems)
-    feeds = _wire(spec, blocks, problems)
+    prototypes, rates = _resolve_blocks(spec, problems)
+    feeds = _wire(spec, prototypes, problems)
+    order = _order(spec, problems)
+    infos = _resolve_types(spec, prototypes, rates, feeds, problems)
+    environment = _environment(spec, prototypes, problems)
+    port_types = {
+        f"{name}.{port}": t for name, info in infos.items() for port, t in info.outputs.items()
+    }
+    graph = Graph(
+        spec,
+        MappingProxyType(infos),
+        tuple(order),
+        MappingProxyType(feeds),
+        environment,
+        MappingProxyType(port_types),
+    )
+    if len(infos) == len(spec.blocks):
+        _check_record(graph, problems)
     problems.raise_if_any()
-    _resolve_types(spec, blocks, feeds, problems)
-    problems.raise_if_any()
-    order = _order(spec, blocks, problems)
-    environment = _environment(spec, blocks, problems)
-    _check_record(spec, blocks, problems)
-    problems.raise_if_any()
-    return Graph(spec, blocks, order, feeds, environment)
+    return graph
 
 
 # -- resolve ------------------------------------------------------------------------
 
 
-def _resolve_blocks(spec: GraphSpec, problems: Problems) -> dict[str, Block]:
+def _resolve_blocks(spec: GraphSpec, problems: Problems):
+    """A prototype block (for working out types) per block whose type and params are good."""
     blocks: dict[str, Block] = {}
+    rates: dict[str, tuple[int, int]] = {}
     if not spec.blocks:
         problems.add(
             spec.where.get("blocks", Location(spec.source, 1, 1)), "the graph has no blocks"
         )
     for name, block_spec in spec.blocks.items():
+        rate = _rate(name, block_spec, problems)
         try:
             cls = block_class(block_spec.type)
         except UnknownBlockType as exc:
@@ -70,30 +151,115 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems) -> dict[str, Block]:
         try:
             params = cls.Params(**block_spec.params)
         except ValidationError as exc:
-            by_param: dict[str, list[str]] = {}
-            for error in exc.errors():
-                param = str(error["loc"][0]) if error["loc"] else ""
-                by_param.setdefault(param, []).append(_param_message(cls, param, error))
-            for param, messages in by_param.items():
-                message = " or ".join(dict.fromkeys(messages))
-                problems.add(block_spec.param_location(param), f"block {name!r}: {message}")
+            _param_problems(name, cls, block_spec, exc, problems)
+            continue
+        except TypeError as exc:  # e.g. a param key that is not a string
+            problems.add(block_spec.where, f"block {name!r}: params: {exc}")
             continue
         try:
             blocks[name] = cls(params, name=name)
         except Exception as exc:  # a user's block failing to build is bad input
             problems.add(block_spec.where, f"block {name!r}: cannot build: {exc}")
-    return blocks
+            continue
+        if rate is not None:
+            rates[name] = rate
+    return blocks, rates
 
 
-def _param_message(cls, param: str, error: dict) -> str:
+def _rate(name: str, spec: BlockSpec, problems: Problems) -> tuple[int, int] | None:
+    every, offset = spec.every, spec.offset
+    ok = True
+    for key, value, low, high in (("every", every, 1, MAX_EVERY), ("offset", offset, 0, None)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int)
+            or value < low
+            or (high is not None and value > high)
+        ):
+            bound = f"in {low}..{high}" if high else f">= {low}"
+            problems.add(
+                spec.rate_where.get(key, spec.where),
+                f"block {name!r}: {key} must be a whole number {bound}, got {value!r}",
+            )
+            ok = False
+    if ok and offset >= every:
+        problems.add(
+            spec.rate_where.get("offset", spec.where),
+            f"block {name!r}: offset {offset} must be below every ({every})",
+        )
+        ok = False
+    return (every, offset) if ok else None
+
+
+def _param_problems(name, cls, block_spec: BlockSpec, exc: ValidationError, problems) -> None:
+    """One problem per param path, at the YAML place of the nested key at fault."""
+    by_path: dict[tuple, list[str]] = {}
+    for error in exc.errors():
+        loc = tuple(error["loc"])
+        if loc and error["type"] != "extra_forbidden":
+            loc = _trim_union(loc, block_spec.params)
+        by_path.setdefault(loc, []).append(_param_message(cls, loc, error))
+    for loc, messages in by_path.items():
+        message = " or ".join(dict.fromkeys(messages))
+        problems.add(_param_where(block_spec, loc), f"block {name!r}: {message}")
+
+
+def _trim_union(loc: tuple, params: dict) -> tuple:
+    """The path of the value at fault, without pydantic's union member tags
+    (``value.list[float].2`` is ``value[2]``)."""
+    out: list[Any] = []
+    value: Any = params
+    for part in loc:
+        if isinstance(value, dict) and part in value:
+            out.append(part)
+            value = value[part]
+        elif isinstance(value, list) and isinstance(part, int) and 0 <= part < len(value):
+            out.append(part)
+            value = value[part]
+        elif isinstance(part, str) and _is_union_tag(part):
+            continue
+        else:
+            out.append(part)
+            break
+    return tuple(out)
+
+
+def _is_union_tag(part: str) -> bool:
+    return part in UNION_TAGS or part[:1].isupper() or any(c in part for c in "[(-")
+
+
+UNION_TAGS = {"float", "int", "str", "bool", "none", "list", "dict", "tuple"}
+
+
+def _param_where(block_spec: BlockSpec, loc: tuple) -> Location:
+    if not loc:
+        return block_spec.where
+    where = block_spec.param_location(str(loc[0]))
+    if len(loc) == 1:
+        return where
+    return locate(block_spec.params.get(loc[0]), loc[1:], where)
+
+
+def _param_message(cls, loc: tuple, error: dict) -> str:
+    dotted = _dotted(loc)
     if error["type"] == "extra_forbidden":
+        if len(loc) > 1:
+            return f"param {dotted!r}: unknown key {str(loc[-1])!r}"
         known = ", ".join(cls.Params.model_fields) or "none"
-        return f"unknown param {param!r} (params of {cls.type_name}: {known})"
+        return f"unknown param {dotted!r} (params of {cls.type_name}: {known})"
     if error["type"] == "missing":
-        return f"param {param!r} is required"
-    items = [str(part) for part in error["loc"][1:] if isinstance(part, int)]
-    where = param + "".join(f"[{i}]" for i in items)
-    return f"param {where!r}: {error['msg']} (got {error.get('input')!r})"
+        return f"param {dotted!r} is required"
+    message = error["msg"].removeprefix("Value error, ")
+    if not loc:
+        return message
+    shown = repr(error.get("input"))
+    if len(shown) > 80:
+        shown = shown[:77] + "..."
+    return f"param {dotted!r}: {message} (got {shown})"
+
+
+def _dotted(loc: tuple) -> str:
+    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc).lstrip(".")
 
 
 # -- wire ---------------------------------------------------------------------------
@@ -125,7 +291,9 @@ def _wire(spec, blocks, problems) -> dict[tuple[str, str], Connection]:
 
 def _port_exists(name, port, direction, where, spec, blocks, problems) -> bool:
     if name not in spec.blocks:
-        problems.add(where, f"unknown block {name!r} (blocks: {', '.join(spec.blocks)})")
+        near = difflib.get_close_matches(name, list(spec.blocks), n=3)
+        hint = f" (did you mean {', '.join(near)}?)" if near else ""
+        problems.add(where, f"unknown block {name!r}{hint}")
         return False
     if name not in blocks:
         return False  # its own problem is already reported
@@ -152,48 +320,97 @@ def _port_exists(name, port, direction, where, spec, blocks, problems) -> bool:
     return False
 
 
+# -- order --------------------------------------------------------------------------
+
+
+def _order(spec: GraphSpec, problems: Problems) -> list[str]:
+    """A topological order over the undelayed connections; every undelayed cycle reported."""
+    graph = nx.DiGraph()
+    graph.add_nodes_from(spec.blocks)
+    inside: dict[tuple[str, str], Connection] = {}
+    for c in spec.connections:
+        if c.delay == 0 and c.src in spec.blocks and c.dst in spec.blocks:
+            graph.add_edge(c.src, c.dst)
+            inside.setdefault((c.src, c.dst), c)
+    position = {name: i for i, name in enumerate(spec.blocks)}
+    cyclic = False
+    for component in nx.strongly_connected_components(graph):
+        first = next(iter(component))
+        if len(component) == 1 and not graph.has_edge(first, first):
+            continue
+        cyclic = True
+        cycle = [edge[0] for edge in nx.find_cycle(graph.subgraph(component))]
+        edges = [c for (a, b), c in inside.items() if a in component and b in component]
+        where = min((c.where for c in edges), default=Location(spec.source))
+        members = ", ".join(sorted(component, key=position.get))
+        problems.add(
+            where,
+            f"cycle without a delay: {' -> '.join([*cycle, cycle[0]])} "
+            f"(blocks on it: {members}); give one of its connections delay: 1",
+        )
+    if cyclic:
+        return []
+    return list(nx.lexicographical_topological_sort(graph, key=position.get))
+
+
 # -- type ---------------------------------------------------------------------------
 
 
-def _resolve_types(spec, blocks, feeds, problems) -> None:
+def _resolve_types(spec, blocks, rates, feeds, problems) -> dict[str, BlockInfo]:
     """Fill in every port type (from params, producers, defaults) and check each edge.
 
-    Outputs are worked out as soon as the inputs they depend on are known (a ``Like``
-    output needs only its own input), so a block may feed itself through a delay.
+    A worklist in data-flow order: a block's outputs are worked out as soon as the inputs
+    they depend on are known (a ``Like`` output needs only its own input, so a block may
+    feed itself through a delay), and each block is retried only when a producer of it
+    resolves, so the cost is linear in blocks and connections.
     """
-    outputs_pending, inputs_pending = set(blocks), set(blocks)
-    while outputs_pending or inputs_pending:
-        progressed = False
-        for name in list(inputs_pending):
-            inputs = _known_inputs(name, blocks, feeds, outputs_pending)
-            if all(t.resolved for t in inputs.values()):
-                blocks[name].inputs = inputs
-                inputs_pending.discard(name)
-                progressed = True
-        for name in list(outputs_pending):
-            block = blocks[name]
-            outputs = block.resolve_outputs(_known_inputs(name, blocks, feeds, outputs_pending))
-            if all(t.resolved for t in outputs.values()):
+    consumers: dict[str, list[str]] = {}
+    producers: dict[str, set[str]] = {name: set() for name in blocks}
+    for (dst, _), c in feeds.items():
+        consumers.setdefault(c.src, []).append(dst)
+        producers[dst].add(c.src)
+    pending_in, pending_out = set(blocks), set(blocks)
+    queue, queued = deque(blocks), set(blocks)
+    while queue:
+        name = queue.popleft()
+        queued.discard(name)
+        block = blocks[name]
+        inputs = _known_inputs(name, blocks, feeds, pending_out)
+        if name in pending_in and all(t.resolved for t in inputs.values()):
+            block.inputs = inputs
+            pending_in.discard(name)
+        if name in pending_out:
+            outputs = _try_outputs(block, inputs)
+            if outputs is not None and all(t.resolved for t in outputs.values()):
                 block.outputs = outputs
-                outputs_pending.discard(name)
-                progressed = True
-        if not progressed:
-            for name in sorted(outputs_pending | inputs_pending, key=list(blocks).index):
+                pending_out.discard(name)
+                for consumer in consumers.get(name, ()):
+                    if consumer not in queued:
+                        queue.append(consumer)
+                        queued.add(consumer)
+                if name not in queued and name in pending_in:
+                    queue.append(name)  # it may feed itself through a delay
+                    queued.add(name)
+
+    infos: dict[str, BlockInfo] = {}
+    for name, block in blocks.items():
+        if name in pending_in or name in pending_out:
+            if producers[name] <= set(blocks) and _fed_by_known(name, spec, blocks):
                 problems.add(
                     spec.blocks[name].where,
                     f"cannot work out the port types of block {name!r}: its inputs take"
                     " their shape from producers that take theirs from it",
                 )
-            return
-    for name, block in blocks.items():
-        block.outputs = block.resolve_outputs(block.inputs)
-        why = block.check_inputs(block.inputs)
-        if why:
-            problems.add(spec.blocks[name].where, f"block {name!r}: {why}")
+            continue
+        info = _finish_block(name, block, spec, rates, problems)
+        if info is not None:
+            infos[name] = info
     for (dst, port), c in feeds.items():
-        producer = blocks[c.src].outputs[c.src_port]
+        if c.src not in infos or dst not in infos:
+            continue
+        producer = infos[c.src].outputs[c.src_port]
         declared = blocks[dst].input_ports[port].type.with_params(blocks[dst].params)
-        why = compatible(producer, declared)
+        why = compatible(producer, declared, c.relabel)
         if why:
             problems.add(
                 c.where,
@@ -202,6 +419,56 @@ def _resolve_types(spec, blocks, feeds, problems) -> None:
             )
         elif c.initial is not None:
             _check_initial(c, producer, problems)
+    return infos
+
+
+def _fed_by_known(name: str, spec: GraphSpec, blocks: dict[str, Block]) -> bool:
+    """Whether every connection into ``name`` comes from a block that resolved its params
+    (else the types cannot be known, and the producer's own problem says why)."""
+    return all(c.src in blocks for c in spec.connections if c.dst == name)
+
+
+def _try_outputs(block: Block, inputs: dict[str, PortType]) -> dict[str, PortType] | None:
+    try:
+        return block.resolve_outputs(inputs)
+    except Exception:  # inputs not known yet: a user's resolve_outputs may not expect that
+        return None
+
+
+def _finish_block(name, block, spec, rates, problems) -> BlockInfo | None:
+    where = spec.blocks[name].where
+    try:
+        block.outputs = block.resolve_outputs(block.inputs)
+        why = block.check_inputs(block.inputs)
+        state = block.resolve_state(block.inputs)
+    except Exception as exc:  # a user's block failing on its own types is bad input
+        problems.add(where, f"block {name!r}: cannot work out its types: {exc}")
+        return None
+    if why:
+        problems.add(where, f"block {name!r}: {why}")
+    ok = not why
+    for port, t in block.outputs.items():
+        why = t.check_names()
+        if why:
+            problems.add(where, f"block {name!r}: output {port}: {why}")
+            ok = False
+    for key, s in state.items():
+        if not s.resolved:
+            problems.add(where, f"block {name!r}: cannot work out the type of state {key!r}")
+            ok = False
+    if not ok or name not in rates:
+        return None
+    every, offset = rates[name]
+    return BlockInfo(
+        name,
+        type(block),
+        block.params,
+        MappingProxyType(dict(block.inputs)),
+        MappingProxyType(dict(block.outputs)),
+        MappingProxyType(state),
+        every,
+        offset,
+    )
 
 
 def _known_inputs(name, blocks, feeds, outputs_pending) -> dict[str, PortType]:
@@ -215,7 +482,7 @@ def _known_inputs(name, blocks, feeds, outputs_pending) -> dict[str, PortType]:
             known[port] = t
         elif c is None:
             known[port] = _type_of_default(t, declared.default)
-        elif c.src in outputs_pending:
+        elif c.src in outputs_pending or c.src not in blocks:
             known[port] = t
         else:
             known[port] = _infer(t, blocks[c.src].outputs[c.src_port])
@@ -231,7 +498,13 @@ def _infer(consumer: PortType, producer: PortType) -> PortType:
         shape = producer.shape  # the mismatch is reported by the edge check
     low = consumer.low if consumer.low is not None else producer.low
     high = consumer.high if consumer.high is not None else producer.high
-    return replace(consumer, shape=shape, low=low, high=high, like=None)
+    fields = consumer.fields if consumer.fields is not None else producer.fields
+    labels = consumer.labels if consumer.labels is not None else producer.labels
+    if fields is not None and (len(shape or ()) != 1 or len(fields) != shape[0]):
+        fields = None  # names that do not fit; the edge check reports the mismatch
+    return replace(
+        consumer, shape=shape, low=low, high=high, like=None, fields=fields, labels=labels
+    )
 
 
 def _type_of_default(t: PortType, default: Any) -> PortType:
@@ -247,43 +520,14 @@ def _type_of_default(t: PortType, default: Any) -> PortType:
 def _check_initial(c: Connection, t: PortType, problems: Problems) -> None:
     try:
         value = np.asarray(c.initial, dtype=NUMPY_DTYPES[t.kind])
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         problems.add(c.where, f"initial value {c.initial!r} is not a {t.describe()}")
         return
     if value.shape != tuple(t.shape):
         problems.add(c.where, f"initial value has shape {value.shape}, {c.source} gives {t.shape}")
 
 
-# -- order --------------------------------------------------------------------------
-
-
-def _order(spec, blocks, problems) -> list[str]:
-    graph = nx.DiGraph()
-    graph.add_nodes_from(blocks)
-    for c in spec.connections:
-        if c.delay == 0:
-            graph.add_edge(c.src, c.dst)
-    position = {name: i for i, name in enumerate(spec.blocks)}
-    for component in nx.strongly_connected_components(graph):
-        first = next(iter(component))
-        if len(component) == 1 and not graph.has_edge(first, first):
-            continue
-        cycle = [edge[0] for edge in nx.find_cycle(graph.subgraph(component))]
-        inside = [
-            c
-            for c in spec.connections
-            if c.delay == 0 and c.src in component and c.dst in component
-        ]
-        where = min((c.where for c in inside), default=Location(spec.source))
-        members = ", ".join(sorted(component, key=position.get))
-        problems.add(
-            where,
-            f"cycle without a delay: {' -> '.join([*cycle, cycle[0]])} "
-            f"(blocks on it: {members}); give one of its connections delay: 1",
-        )
-    if problems:
-        return []
-    return list(nx.lexicographical_topological_sort(graph, key=position.get))
+# -- the rest -----------------------------------------------------------------------
 
 
 def _environment(spec, blocks, problems) -> str | None:
@@ -295,9 +539,9 @@ def _environment(spec, blocks, problems) -> str | None:
     return next(iter(kinds), None)
 
 
-def _check_record(spec, blocks, problems) -> None:
+def _check_record(graph: Graph, problems: Problems) -> None:
+    spec = graph.spec
     where = spec.where.get("record", Location(spec.source, 1, 1))
     for endpoint in spec.record:
-        name, _, port = endpoint.rpartition(".")
-        if name not in blocks or port not in blocks[name].outputs:
+        if graph.endpoint(endpoint) is None:
             problems.add(where, f"record: {endpoint!r} is not an output port of the graph")

@@ -148,10 +148,10 @@ def test_state_dict_round_trips_through_load_state():
     runner = Runner(validate(spec))
     runner.run(3)
     state = runner.state_dict()
-    assert state["p.values"].tolist() == [2.0, 2.0, 2.0]
+    assert state["p.values"].tolist() == [2.0, 2.0, 2.0, 0.0, 0.0] and state["p.count"] == 3
     other = Runner(validate(spec))
     other.load_state(state)
-    assert np.array_equal(other.state_dict()["p.values"], state["p.values"])
+    assert other.blocks["p"].history().tolist() == [2.0, 2.0, 2.0]
 
 
 class FakeEnvironment:

@@ -1,10 +1,10 @@
 """A user's own block, outside appraisal_flow: graphs name it ``type: "my_blocks:Leaky"``."""
 
-import numpy as np
 from pydantic import Field
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out
-from appraisal_flow.core.ports import PortType, Signal
+from appraisal_flow.core.ports import Like, PortType, Signal
+from appraisal_flow.core.state import State
 
 
 class Leaky(Block):
@@ -19,20 +19,11 @@ class Leaky(Block):
 
     in_ = In(Signal())
     out = Out(Signal())
+    y = State(Like("in"), doc="the integrated signal; the engine saves and restores it")
 
     def resolve_outputs(self, inputs):
         return {"out": PortType("float", inputs["in"].shape)}  # in's shape, not its bounds
 
-    def reset(self, rng):
-        shape = self.inputs["in"].shape
-        self.y = np.zeros(shape) if shape else 0.0
-
     def step(self, x):
         self.y = (1.0 - self.params.leak) * self.y + x  # a new array: never in place
         return self.y
-
-    def state_dict(self):
-        return {"y": np.asarray(self.y, dtype=np.float64)}
-
-    def load_state(self, state):
-        self.y = state["y"].copy() if state["y"].shape else float(state["y"])

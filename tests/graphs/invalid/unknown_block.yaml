@@ -1,4 +1,4 @@
-# expect: 6:5: unknown block 'scr' (blocks: src, gain)
+# expect: 6:5: unknown block 'scr' (did you mean src?)
 blocks:
   src: {type: constant}
   gain: {type: gain}

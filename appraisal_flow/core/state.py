@@ -1,0 +1,274 @@
+"""Declared block state: what a block remembers between steps, owned and saved by the engine.
+
+A block declares its state as class attributes, one line each, as it declares ports::
+
+    stack = State(Array("depth", "processes"))        # a fixed-shape array (zeros)
+    count = State(Integer())                          # a scalar (0)
+    held = State(Like("in"), initial="initial")       # shaped like an input, filled from a param
+    schemes = State(Records(pattern=Vector("features"), goal=Integer()))   # a list that grows
+
+When ``reset(rng)`` runs, each declared state is already a fresh attribute of the block
+(``self.stack``, ``self.count``, ...): arrays of the declared shape and dtype, Python
+scalars, or a ``RecordList``. The engine saves and restores exactly these attributes in
+checkpoints (``Block.state_dict`` / ``Block.load_state``), so a block must keep nothing that
+changes between steps outside them; ``check_block`` tests that a block restored from its
+state mid-run goes on as if never stopped. Whatever ``reset`` derives from the state (a
+cache) is rebuilt in the block's ``loaded()``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from appraisal_flow.core.ports import NUMPY_DTYPES, PortType
+
+PYTHON_SCALARS = {"float": float, "int": int, "bool": bool}
+
+
+@dataclass(frozen=True)
+class RecordsType:
+    """A variable-length list of records, each with the same named fields."""
+
+    fields: tuple[tuple[str, PortType], ...]
+
+    @property
+    def resolved(self) -> bool:
+        return all(t.resolved for _, t in self.fields)
+
+    def with_params(self, params: Any) -> RecordsType:
+        return RecordsType(tuple((name, t.with_params(params)) for name, t in self.fields))
+
+    def describe(self) -> str:
+        inner = ", ".join(f"{name}: {t.describe()}" for name, t in self.fields)
+        return f"records of {{{inner}}}"
+
+
+def Records(**fields: PortType) -> RecordsType:  # noqa: N802
+    """A list of records that grows and shrinks (a scheme store), one type per field."""
+    return RecordsType(tuple(fields.items()))
+
+
+StateType = PortType | RecordsType
+
+
+class State:
+    """A declared piece of a block's state: its type, initial value and dtype.
+
+    ``initial`` is a number (or a param's name) that fills the fresh value, default 0;
+    ``dtype`` a numpy dtype name (or a param's name) for arrays stored more compactly than
+    the kind's default (``uint16`` weights).
+    """
+
+    def __init__(
+        self,
+        type: StateType,
+        initial: float | str | None = None,
+        dtype: str | None = None,
+        doc: str = "",
+    ):
+        self.type, self.initial, self.dtype, self.doc = type, initial, dtype, doc
+
+
+@dataclass(frozen=True)
+class ResolvedState:
+    """A block's state entry with its type, initial value and dtype all known."""
+
+    type: StateType
+    initial: Any = None
+    dtype: str | None = None
+
+    @property
+    def resolved(self) -> bool:
+        return self.type.resolved
+
+    def describe(self) -> str:
+        text = self.type.describe()
+        return f"{text} ({self.dtype})" if self.dtype else text
+
+    def numpy_dtype(self) -> np.dtype:
+        return np.dtype(self.dtype or NUMPY_DTYPES[self.type.kind])
+
+    def fresh(self) -> Any:
+        """A new value: zeros (or ``initial``) of the declared shape, or an empty list."""
+        if isinstance(self.type, RecordsType):
+            return RecordList(self.type)
+        fill = 0 if self.initial is None else self.initial
+        if self.type.shape:
+            return np.full(self.type.shape, fill, dtype=self.numpy_dtype())
+        return PYTHON_SCALARS[self.type.kind](fill)
+
+
+def resolve_declared(declared: State, params: Any) -> ResolvedState:
+    """A declaration with its param-named parts filled in (types may still be ``Like``)."""
+
+    def look(value):
+        return getattr(params, value) if isinstance(value, str) else value
+
+    return ResolvedState(
+        declared.type.with_params(params), look(declared.initial), look(declared.dtype)
+    )
+
+
+def like(state: ResolvedState, inputs: dict[str, PortType]) -> ResolvedState:
+    """A state declared ``Like("port")`` takes the input's kind and shape."""
+    t = state.type
+    if isinstance(t, PortType) and t.like:
+        source = inputs[t.like]
+        return replace(state, type=PortType(source.kind, source.shape, t.low, t.high))
+    return state
+
+
+class RecordList:
+    """Records stored column by column: one numpy array per field, grown by doubling.
+
+    ``len(records)``, ``records["field"]`` (a read-only view of the live rows, in order),
+    ``append(field=value, ...)``, ``remove(index)``, ``keep(mask)``, ``record(i)``.
+    """
+
+    def __init__(self, type: RecordsType, capacity: int = 8):
+        self.type = type
+        self._n = 0
+        self._columns = {
+            name: np.zeros((capacity, *t.shape), dtype=NUMPY_DTYPES[t.kind])
+            for name, t in type.fields
+        }
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __getitem__(self, field: str) -> np.ndarray:
+        view = self._columns[field][: self._n]
+        view.flags.writeable = False
+        return view
+
+    def append(self, **values: Any) -> int:
+        """Add a record (every field given); returns its index."""
+        if set(values) != set(self._columns):
+            raise ValueError(f"a record needs exactly the fields {sorted(self._columns)}")
+        if self._n == len(next(iter(self._columns.values()))):
+            for name, column in self._columns.items():
+                self._columns[name] = np.concatenate([column, np.zeros_like(column)])
+        for name, value in values.items():
+            self._columns[name][self._n] = value
+        self._n += 1
+        return self._n - 1
+
+    def set(self, index: int, **values: Any) -> None:
+        """Change some fields of record ``index``."""
+        if not 0 <= index < self._n:
+            raise IndexError(f"record {index} of {self._n}")
+        for name, value in values.items():
+            self._columns[name][index] = value
+
+    def remove(self, index: int) -> None:
+        """Delete record ``index``; later records move up one place."""
+        keep = np.ones(self._n, bool)
+        keep[index] = False
+        self.keep(keep)
+
+    def keep(self, mask: np.ndarray) -> None:
+        """Keep only the records where ``mask`` is true, in order."""
+        mask = np.asarray(mask, bool)
+        for column in self._columns.values():
+            kept = column[: self._n][mask]
+            column[: len(kept)] = kept
+        self._n = int(mask.sum())
+
+    def record(self, index: int) -> dict[str, Any]:
+        """Record ``index`` as a dict of copies."""
+        return {name: _item(column[index]) for name, column in self._columns.items()}
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Copies of the live rows of every field."""
+        return {name: column[: self._n].copy() for name, column in self._columns.items()}
+
+    def load(self, arrays: dict[str, np.ndarray]) -> None:
+        """Replace every record with the rows given (already checked)."""
+        n = len(next(iter(arrays.values()))) if arrays else 0
+        for name, column in self._columns.items():
+            capacity = max(len(column), n)
+            fresh = np.zeros((capacity, *column.shape[1:]), dtype=column.dtype)
+            fresh[:n] = arrays[name]
+            self._columns[name] = fresh
+        self._n = n
+
+    def __repr__(self) -> str:
+        return f"RecordList({self._n} records of {', '.join(self._columns)})"
+
+
+def _item(value: np.ndarray) -> Any:
+    return value.copy() if value.ndim else value.item()
+
+
+# -- saving and restoring ------------------------------------------------------------------
+
+
+def keys(name: str, state: ResolvedState) -> list[str]:
+    """The array names one state entry is saved under."""
+    if isinstance(state.type, RecordsType):
+        return [f"{name}.{field}" for field, _ in state.type.fields]
+    return [name]
+
+
+def save(name: str, value: Any, state: ResolvedState) -> dict[str, np.ndarray]:
+    """The arrays that hold one state entry: ``name``, or ``name.field`` for records."""
+    if isinstance(state.type, RecordsType):
+        return {f"{name}.{field}": array for field, array in value.arrays().items()}
+    return {name: np.array(value, dtype=state.numpy_dtype())}
+
+
+def restore(name: str, arrays: dict[str, np.ndarray], state: ResolvedState, current: Any) -> Any:
+    """The value of one state entry rebuilt from saved arrays, checked against its type.
+
+    Raises ``ValueError`` naming the entry when a shape, kind, range or count is wrong.
+    """
+    t = state.type
+    if isinstance(t, RecordsType):
+        rows = {}
+        for field, field_type in t.fields:
+            key = f"{name}.{field}"
+            if key not in arrays:
+                raise ValueError(f"{key}: missing")
+            rows[field] = _checked(key, arrays[key], field_type, None, variable=True)
+        lengths = {len(r) for r in rows.values()}
+        if len(lengths) > 1:
+            raise ValueError(f"{name}: fields hold different numbers of records {sorted(lengths)}")
+        current.load(rows)
+        return current
+    if name not in arrays:
+        raise ValueError(f"{name}: missing")
+    value = _checked(name, arrays[name], t, state.numpy_dtype(), variable=False)
+    if not t.shape:
+        return PYTHON_SCALARS[t.kind](value.item())
+    return value
+
+
+_ACCEPTS = {"f": "biuf", "i": "biu", "u": "biu", "b": "b"}  # stored kind -> kinds it takes
+
+
+def _checked(
+    key: str, array: Any, t: PortType, dtype: np.dtype | None, variable: bool
+) -> np.ndarray:
+    array = np.asarray(array)
+    expected = tuple(t.shape)
+    shape = array.shape[1:] if variable else array.shape
+    if (variable and array.ndim == 0) or shape != expected:
+        want = f"(n, {', '.join(map(str, expected))})" if variable else str(expected)
+        raise ValueError(f"{key}: shape {array.shape}, expected {want}")
+    target = dtype or np.dtype(NUMPY_DTYPES[t.kind])
+    if array.dtype.kind not in _ACCEPTS[target.kind]:
+        raise ValueError(f"{key}: {array.dtype} values cannot be stored as {target}")
+    if array.size and array.dtype.kind == "f" and not np.all(np.isfinite(array)):
+        raise ValueError(f"{key}: values are not all finite")
+    if array.size and target.kind in "ui":
+        info = np.iinfo(target)
+        if array.min() < info.min or array.max() > info.max:
+            raise ValueError(f"{key}: values outside what {target} holds")
+    if array.size and t.low is not None and array.min() < t.low:
+        raise ValueError(f"{key}: value {array.min()!r} below the declared low bound {t.low}")
+    if array.size and t.high is not None and array.max() > t.high:
+        raise ValueError(f"{key}: value {array.max()!r} above the declared high bound {t.high}")
+    return array.astype(target, copy=True)
