@@ -1,14 +1,14 @@
 """The ``appraisal-flow`` command: validate, render, blocks, run, world.
 
-Exit codes: 0 ok, 1 the run failed, 2 bad input (graph, world, arguments). Anything a
-user can cause is reported as ``FILE:LINE:COL: message``, never as a traceback.
+Exit codes: 0 ok, 1 the run failed, 2 bad input (graph, world, arguments), 130 interrupted
+(Ctrl-C, SIGTERM). Anything a user can cause is reported as ``FILE:LINE:COL: message``,
+never as a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 from pathlib import Path
 from types import UnionType
@@ -21,8 +21,9 @@ from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.data import bundled, bundled_names
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 COMMAND_LINE = "<command line>"
+EXIT_OF_STATUS = {"completed": EXIT_OK, "interrupted": EXIT_INTERRUPTED, "failed": EXIT_FAILED}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -36,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
-        return EXIT_FAILED
+        return EXIT_INTERRUPTED
 
 
 # -- graphs ---------------------------------------------------------------------------
@@ -94,13 +95,20 @@ def load(name: str, sets: list[str] | None = None) -> tuple[GraphSpec, Graph]:
 
 
 def cmd_validate(args) -> int:
-    from appraisal_flow.run import check_run_metrics
+    """Everything ``run`` would check before its first step: the graph, its metrics against
+    the simulator's own columns, the world file and the start pose."""
+    from appraisal_flow.run import check_run_metrics, open_environment
 
     problems: list[Problem] = []
     for name in args.graphs:
         try:
             spec, graph = load(name)
-            check_run_metrics(spec, graph)
+            env = open_environment(spec, graph, args.world)
+            try:
+                check_run_metrics(spec, graph, env)
+            finally:
+                if env is not None:
+                    env.close()
             print(f"{name}: ok ({len(graph.blocks)} blocks, {len(spec.connections)} connections)")
         except UserError as exc:
             problems += exc.problems
@@ -192,33 +200,64 @@ def _type_name(annotation: Any) -> str:
 
 
 def cmd_run(args) -> int:
-    from appraisal_flow.run import RunSettings, run_graph
+    from appraisal_flow.run import RunSettings, resume_run, run_graph
 
-    if args.steps < 1:
-        raise UserError(Problem(Location(COMMAND_LINE), f"--steps must be >= 1, got {args.steps}"))
-    spec, graph = load(args.graph, args.set)
-    settings = RunSettings(
-        steps=args.steps,
-        seed=args.seed,
-        world=args.world,
-        out=args.out,
-        gui=args.gui,
-        debug=args.debug,
-        record=args.record or [],
-        progress=not args.quiet,
-        initial_state=args.load_state,
-    )
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
+    where = Location(COMMAND_LINE)
+    for option in ("steps", "checkpoint_every"):
+        value = getattr(args, option)
+        if value is not None and value < 1:
+            flag = "--" + option.replace("_", "-")
+            raise UserError(Problem(where, f"{flag} must be >= 1, got {value}"))
+    if args.seed < 0:
+        raise UserError(Problem(where, f"--seed must be >= 0, got {args.seed}"))
+    if args.resume is not None:
+        given = [
+            flag
+            for flag, value in (
+                ("GRAPH", args.graph),
+                ("--set", args.set),
+                ("--world", args.world),
+                ("--out", args.out),
+                ("--record", args.record),
+                ("--load-state", args.load_state),
+            )
+            if value
+        ]
+        if given:
+            raise UserError(
+                Problem(where, f"--resume continues a run as it was: drop {', '.join(given)}")
+            )
+        settings = RunSettings(
+            steps=args.steps or 0,
+            gui=args.gui,
+            debug=args.debug,
+            progress=not args.quiet,
+            checkpoint_every=args.checkpoint_every,
+        )
+        result = resume_run(args.resume, settings)
+    else:
+        if args.graph is None:
+            raise UserError(Problem(where, "run needs a GRAPH (or --resume DIR)"))
+        spec, graph = load(args.graph, args.set)
+        settings = RunSettings(
+            steps=args.steps or DEFAULT_STEPS,
+            seed=args.seed,
+            world=args.world,
+            out=args.out,
+            gui=args.gui,
+            debug=args.debug,
+            record=args.record or [],
+            progress=not args.quiet,
+            initial_state=args.load_state,
+            checkpoint_every=args.checkpoint_every,
+            overrides=dict(parse_set(args.set)),
+        )
         result = run_graph(spec, graph, settings)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     print(result.summary)
-    return EXIT_OK if result.status == "completed" else EXIT_FAILED
+    return EXIT_OF_STATUS[result.status]
 
 
-def _terminate(signum, frame):
-    raise KeyboardInterrupt
+DEFAULT_STEPS = 1000
 
 
 def cmd_world_show(args) -> int:
@@ -239,6 +278,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validate", help="check graphs; print FILE:LINE:COL for every problem")
     p.add_argument("graphs", nargs="+", metavar="GRAPH")
+    p.add_argument("--world", metavar="NAME|FILE", help="check against this world instead")
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("render", help="draw a graph as mermaid, dot or svg")
@@ -252,9 +292,15 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_blocks)
 
     p = sub.add_parser("run", help="run one episode and write a run directory")
-    p.add_argument("graph", metavar="GRAPH", help="a graph file or a bundled name (exp1, ...)")
+    p.add_argument(
+        "graph", metavar="GRAPH", nargs="?", help="a graph file or a bundled name (exp1, ...)"
+    )
     p.add_argument("--world", metavar="NAME|FILE", help="overrides the graph's world")
-    p.add_argument("--steps", type=int, default=1000)
+    p.add_argument(
+        "--steps",
+        type=int,
+        help=f"control steps (default {DEFAULT_STEPS}; with --resume: the total to reach)",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE", default=[])
     p.add_argument(
@@ -271,7 +317,19 @@ def _parser() -> argparse.ArgumentParser:
         "--load-state",
         type=Path,
         metavar="STATE.NPZ",
-        help="start from the block state of an earlier run (its state.npz)",
+        help="start a new run from the learned block state of an earlier run (its state.npz)",
+    )
+    p.add_argument(
+        "--checkpoint-every",
+        type=int,
+        metavar="N",
+        help="write the whole run state to checkpoint.npz every N steps (always at the end)",
+    )
+    p.add_argument(
+        "--resume",
+        type=Path,
+        metavar="DIR",
+        help="continue an interrupted or shorter run in DIR from its checkpoint, to --steps",
     )
     p.set_defaults(func=cmd_run)
 

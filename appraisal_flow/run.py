@@ -1,33 +1,37 @@
 """One run of a graph: build the environment, step the graph, write the run directory.
 
-Used by ``appraisal-flow run`` and by sweeps, so a member of a sweep is exactly a run.
+Used by ``appraisal-flow run`` (and ``run --resume``) and by sweeps, so a member of a sweep
+is exactly a run. While stepping, the trace is written piece by piece, a checkpoint of the
+whole run state every ``checkpoint_every`` steps, and ``run.json`` carries a heartbeat; the
+first Ctrl-C or SIGTERM stops the run at the end of the step under way and it is finished
+as ``interrupted`` with a final checkpoint, so ``resume_run`` continues it to the same
+result, bit for bit, as if it had never stopped.
 """
 
 from __future__ import annotations
 
+import os
+import signal
+import socket
+import threading
 import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from appraisal_flow import rundir
+from appraisal_flow.core.environment import Environment, make_environment
 from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.runner import BlockFailure, Runner
-from appraisal_flow.core.spec import GraphSpec
-from appraisal_flow.core.validate import Graph
+from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
+from appraisal_flow.core.spec import GraphSpec, load_graph
+from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.reports.metrics import check_metrics, metric_sources, window_metrics
 
-# supervisor columns summarised in every simulator run: metric name -> (column, agg)
-SUPERVISOR_METRICS = {
-    "contacts": ("supervisor.contact_onset", "sum"),
-    "contact_steps": ("supervisor.contact", "sum"),
-    "stuck_steps": ("supervisor.stuck", "sum"),
-    "danger_entries": ("supervisor.zone_entry", "sum"),
-    "danger_steps": ("supervisor.danger", "sum"),
-    "distance_m": ("supervisor.distance", "sum"),
-    "spin_steps": ("supervisor.spinning", "sum"),
-}
+FLUSH_EVERY = 10_000  # steps between pieces of the trace (memory stays flat on long runs)
+STALE_AFTER_S = 120.0  # a "running" run whose heartbeat is older than this is not running
 
 
 @dataclass
@@ -41,6 +45,8 @@ class RunSettings:
     record: list[str] = field(default_factory=list)
     progress: bool = True
     initial_state: Path | None = None  # a state.npz to start the blocks from
+    checkpoint_every: int | None = None  # steps between checkpoints (None: at the end only)
+    overrides: dict[str, Any] = field(default_factory=dict)  # --set, kept in run.json
 
 
 @dataclass
@@ -56,18 +62,80 @@ class RunResult:
 def run_graph(spec: GraphSpec, graph: Graph, settings: RunSettings) -> RunResult:
     """Run ``graph`` for ``settings.steps`` steps and leave a complete run directory."""
     out = rundir.run_dir_path(settings.out, spec, settings.seed)
-    env = _environment(spec, graph, settings)
+    env = open_environment(spec, graph, settings.world, settings.gui)
     try:
-        return _run(spec, graph, settings, env, out)
+        run = _Run(spec, graph, env, settings, out)
+        run.runner.reset(settings.seed)
+        if settings.initial_state is not None:
+            _load_blocks(run.runner, settings.initial_state)
+        run.start(_new_info(spec, settings, env))
+        return run.go()
     finally:
         if env is not None:
             env.close()
 
 
-def _environment(spec: GraphSpec, graph: Graph, settings: RunSettings):
+def resume_run(directory: Path, settings: RunSettings) -> RunResult:
+    """Continue the run in ``directory`` from its checkpoint to ``settings.steps`` steps in
+    all (0: the steps it was asked for), appending to its trace, metrics and plots."""
+    info = _resumable(directory)
+    spec, graph = graph_of_run(directory, info)
+    target = settings.steps or info["steps"]
+    settings = RunSettings(
+        steps=target,
+        seed=info["seed"],
+        world=info.get("world"),
+        out=directory,
+        gui=settings.gui,
+        debug=settings.debug,
+        record=list(info.get("record", [])),
+        progress=settings.progress,
+        checkpoint_every=settings.checkpoint_every or info.get("checkpoint_every"),
+        overrides=dict(info.get("overrides") or {}),
+    )
+    checkpoint = directory / "checkpoint.npz"
+    arrays, meta = rundir.read_arrays(checkpoint)
+    step = meta.get("step")
+    where = Location(str(directory))
+    if isinstance(step, int) and target <= step:
+        raise UserError(
+            Problem(
+                where,
+                f"the run already has {step:,} steps: ask for more with --steps "
+                f"(it was asked for {info['steps']:,})",
+            )
+        )
+    env = open_environment(spec, graph, settings.world, settings.gui)
+    try:
+        if env is not None and meta.get("identity") != env.identity():
+            raise UserError(
+                Problem(
+                    Location(str(checkpoint)),
+                    "made with another world or robot file than the run's "
+                    f"({settings.world}): it cannot be continued",
+                )
+            )
+        run = _Run(spec, graph, env, settings, directory)
+        run.runner.reset(settings.seed)
+        try:
+            run.runner.restore(arrays, meta)
+        except StateMismatch as exc:
+            raise UserError([Problem(Location(str(checkpoint)), p) for p in exc.problems]) from None
+        run.trace.cut(run.runner.steps_done)
+        run.flushed = run.runner.steps_done
+        info.update(steps=target, checkpoint_every=settings.checkpoint_every)
+        run.start(info, resumed_from=run.runner.steps_done)
+        return run.go()
+    finally:
+        if env is not None:
+            env.close()
+
+
+def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool = False):
+    """The simulator the graph's blocks need, on ``world`` (else the graph's own), or None."""
     if graph.environment is None:
         return None
-    world = settings.world or spec.world
+    world = world or spec.world
     if world is None:
         raise UserError(
             Problem(
@@ -75,147 +143,330 @@ def _environment(spec: GraphSpec, graph: Graph, settings: RunSettings):
                 "the graph uses simulator blocks but names no world: add 'world:' or pass --world",
             )
         )
-    from appraisal_flow.sim import make_environment
-
-    return make_environment(world, dt=spec.dt, gui=settings.gui)
+    return make_environment(graph.environment, world, dt=spec.dt, gui=gui)
 
 
-def check_run_metrics(spec: GraphSpec, graph: Graph) -> dict[str, Any]:
-    """The graph's metrics, checked, with the supervisor's added for simulator graphs."""
-    ports = graph.output_ports
-    simulated = graph.environment is not None
-    supervisor = {c for c, _ in SUPERVISOR_METRICS.values()} if simulated else set()
-    check_metrics(spec.metrics, ports | supervisor, spec.source)
+def check_run_metrics(spec: GraphSpec, graph: Graph, env: Environment | None) -> dict[str, Any]:
+    """The graph's metrics, checked and resolved, with the backend's own added."""
+    types = dict(graph.port_types)
     metrics = dict(spec.metrics)
-    columns = dict(metrics.get("columns") or {})
-    if simulated:
-        for name, (column, agg) in SUPERVISOR_METRICS.items():
-            columns.setdefault(name, {"of": column, "agg": agg})
-    metrics["columns"] = columns
-    return metrics
+    if env is not None:
+        types.update({f"supervisor.{k}": t for k, t in env.records().items()})
+        columns = dict(metrics.get("columns") or {})
+        for name, column in env.default_metrics().items():
+            columns.setdefault(name, column)
+        metrics["columns"] = columns
+    return check_metrics(metrics, types, spec.source, graph.endpoint)
 
 
-def _run(spec, graph, settings, env, out) -> RunResult:
-    metrics = check_run_metrics(spec, graph)
-    columns = metrics["columns"]
-    ports = graph.output_ports
-    record = list(
-        dict.fromkeys(
-            [*spec.record, *settings.record, *(s for s in metric_sources(metrics) if s in ports)]
+def graph_of_run(directory: Path, info: dict[str, Any]) -> tuple[GraphSpec, Graph]:
+    """The run's graph, loaded again from its file with its overrides; refused when it no
+    longer resolves to the graph the run started with (its ``graph.yaml``)."""
+    source = info.get("graph_file")
+    where = Location(str(directory / "run.json"))
+    if not isinstance(source, str) or not Path(source).is_file():
+        raise UserError(Problem(where, f"the run's graph file {source!r} is gone"))
+    spec = load_graph(source)
+    for key, value in (info.get("overrides") or {}).items():
+        spec.set_param(key, value, where)
+    graph = validate(spec)
+    stored = directory / "graph.yaml"
+    if not stored.is_file() or stored.read_text(encoding="utf-8") != spec.to_yaml():
+        raise UserError(
+            Problem(
+                Location(source),
+                f"changed since the run in {directory} started (it no longer resolves to that "
+                "run's graph.yaml): the run cannot be continued with it",
+            )
         )
-    )
-    runner = Runner(graph, env, record=record, debug=settings.debug)
-    runner.reset(settings.seed)
-    if settings.initial_state is not None:
-        runner.load_state(_read_state(settings.initial_state, runner))
+    return spec, graph
 
-    rundir.make_run_dir(out)
-    spec.dump(out / "graph.yaml")
-    info: dict[str, Any] = {
+
+def run_is_live(info: dict[str, Any]) -> bool:
+    """Whether a run.json that says "running" belongs to a process still at work."""
+    if info.get("status") != "running":
+        return False
+    if info.get("host") != socket.gethostname():
+        heartbeat = info.get("heartbeat")
+        return isinstance(heartbeat, (int, float)) and time.time() - heartbeat < STALE_AFTER_S
+    pid = info.get("pid")
+    if not isinstance(pid, int) or pid <= 0 or not _alive(pid):
+        return False
+    heartbeat = info.get("heartbeat")
+    return not isinstance(heartbeat, (int, float)) or time.time() - heartbeat < STALE_AFTER_S
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie (dead, not yet reaped)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return True  # no /proc here: the signal test is all there is
+    return stat.rpartition(")")[2].split()[:1] != ["Z"]
+
+
+def _resumable(directory: Path) -> dict[str, Any]:
+    where = Location(str(directory))
+    info = rundir.read_json(directory / "run.json")
+    if not info:
+        raise UserError(Problem(where, "holds no run (no readable run.json)"))
+    if run_is_live(info):
+        raise UserError(Problem(where, f"the run is still running (pid {info.get('pid')})"))
+    if not (directory / "checkpoint.npz").is_file():
+        raise UserError(Problem(where, "holds no checkpoint.npz to continue from"))
+    for key, kind in (("seed", int), ("steps", int), ("graph_file", str)):
+        if not isinstance(info.get(key), kind):
+            raise UserError(Problem(where, f"run.json has no valid {key!r}"))
+    return info
+
+
+def _new_info(spec: GraphSpec, settings: RunSettings, env) -> dict[str, Any]:
+    return {
         "graph": spec.name,
         "graph_hash": rundir.graph_hash(spec),
-        "graph_file": spec.source,
+        "graph_file": str(Path(spec.source).resolve()),
         "world": (settings.world or spec.world) if env is not None else None,
         "seed": settings.seed,
+        "overrides": settings.overrides,
+        "record": settings.record,
         "steps": settings.steps,
+        "checkpoint_every": settings.checkpoint_every,
         "dt": spec.dt,
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "versions": rundir.versions(),
-        "status": "running",
     }
-    rundir.write_json(out / "run.json", info)
-
-    status, error = "completed", None
-    start = time.perf_counter()
-    try:
-        _step_with_progress(runner, settings)
-    except KeyboardInterrupt:
-        status = "interrupted"
-    except BlockFailure as exc:
-        status, error = "failed", str(exc)
-    except Exception as exc:  # a bug or a simulator failure: the run failed, keep what ran
-        status, error = "failed", f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"
-    wall = time.perf_counter() - start
-
-    steps = runner.steps_done
-    series = dict(runner.trace())
-    if env is not None:
-        series.update({f"supervisor.{k}": v for k, v in env.ground_truth().items()})
-    table = window_metrics(
-        series,
-        {**metrics, "columns": {k: c for k, c in columns.items() if c["of"] in series}},
-        steps,
-    )
-    table.to_csv(out / "metrics.csv", index=False)
-    rundir.write_trace(out / "trace.parquet", series, steps)
-    rundir.write_state(out / "state.npz", runner.state_dict())
-    _plots(out, table, metrics, spec, env, series, steps)
-
-    info.update(
-        status=status,
-        steps_done=steps,
-        wall_time_s=round(wall, 3),
-        steps_per_s=round(steps / wall, 1) if wall > 0 else None,
-    )
-    if error:
-        info["error"] = error
-    rundir.write_json(out / "run.json", info)
-    summary = _summary(spec, status, steps, wall, table, out, error)
-    return RunResult(out, status, steps, wall, table, summary)
 
 
-def _read_state(path: Path, runner: Runner) -> dict[str, Any]:
-    """A run's ``state.npz``, checked against the graph's blocks, as a bad input if not."""
-    import numpy as np
-
+def _load_blocks(runner: Runner, path: Path) -> None:
+    """Blocks' state from an earlier run's ``state.npz``, checked against the graph."""
+    arrays, _ = rundir.read_arrays(path)
     where = Location(str(path))
+    if not arrays:
+        raise UserError(Problem(where, "holds no block state"))
     try:
-        with np.load(path) as data:
-            state = {key: data[key] for key in data.files}
-    except (OSError, ValueError) as exc:
-        raise UserError(Problem(where, f"cannot read block state: {exc}")) from None
-    expected = runner.state_dict()
-    problems = [
-        Problem(where, f"state {key!r}: no such block state in this graph")
-        for key in state
-        if key not in expected
-    ]
-    problems += [
-        Problem(
-            where,
-            f"state {key!r}: shape {state[key].shape}, the graph's block "
-            f"holds {expected[key].shape}",
-        )
-        for key in state
-        if key in expected and state[key].shape != expected[key].shape
-    ]
-    if problems:
-        raise UserError(problems)
-    return state
+        runner.load_state(arrays)
+    except StateMismatch as exc:
+        raise UserError([Problem(where, p) for p in exc.problems]) from None
 
 
-def _step_with_progress(runner: Runner, settings: RunSettings) -> None:
-    chunk = max(1, min(10_000, settings.steps // 100 or 1))
-    if not settings.progress:
-        runner.run(settings.steps, chunk=chunk)
-        return
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+class _Run:
+    """One run directory being written: the runner, its environment, trace and run.json."""
 
-    columns = (
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
-        TextColumn("{task.fields[rate]:,.0f} steps/s"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, transient=True) as bar:
-        task = bar.add_task(runner.graph.spec.name, total=settings.steps, rate=0.0)
+    def __init__(self, spec, graph, env, settings: RunSettings, out: Path):
+        self.spec, self.graph, self.env, self.settings, self.out = spec, graph, env, settings, out
+        self.metrics = check_run_metrics(spec, graph, env)
+        record = [*spec.record, *settings.record]
+        record += [s for s in metric_sources(self.metrics) if s in graph.port_types]
+        self.runner = Runner(graph, env, record=list(dict.fromkeys(record)), debug=settings.debug)
+        self.trace = rundir.Trace(out)
+        self.flushed = 0  # steps written to the trace so far
+        self.info: dict[str, Any] = {}
+        self.wall_before = 0.0
+
+    # -- writing -------------------------------------------------------------------------
+    def start(self, info: dict[str, Any], resumed_from: int | None = None) -> None:
+        rundir.make_run_dir(self.out)
+        if resumed_from is None:
+            (self.out / "graph.yaml").write_text(self.spec.to_yaml(), encoding="utf-8")
+        else:
+            info.setdefault("resumed", []).append(
+                {"from_step": resumed_from, "at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+            )
+            self.wall_before = float(info.get("wall_time_s") or 0.0)
+        if self.env is not None:
+            info["identity"] = self.env.identity()
+        info.update(status="running", pid=os.getpid(), host=socket.gethostname())
+        info.pop("error", None)
+        self.info = info
+        self._heartbeat()
+        if resumed_from is None:
+            self._checkpoint()  # a run killed before its first checkpoint resumes from here
+
+    def _heartbeat(self) -> None:
+        self.info.update(heartbeat=time.time(), steps_done=self.runner.steps_done)
+        rundir.write_json(self.out / "run.json", self.info)
+
+    def _flush(self) -> None:
+        """The steps since the last flush, from the runner and the supervisor, into a piece
+        of the trace."""
+        series = self.runner.take_trace()
+        columns: dict[str, np.ndarray] = {}
+        for endpoint, values in series.items():
+            t = self.graph.port_types[endpoint]
+            flat = values.reshape(len(values), -1) if t.shape else values[:, None]
+            for k, name in enumerate(t.column_names(endpoint)):
+                columns[name] = flat[:, k]
+        if self.env is not None:
+            for name, values in self.env.take_records().items():
+                columns[f"supervisor.{name}"] = values
+        self.trace.append(columns, self.flushed)
+        self.flushed = self.runner.steps_done
+
+    def _checkpoint(self) -> None:
+        arrays, meta = self.runner.checkpoint()
+        if self.env is not None:
+            meta["identity"] = self.env.identity()
+        rundir.write_arrays(self.out / "checkpoint.npz", arrays, meta)
+
+    # -- stepping ------------------------------------------------------------------------
+    def go(self) -> RunResult:
+        status, error, whole = "completed", None, True
         start = time.perf_counter()
+        with _Signals(self.runner) as signals:
+            try:
+                self._step_all()
+            except KeyboardInterrupt:  # a second signal: the step under way is cut short
+                status, whole = "interrupted", False
+            except BlockFailure as exc:
+                status, error, whole = "failed", str(exc), False
+            except Exception as exc:  # a bug or a simulator failure: keep what ran
+                status, whole = "failed", False
+                error = f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"
+            if status == "completed" and self.runner.steps_done < self.settings.steps:
+                status = "interrupted"
+            signals.defer()  # from now on a signal waits until every file is written
+            wall = time.perf_counter() - start
+            table = self._finish(status, error, whole, wall)
+        steps = self.runner.steps_done
+        summary = _summary(self.spec, status, steps, wall, table, self.out, error, self.metrics)
+        return RunResult(self.out, status, steps, wall, table, summary)
 
-        def update(done: int) -> None:
-            bar.update(task, completed=done, rate=done / max(time.perf_counter() - start, 1e-9))
+    def _step_all(self) -> None:
+        runner, target = self.runner, self.settings.steps
+        every = self.settings.checkpoint_every
+        tick = max(1, min(FLUSH_EVERY, target // 100 or 1))
+        progress = _Progress(self.spec.name, target, runner.steps_done, self.settings.progress)
+        with progress:
+            while runner.steps_done < target and not runner.stopped:
+                done = runner.steps_done
+                marks = [target, (done // tick + 1) * tick, (done // FLUSH_EVERY + 1) * FLUSH_EVERY]
+                if every:
+                    marks.append((done // every + 1) * every)
+                runner.run(min(marks) - done, chunk=FLUSH_EVERY)
+                done = runner.steps_done
+                due = bool(every) and done % every == 0 and done < target
+                if due or done % FLUSH_EVERY == 0:
+                    self._flush()
+                    if due and not runner.stopped:
+                        self._checkpoint()
+                    self._heartbeat()
+                progress.update(done)
 
-        runner.run(settings.steps, chunk=chunk, on_chunk=update)
+    def _finish(self, status: str, error: str | None, whole: bool, wall: float):
+        """Write everything a finished run leaves: trace, checkpoint, state, metrics, plots."""
+        self._flush()
+        if whole:  # every step ran to its end: the state is one a run can go on from
+            self._checkpoint()
+        rundir.write_state(self.out / "state.npz", self.runner.state_dict())
+        self.trace.finish()
+        steps = self.runner.steps_done
+        series = self._series()
+        table = window_metrics(series, self.metrics, steps)
+        tmp = self.out / "metrics.csv.tmp"
+        table.to_csv(tmp, index=False)
+        tmp.replace(self.out / "metrics.csv")
+        _plots(self.out, table, self.metrics, self.spec, self.env, series, steps)
+        total = self.wall_before + wall
+        self.info.update(
+            status=status,
+            steps_done=steps,
+            wall_time_s=round(total, 3),
+            steps_per_s=round(steps / total, 1) if total > 0 else None,
+            heartbeat=time.time(),
+        )
+        if error:
+            self.info["error"] = error
+        rundir.write_json(self.out / "run.json", self.info)
+        return table
+
+    def _series(self) -> dict[str, np.ndarray]:
+        """The metric sources (and the supervisor's columns), whole, from the merged trace."""
+        ports = [p for p in metric_sources(self.metrics) if p in self.graph.port_types]
+        names = {p: self.graph.port_types[p].column_names(p) for p in ports}
+        wanted = [c for cs in names.values() for c in cs]
+        if self.env is not None:
+            wanted += [f"supervisor.{k}" for k in self.env.records()]
+        columns = self.trace.read(wanted)
+        series = {k: v for k, v in columns.items() if k.startswith("supervisor.")}
+        steps = self.runner.steps_done
+        for port, cs in names.items():
+            shape = tuple(self.graph.port_types[port].shape)
+            if all(c in columns for c in cs):
+                stacked = np.stack([columns[c] for c in cs], axis=1) if shape else columns[cs[0]]
+                series[port] = stacked.reshape(len(stacked), *shape)
+            else:
+                series[port] = np.zeros((steps, *shape))
+        return series
+
+
+class _Signals:
+    """SIGINT/SIGTERM while a run steps: the first stops it at the end of the step under
+    way, a second cuts that step short; while its files are written, signals wait."""
+
+    def __init__(self, runner: Runner):
+        self.runner, self.count, self.deferring = runner, 0, False
+        self.previous: dict[int, Any] = {}
+
+    def __enter__(self) -> _Signals:
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame) -> None:
+        self.count += 1
+        if self.deferring:
+            return
+        if self.count == 1:
+            self.runner.request_stop()
+        else:
+            raise KeyboardInterrupt
+
+    def defer(self) -> None:
+        self.deferring = True
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
+
+
+class _Progress:
+    """A rich progress bar over the steps, or nothing (``--quiet``, sweeps)."""
+
+    def __init__(self, name: str, total: int, done: int, show: bool):
+        self.name, self.total, self.first, self.show = name, total, done, show
+
+    def __enter__(self) -> _Progress:
+        if self.show:
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(
+                TextColumn("[bold]{task.description}"),
+                BarColumn(),
+                TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
+                TextColumn("{task.fields[rate]:,.0f} steps/s"),
+                TimeRemainingColumn(),
+                transient=True,
+            )
+            self.bar.__enter__()
+            self.task = self.bar.add_task(self.name, total=self.total, completed=self.first, rate=0.0)
+        self.start = time.perf_counter()
+        return self
+
+    def update(self, done: int) -> None:
+        if self.show:
+            rate = (done - self.first) / max(time.perf_counter() - self.start, 1e-9)
+            self.bar.update(self.task, completed=done, rate=rate)
+
+    def __exit__(self, *exc) -> None:
+        if self.show:
+            self.bar.__exit__(*exc)
 
 
 def _plots(out, table, metrics, spec, env, series, steps) -> None:
@@ -223,20 +474,16 @@ def _plots(out, table, metrics, spec, env, series, steps) -> None:
 
     save_metric_plots(table, metrics, out / "plots", spec.dt)
     if env is not None and steps:
-        from appraisal_flow.reports.maps import save_trajectory
-
-        ground_truth = {
-            k.removeprefix("supervisor."): v
-            for k, v in series.items()
-            if k.startswith("supervisor.")
+        records = {
+            k.removeprefix("supervisor."): v for k, v in series.items() if k.startswith("supervisor.")
         }
-        save_trajectory(env.world, ground_truth, out / "plots" / "trajectory.png")
+        env.save_trajectory(records, out / "plots" / "trajectory.png")
 
 
-def _summary(spec, status, steps, wall, table, out, error) -> str:
+def _summary(spec, status, steps, wall, table, out, error, metrics) -> str:
     rate = steps / wall if wall > 0 else 0.0
     parts = [f"{spec.name}: {status}, {steps:,} steps in {wall:.1f} s ({rate:,.0f} steps/s)"]
-    summary_columns = [c for c in spec.metrics.get("summary", []) if c in table]
+    summary_columns = [c for c in metrics.get("summary", []) if c in table]
     if len(table) and summary_columns:
         first, last = table.iloc[0], table.iloc[-1]
         parts += [

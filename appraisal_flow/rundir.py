@@ -1,20 +1,31 @@
 """The run directory: everything a run leaves behind, valid even when interrupted.
 
-run.json      what ran (graph name and hash, world, seed, steps, dt, versions,
-              wall time) and how it ended: completed | interrupted | failed
-graph.yaml    the resolved graph (extends and includes flattened, --set applied)
-metrics.csv   one row per window of steps (see appraisal_flow.reports.metrics)
-trace.parquet recorded ports and supervisor columns, one row per step
-state.npz     every block's final state (association matrix, ...)
-plots/*.png   metric plots, and the trajectory for simulator runs
+run.json        what ran (graph name and hash, world, seed, overrides, steps, dt, versions,
+                wall time, pid and heartbeat) and how it ended: completed | interrupted |
+                failed (with the error); "running" while it runs
+graph.yaml      the resolved graph (extends and includes flattened, --set applied)
+metrics.csv     one row per window of steps (see appraisal_flow.reports.metrics)
+trace.parquet   recorded ports and supervisor columns, one row per step
+trace-parts/    while running: the trace written piece by piece, merged into trace.parquet
+                when the run ends (a killed run keeps its pieces, and --resume uses them)
+checkpoint.npz  the whole run state at its last checkpoint (see ``write_checkpoint``)
+state.npz       every block's final state (association matrix, ...), for --load-state
+plots/*.png     metric plots, and the trajectory for simulator runs
+
+Every file is written under a temporary name and renamed, so a reader (or a kill) never
+meets half a file.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
 import platform
+import shutil
 import time
+import zipfile
+import zlib
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
@@ -60,29 +71,159 @@ def versions() -> dict[str, str]:
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Write atomically, so a reader never sees half a file."""
-    tmp = path.with_suffix(".tmp")
+    tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data, indent=2, default=_plain) + "\n", encoding="utf-8")
     tmp.replace(path)
 
 
-def write_trace(path: Path, series: dict[str, np.ndarray], steps: int) -> None:
-    """A flat table: ``step`` then one column per scalar, ``name[i]`` per vector element."""
-    import pandas as pd  # only runs write traces; keeps ``validate`` and ``blocks`` quick
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON file's content, or ``{}`` when it is missing or unreadable."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
 
-    columns: dict[str, Any] = {"step": np.arange(steps)}
-    for name, values in series.items():
-        values = np.asarray(values)[:steps]
-        if values.ndim == 1:
-            columns[name] = values
-        else:
-            flat = values.reshape(len(values), -1)
-            for k in range(flat.shape[1]):
-                columns[f"{name}[{k}]"] = flat[:, k]
-    pd.DataFrame(columns).to_parquet(path, index=False)
+
+# -- arrays: block state and checkpoints ---------------------------------------------------
+
+
+def write_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any] | None = None):
+    """Named arrays (and JSON metadata) as one compressed .npz, written then renamed: an
+    interrupted write leaves the previous file as it was."""
+    tmp = path.with_name(path.name + ".tmp")
+    content = dict(arrays)
+    if meta is not None:
+        content[META] = np.frombuffer(json.dumps(meta, default=_plain).encode(), np.uint8)
+    with open(tmp, "wb") as f:
+        np.savez_compressed(f, **content)
+        f.flush()
+        os.fsync(f.fileno())
+    tmp.replace(path)
+
+
+def read_arrays(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """What ``write_arrays`` wrote: (arrays, metadata); any fault is a ``UserError``."""
+    where = Location(str(path))
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+        meta = json.loads(arrays.pop(META).tobytes().decode()) if META in arrays else {}
+    except FileNotFoundError:
+        raise UserError(Problem(where, "file not found")) from None
+    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+        raise UserError(Problem(where, f"not a readable state file: {_short(exc)}")) from None
+    if not isinstance(meta, dict):
+        raise UserError(Problem(where, "not a readable state file: bad metadata"))
+    return arrays, meta
 
 
 def write_state(path: Path, state: dict[str, np.ndarray]) -> None:
-    np.savez_compressed(path, **state)
+    """The blocks' state (``Runner.state_dict``), for ``run --load-state``."""
+    write_arrays(path, state)
+
+
+META = "__meta__"
+
+
+def _short(exc: BaseException) -> str:
+    text = f"{type(exc).__name__}: {exc}"
+    return text if len(text) <= 160 else text[:157] + "..."
+
+
+# -- the trace, written piece by piece -------------------------------------------------------
+
+
+class Trace:
+    """``trace.parquet``, built from pieces in ``trace-parts/`` as a run goes.
+
+    A flat table: ``step``, then one column per scalar port, ``port.field`` per named
+    entry, ``port[k]`` per other entry, and the supervisor's ``supervisor.<column>``.
+    """
+
+    def __init__(self, directory: Path):
+        self.path = directory / "trace.parquet"
+        self.parts = directory / "trace-parts"
+
+    def append(self, columns: dict[str, np.ndarray], start: int) -> None:
+        """One piece: rows for steps ``start``, ``start + 1``, ..."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        n = len(next(iter(columns.values()))) if columns else 0
+        if not n:
+            return
+        self.parts.mkdir(exist_ok=True)
+        table = pa.table({"step": np.arange(start, start + n), **columns})
+        target = self.parts / f"{start:012d}.parquet"
+        tmp = target.with_name(target.name + ".tmp")
+        pq.write_table(table, tmp)
+        tmp.replace(target)
+
+    def rows(self) -> int:
+        """Steps in ``trace.parquet`` (0 when there is none)."""
+        import pyarrow.parquet as pq
+
+        if not self.path.exists():
+            return 0
+        return pq.ParquetFile(self.path).metadata.num_rows
+
+    def cut(self, step: int) -> None:
+        """Forget every row from ``step`` on (pieces written after the checkpoint a run
+        resumes from)."""
+        import pyarrow.parquet as pq
+
+        if self.rows() > step:
+            table = pq.read_table(self.path).slice(0, step)
+            tmp = self.path.with_name(self.path.name + ".tmp")
+            pq.write_table(table, tmp)
+            tmp.replace(self.path)
+        merged = self.rows()
+        for part in self._pieces():
+            start = int(part.stem)
+            n = pq.ParquetFile(part).metadata.num_rows
+            if start < merged or start >= step:
+                part.unlink()  # already in trace.parquet, or past the checkpoint
+            elif start + n > step:
+                tmp = part.with_name(part.name + ".tmp")
+                pq.write_table(pq.read_table(part).slice(0, step - start), tmp)
+                tmp.replace(part)
+
+    def finish(self) -> None:
+        """Merge ``trace.parquet`` and the pieces, in step order, into ``trace.parquet``."""
+        import pyarrow.parquet as pq
+
+        pieces = self._pieces()
+        if not pieces:
+            return
+        sources = ([self.path] if self.path.exists() else []) + pieces
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        writer = None
+        try:
+            for source in sources:
+                table = pq.read_table(source)
+                if writer is None:
+                    writer = pq.ParquetWriter(tmp, table.schema)
+                writer.write_table(table)
+        finally:
+            if writer is not None:
+                writer.close()
+        tmp.replace(self.path)
+        shutil.rmtree(self.parts, ignore_errors=True)
+
+    def read(self, columns: list[str] | None = None) -> dict[str, np.ndarray]:
+        """Columns of the merged trace (all of them by default), one array each."""
+        import pyarrow.parquet as pq
+
+        if not self.path.exists():
+            return {}
+        available = pq.ParquetFile(self.path).schema_arrow.names
+        wanted = [c for c in columns if c in available] if columns is not None else available
+        table = pq.read_table(self.path, columns=wanted)
+        return {name: table.column(name).to_numpy() for name in wanted}
+
+    def _pieces(self) -> list[Path]:
+        return sorted(self.parts.glob("*.parquet")) if self.parts.is_dir() else []
 
 
 def _plain(value: Any) -> Any:

@@ -10,7 +10,8 @@ exactly that, so a user's test needs no hand-written examples::
 
 ``check_block`` asserts the contract of ``appraisal_flow.core.block``: outputs fit
 their declared types, the same seed gives the same outputs, ``reset`` starts again
-from scratch, inputs and earlier outputs are never mutated.
+from scratch, inputs and earlier outputs are never mutated, and the declared state is
+all the state: a fresh block loaded with it halfway through goes on exactly as the first.
 """
 
 from __future__ import annotations
@@ -271,6 +272,10 @@ def check_block(
     bitwise equal outputs, a reset replays them, inputs are not mutated, and an
     array returned on a step is not changed by later steps. A failure raises
     AssertionError naming the block, the check, the params and the step.
+
+    Last, the checkpoint check: a fresh block given the first one's ``state_dict()`` (and
+    its random generator's state) halfway through gives the same outputs from there on,
+    so a block that keeps something between steps outside its declared ``State`` fails.
     """
     if block_class.environment:
         raise TypeError(
@@ -332,10 +337,30 @@ class _Contract:
             "reset restores the initial state",
             "after a reset with the same seed",
         )
+        self.check_restore(sequence, outputs)
 
-    def fresh(self) -> Block:
+    def check_restore(self, sequence, outputs) -> None:
+        """Stop halfway, move the declared state (and the rng's) to a fresh block, go on."""
+        half = len(sequence) // 2
+        rng = np.random.default_rng(self.seed)
+        before = self.fresh(rng)
+        self.run(before, sequence[:half])
+        state = _snapshot(self.call(before, "state_dict", step=half))
+        rng_after = np.random.default_rng(self.seed)
+        after = self.fresh(rng_after)
+        self.call(after, "load_state", state, step=half)
+        rng_after.bit_generator.state = rng.bit_generator.state
+        self.compare(
+            outputs[half:],
+            self.run(after, sequence[half:]),
+            "the declared state is all the state",
+            f"on a fresh block loaded with state_dict() at step {half} (state kept "
+            "outside the block's declared State is lost in a checkpoint)",
+        )
+
+    def fresh(self, rng: np.random.Generator | None = None) -> Block:
         block = build_block(self.block_class, self.params, self.input_types)
-        self.call(block, "reset", np.random.default_rng(self.seed))
+        self.call(block, "reset", rng if rng is not None else np.random.default_rng(self.seed))
         return block
 
     def run(self, block: Block, sequence, strict: bool = False) -> list[list[Any]]:

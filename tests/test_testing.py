@@ -21,6 +21,7 @@ from appraisal_flow.core.ports import (
     Signal,
     Vector,
 )
+from appraisal_flow.core.state import State
 from appraisal_flow.testing import (
     build_block,
     check_block,
@@ -33,7 +34,7 @@ FAST = {"steps": 8, "max_examples": 10}
 
 
 class RandomWalk(Block):
-    """A good block: state made in reset, noise from the rng, a fresh array per step."""
+    """A good block: declared state, noise from the rng, a fresh array per step."""
 
     class Params(BlockParams):
         n: int = Field(2, ge=1, le=5)
@@ -42,17 +43,30 @@ class RandomWalk(Block):
     drive = In(Vector("n"))
     position = Out(Vector("n"))
     hits = Out(Integer(low=0))
+    position_ = State(Vector("n"))
+    hits_ = State(Integer(0, None))
 
     def reset(self, rng):
         self.rng = rng
-        self.position_ = np.zeros(self.params.n)
-        self.hits_ = 0
 
     def step(self, drive):
         noise = self.rng.normal(0.0, self.params.scale, self.params.n)
         self.position_ = self.position_ + 0.01 * drive + noise
         self.hits_ += int(np.any(self.position_ > 1.0))
         return self.position_, self.hits_
+
+
+class HiddenState(RandomWalk):
+    """Keeps a step counter outside its declared state: lost in a checkpoint."""
+
+    def reset(self, rng):
+        self.rng = rng
+        self.t = 0
+
+    def step(self, drive):
+        self.t += 1
+        position, hits = super().step(drive)
+        return position * self.t, hits
 
 
 class MutatesInput(Block):
@@ -128,6 +142,7 @@ def test_check_block_passes_with_given_params():
         (OutOfRange, "outputs match their declared types"),
         (GlobalRandom, "same seed gives same outputs"),
         (NoReset, "reset restores the initial state"),
+        (HiddenState, "the declared state is all the state"),
         (ReusesOutputBuffer, "earlier outputs are not modified"),
         (WrongArity, "step returns one value per output"),
     ],

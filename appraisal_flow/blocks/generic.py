@@ -38,6 +38,34 @@ class Constant(Block):
         return self.value
 
 
+@block("noise")
+class Noise(Block):
+    """Gaussian noise from the block's own random stream (seeded by the run's seed).
+
+    out out: float, or float[size]   mean + sd * a standard normal draw per entry
+    """
+
+    class Params(BlockParams):
+        mean: float = Field(0.0, ge=-1e9, le=1e9, description="mean of the draws")
+        sd: float = Field(1.0, ge=0, le=1e9, description="standard deviation of the draws")
+        size: int | None = Field(None, ge=1, le=100_000, description="a vector of this length")
+
+    out = Out(Signal())
+
+    def resolve_outputs(self, inputs):
+        size = self.params.size
+        return {"out": Scalar() if size is None else Vector(size)}
+
+    def reset(self, rng):
+        self.rng = rng
+
+    def step(self):
+        p = self.params
+        if p.size is None:
+            return p.mean + p.sd * float(self.rng.standard_normal())
+        return p.mean + p.sd * self.rng.standard_normal(p.size)
+
+
 @block("gain")
 class Gain(Block):
     """Multiply a signal by a constant.

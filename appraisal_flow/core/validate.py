@@ -339,7 +339,8 @@ def _order(spec: GraphSpec, problems: Problems) -> list[str]:
         if len(component) == 1 and not graph.has_edge(first, first):
             continue
         cyclic = True
-        cycle = [edge[0] for edge in nx.find_cycle(graph.subgraph(component))]
+        first = min(component, key=position.get)  # the same cycle in every process
+        cycle = [edge[0] for edge in nx.find_cycle(graph.subgraph(component), source=first)]
         edges = [c for (a, b), c in inside.items() if a in component and b in component]
         where = min((c.where for c in edges), default=Location(spec.source))
         members = ", ".join(sorted(component, key=position.get))

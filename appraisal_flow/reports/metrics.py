@@ -10,29 +10,39 @@ A graph's ``metrics`` section names the window and the columns::
       plots:
         hits: {columns: [hit_onsets], title: Hits per window}
 
-``of`` names a recorded port or a supervisor column (``supervisor.contact_onset``);
-a vector port is summarised element-wise unless ``index`` picks one element. ``count``
-counts the steps where ``of`` equals ``value``; ``when`` (another series) keeps only the
-steps where it is true, e.g. hits by side: ``{of: hits.side, agg: count, value: 1,
-when: hits.onset}``.
+``of`` names an output port (``block.port``, a subgraph's exposed output, or one named
+entry ``body.pattern.front``) or a supervisor column (``supervisor.contact_onset``); a
+vector port is summarised entry by entry unless ``index`` picks one entry (by position or
+by field name: ``index: front``). ``count`` counts the steps where ``of`` equals ``value``
+(a number, or the label of an int's value: ``value: turn_left``); ``when`` (another series)
+keeps only the steps where it is true, e.g. hits by side: ``{of: hits.side, agg: count,
+value: 1, when: hits.onset}``.
+
+``check_metrics`` checks a section against the graph's port types and returns it resolved
+(ports, integer indexes, numeric values), which is what ``window_metrics`` computes from.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from appraisal_flow.core.errors import GraphError, Location, Problems
+from appraisal_flow.core.ports import PortType
+from appraisal_flow.core.spec import NAME
 from appraisal_flow.core.yamlio import location_of
 
 AGGREGATES = ("sum", "mean", "max", "min", "last", "onsets", "share", "count", "count_nonzero")
+COLUMN_KEYS = ("of", "agg", "value", "index", "when")
 DEFAULT_WINDOW = 1000
+Resolver = Callable[[str], "tuple[str, int | None] | None"]
 
 
 def metric_sources(metrics: dict[str, Any]) -> list[str]:
-    """The series the metrics read, so the runner records them."""
+    """The series the (resolved) metrics read, so the runner records them."""
     columns = metrics.get("columns") or {}
     return [
         series
@@ -43,15 +53,25 @@ def metric_sources(metrics: dict[str, Any]) -> list[str]:
     ]
 
 
-def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> None:
-    """Report every malformed column of a ``metrics`` section as a file:line problem."""
+def check_metrics(
+    metrics: dict[str, Any],
+    types: dict[str, PortType],
+    source: str,
+    resolve: Resolver | None = None,
+) -> dict[str, Any]:
+    """Every malformed part of a ``metrics`` section as a file:line problem, or the
+    section resolved: each column's ``of``/``when`` a series in ``types``, ``index`` an
+    int, ``value`` a number.
+
+    ``resolve`` maps other names (a subgraph's output, ``port.field``) to (port, index).
+    """
     problems = Problems()
     top = location_of(metrics, Location(source))
     window = metrics.get("window", DEFAULT_WINDOW)
-    if isinstance(window, bool) or not isinstance(window, int) or window < 1:
+    if isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 10**9:
         problems.add(
             _at(metrics, "window", top),
-            f"metrics.window must be a whole number >= 1, got {window!r}",
+            f"metrics.window must be a whole number in 1..1e9, got {window!r}",
         )
     for key in metrics:
         if key not in ("window", "columns", "plots", "summary"):
@@ -63,45 +83,118 @@ def check_metrics(metrics: dict[str, Any], available: set[str], source: str) -> 
     if not isinstance(columns, dict):
         problems.add(_at(metrics, "columns", top), "metrics.columns must map a name to {of, agg}")
         columns = {}
+    resolved = {}
     for name, column in columns.items():
         where = _at(columns, name, top)
-        if not isinstance(column, dict) or "of" not in column:
-            problems.add(where, f"metrics column {name!r} needs 'of' (a recorded port) and 'agg'")
+        if not isinstance(name, str) or not NAME.match(name) or "." in name:
+            problems.add(where, f"metrics column name {name!r} must be an identifier")
             continue
-        unknown = set(column) - {"of", "agg", "value", "index", "when"}
-        if unknown:
-            problems.add(where, f"metrics column {name!r}: unknown keys {sorted(unknown)}")
-        if column["of"] not in available:
-            problems.add(
-                where, f"metrics column {name!r}: no port or supervisor column {column['of']!r}"
-            )
-        if column.get("agg", "sum") not in AGGREGATES:
-            problems.add(
-                where, f"metrics column {name!r}: agg must be one of {', '.join(AGGREGATES)}"
-            )
-        if column.get("agg") in ("share", "count") and "value" not in column:
-            problems.add(where, f"metrics column {name!r}: agg {column['agg']} needs a 'value'")
-        if "when" in column and column["when"] not in available:
-            problems.add(where, f"metrics column {name!r}: no series {column['when']!r} for when")
-        if "when" in column and column.get("agg", "sum") not in ("sum", "count", "count_nonzero"):
-            problems.add(
-                where, f"metrics column {name!r}: when goes with sum, count, count_nonzero"
-            )
+        column = _column(name, column, types, resolve, where, problems)
+        if column is not None:
+            resolved[name] = column
     plots = metrics.get("plots") or {}
     if not isinstance(plots, dict):
         problems.add(_at(metrics, "plots", top), "metrics.plots must map a file name to {columns}")
         plots = {}
     for name, plot in plots.items():
+        where = _at(plots, name, top)
+        if not isinstance(name, str) or not NAME.match(name) or "." in name:
+            problems.add(where, f"plot name {name!r} must be an identifier (it names a file)")
         cols = plot.get("columns") if isinstance(plot, dict) else None
-        if not isinstance(cols, list) or any(c not in columns for c in cols):
-            problems.add(_at(plots, name, top), f"plot {name!r}: columns must list metrics columns")
+        if not isinstance(cols, list) or not cols or any(c not in columns for c in cols):
+            problems.add(where, f"plot {name!r}: columns must list metrics columns")
+        elif isinstance(plot, dict):
+            for key, value in plot.items():
+                if key not in ("columns", "title", "ylabel"):
+                    problems.add(where, f"plot {name!r}: unknown key {key!r}")
+                elif key != "columns" and not isinstance(value, str):
+                    problems.add(where, f"plot {name!r}: {key} must be text")
+    summary = metrics.get("summary", [])
+    if not isinstance(summary, list) or any(
+        not isinstance(c, str) or c not in columns for c in summary
+    ):
+        problems.add(
+            _at(metrics, "summary", top), "metrics.summary must list metrics columns"
+        )
     problems.raise_if_any(GraphError)
+    return {**metrics, "window": window, "columns": resolved}
+
+
+def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | None:
+    if not isinstance(column, dict) or "of" not in column:
+        problems.add(where, f"metrics column {name!r} needs 'of' (a recorded port) and 'agg'")
+        return None
+    unknown = [k for k in column if k not in COLUMN_KEYS]
+    if unknown:
+        problems.add(where, f"metrics column {name!r}: unknown keys {sorted(map(str, unknown))}")
+    agg = column.get("agg", "sum")
+    if not isinstance(agg, str) or agg not in AGGREGATES:
+        problems.add(where, f"metrics column {name!r}: agg must be one of {', '.join(AGGREGATES)}")
+        return None
+    of = _series(column["of"], types, resolve)
+    if of is None:
+        problems.add(where, f"metrics column {name!r}: no port or supervisor column {column['of']!r}")
+        return None
+    port, index = of
+    t = types[port]
+    out: dict[str, Any] = {"of": port, "agg": agg}
+    if "index" in column:
+        if index is not None:
+            problems.add(where, f"metrics column {name!r}: {column['of']!r} already names one entry")
+            return None
+        index = t.field_index(column["index"]) if isinstance(column["index"], (int, str)) else None
+        if index is None or isinstance(column["index"], bool):
+            fields = f" or one of {', '.join(t.fields)}" if isinstance(t.fields, tuple) else ""
+            length = t.shape[0] if len(t.shape or ()) == 1 else None
+            span = f"0..{length - 1}{fields}" if length else "nothing: not a vector"
+            problems.add(
+                where, f"metrics column {name!r}: index {column['index']!r} must be {span}"
+            )
+            return None
+    if index is not None:
+        out["index"] = index
+    elif t.shape:
+        out["names"] = [c.replace(port, name, 1) for c in t.column_names(port)]
+    if agg in ("share", "count"):
+        if "value" not in column:
+            problems.add(where, f"metrics column {name!r}: agg {agg} needs a 'value'")
+            return None
+        value = t.label_value(column["value"])
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+            labels = f" or one of {', '.join(t.labels)}" if isinstance(t.labels, tuple) else ""
+            problems.add(
+                where, f"metrics column {name!r}: value {column['value']!r} must be a number{labels}"
+            )
+            return None
+        out["value"] = value
+    if "when" in column:
+        when = _series(column["when"], types, resolve)
+        if when is None or when[1] is not None or types[when[0]].shape:
+            problems.add(
+                where, f"metrics column {name!r}: when {column['when']!r} must name a scalar series"
+            )
+            return None
+        if agg not in ("sum", "count", "count_nonzero"):
+            problems.add(where, f"metrics column {name!r}: when goes with sum, count, count_nonzero")
+            return None
+        out["when"] = when[0]
+    return out
+
+
+def _series(text: Any, types: dict[str, PortType], resolve: Resolver | None):
+    if not isinstance(text, str):
+        return None
+    if text in types:
+        return text, None
+    found = resolve(text) if resolve is not None else None
+    return found if found is not None and found[0] in types else None
 
 
 def window_metrics(
     series: dict[str, np.ndarray], metrics: dict[str, Any], steps: int
 ) -> pd.DataFrame:
-    """One row per window of steps: ``window``, ``step_start``, ``step_end`` and each column."""
+    """One row per window of steps: ``window``, ``step_start``, ``step_end`` and each column
+    (``metrics`` as ``check_metrics`` resolved it)."""
     window = int(metrics.get("window", DEFAULT_WINDOW))
     starts = np.arange(0, steps, window)
     table: dict[str, Any] = {
@@ -111,8 +204,8 @@ def window_metrics(
     }
     for name, column in (metrics.get("columns") or {}).items():
         values = np.asarray(series[column["of"]])[:steps]
-        if "index" in column:
-            values = values[:, int(column["index"])]
+        if column.get("index") is not None:
+            values = values[:, column["index"]]
         agg = column.get("agg", "sum")
         if agg == "onsets":
             flag = values.astype(bool)
@@ -128,13 +221,16 @@ def window_metrics(
             values = values != 0
             agg = "sum"
         if "when" in column:
-            values = values * np.asarray(series[column["when"]])[:steps].astype(bool)
+            mask = np.asarray(series[column["when"]])[:steps].astype(bool)
+            values = values * mask.reshape(-1, *[1] * (values.ndim - 1))
         reduced = _reduce(values, starts, agg, window)
         if reduced.ndim == 1:
             table[name] = reduced
         else:
-            for k in range(reduced.shape[1]):
-                table[f"{name}[{k}]"] = reduced[:, k]
+            flat = reduced.reshape(len(reduced), -1)
+            names = column.get("names") or [f"{name}[{k}]" for k in range(flat.shape[1])]
+            for k, column_name in enumerate(names):
+                table[column_name] = flat[:, k]
     return pd.DataFrame(table)
 
 

@@ -5,9 +5,10 @@
                          --out DIR
     appraisal-flow sweep-report DIR
 
-Each member is an ordinary run (``run_graph``) into ``DIR/runs/<member>/``. Running the same
-sweep into the same DIR again skips the members already completed with the same graph and
-settings, and redoes the failed or interrupted ones. See docs/sweeps.md.
+Each member is an ordinary run (``run_graph``) into ``DIR/runs/<member>/``, checkpointed every
+``checkpoint_every`` steps. Running the same sweep into the same DIR again skips the members
+already completed with the same graph and settings, continues the interrupted (or killed,
+or shorter) ones from their last checkpoint, and redoes the rest. See docs/sweeps.md.
 """
 
 from __future__ import annotations
@@ -61,10 +62,10 @@ def run_sweep(
     tasks = []
     for member in members:
         run = out / "runs" / member.id
-        if not _completed(
-            run, {**expected[member.variant], "seed": member.seed, "steps": sweep.steps}
-        ):
-            shutil.rmtree(run, ignore_errors=True)  # a stale, failed or interrupted run
+        state = _member_state(run, {**expected[member.variant], "seed": member.seed}, sweep.steps)
+        if state != "completed":
+            if state == "stale":
+                shutil.rmtree(run, ignore_errors=True)  # another graph, or nothing to go on from
             tasks.append(
                 Task(
                     member.id,
@@ -74,6 +75,8 @@ def run_sweep(
                     sweep.steps,
                     sweep.world,
                     str(run),
+                    sweep.checkpoint_every,
+                    resume=state == "resumable",
                 )
             )
         run.mkdir(parents=True, exist_ok=True)
@@ -148,9 +151,25 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
     return expected
 
 
-def _completed(run: Path, expected: dict[str, Any]) -> bool:
+def _member_state(run: Path, expected: dict[str, Any], steps: int) -> str:
+    """completed (nothing to do), resumable (go on from its checkpoint to ``steps``) or stale
+    (start again: another graph or world, or no checkpoint)."""
+    from appraisal_flow.run import run_is_live
+
     info = read_json(run / "run.json")
-    return info.get("status") == "completed" and all(info.get(k) == v for k, v in expected.items())
+    if not info or not all(info.get(k) == v for k, v in expected.items()):
+        return "stale"
+    if info.get("status") == "completed" and info.get("steps") == steps:
+        return "completed"
+    done = info.get("steps_done")
+    if (
+        not run_is_live(info)
+        and (run / "checkpoint.npz").is_file()
+        and isinstance(done, int)
+        and done < steps
+    ):
+        return "resumable"
+    return "stale"
 
 
 @contextmanager
@@ -205,6 +224,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             sweep.seeds = parse_seeds(args.seeds)
         except ValueError as exc:
             raise UserError(Problem(HERE, f"--seeds: {exc}")) from None
+    if args.checkpoint_every is not None:
+        if args.checkpoint_every < 1:
+            raise UserError(
+                Problem(HERE, f"--checkpoint-every must be >= 1, got {args.checkpoint_every}")
+            )
+        sweep.checkpoint_every = args.checkpoint_every
     if args.workers is not None and args.workers < 1:
         raise UserError(Problem(HERE, f"--workers must be >= 1, got {args.workers}"))
     if args.address and args.executor != "ray":
@@ -240,6 +265,13 @@ def add_sweep_commands(subparsers: Any) -> None:
     )
     p.add_argument("--steps", type=int, help=f"steps per member (default {DEFAULT_STEPS})")
     p.add_argument("--world", metavar="NAME|FILE", help="overrides the graph's world")
+    p.add_argument(
+        "--checkpoint-every",
+        type=int,
+        metavar="N",
+        help="each member checkpoints every N steps, so a stopped sweep resumes members "
+        "where they were (default 10000)",
+    )
     p.add_argument("--executor", choices=["local", "ray"], default="local")
     p.add_argument("--workers", type=int, metavar="K", help="parallel members (default: cores)")
     p.add_argument("--address", metavar="ADDR", help="an existing Ray cluster (--executor ray)")

@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,22 +48,37 @@ class Task:
     steps: int
     world: str | None
     out: str
+    checkpoint_every: int | None = None
+    resume: bool = False  # continue the member's run directory from its checkpoint
 
 
 def run_member(task: Task) -> dict[str, Any]:
-    """Run one member here; a failure of the member's own is returned, not raised."""
-    from appraisal_flow.run import RunSettings, run_graph
+    """Run one member here (or continue it from its checkpoint); a failure of the member's
+    own is returned, not raised."""
+    from appraisal_flow.run import RunSettings, resume_run, run_graph
 
     out = Path(task.out)
-    # an earlier attempt's run.json (its worker died, or was stopped with the broken pool):
-    # the sweep owns this folder and runs the member again from scratch
-    (out / "run.json").unlink(missing_ok=True)
     try:
-        spec, graph = build_graph(Path(task.graph), Variant(task.member, task.overrides))
-        settings = RunSettings(
-            steps=task.steps, seed=task.seed, world=task.world, out=out, progress=False
-        )
-        result = run_graph(spec, graph, settings)
+        if task.resume and (out / "checkpoint.npz").is_file():
+            settings = RunSettings(
+                steps=task.steps, progress=False, checkpoint_every=task.checkpoint_every
+            )
+            result = resume_run(out, settings)
+        else:
+            # an earlier attempt's run.json (its worker died before its first checkpoint):
+            # the sweep owns this folder and runs the member again from scratch
+            (out / "run.json").unlink(missing_ok=True)
+            spec, graph = build_graph(Path(task.graph), Variant(task.member, task.overrides))
+            settings = RunSettings(
+                steps=task.steps,
+                seed=task.seed,
+                world=task.world,
+                out=out,
+                progress=False,
+                checkpoint_every=task.checkpoint_every,
+                overrides=dict(task.overrides),
+            )
+            result = run_graph(spec, graph, settings)
     except Exception as exc:  # bad input seen only here (a world file) or a bug: the member failed
         error = (
             str(exc)
@@ -157,7 +172,7 @@ def _run_pools(todo, tries, workers, context, stop, tally) -> None:
                     except BrokenProcessPool:  # a worker died (killed, crashed in C code)
                         tries[task.member] += 1
                         if tries[task.member] <= RETRIES:
-                            todo.append(task)
+                            todo.append(replace(task, resume=True))  # from its checkpoint
                         else:
                             tally.finished(mark_ended(task, "failed", "the worker process died"))
                 tally.set_running(min(len(pending), workers))
@@ -274,6 +289,7 @@ def run_ray(tasks: list[Task], workers: int, address: str | None, tally: Tally) 
                 except RayError as exc:  # the worker or its node died, after Ray's own retries
                     tries[task.member] += 1
                     if tries[task.member] <= RETRIES:
+                        task = replace(task, resume=True)  # from its checkpoint
                         refs[remote.remote(task)] = task
                     else:
                         tally.finished(mark_ended(task, "failed", f"the worker died: {exc}"))
@@ -288,9 +304,4 @@ def run_ray(tasks: list[Task], workers: int, address: str | None, tally: Tally) 
             ray.shutdown()
 
 
-def read_json(path: Path) -> dict[str, Any]:
-    """A JSON file's content, or ``{}`` when it is missing or unreadable."""
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
+read_json = rundir.read_json

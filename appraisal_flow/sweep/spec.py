@@ -11,6 +11,7 @@ A sweep file (``graphs/sweeps/*.yaml``)::
     variants:                                # optional: named sets of overrides
       - {name: deaf, set: {hits.level: 1023}}
     out: sweeps/fig3                         # optional; relative to the working directory
+    checkpoint_every: 10000                  # optional: a stopped member resumes from here
 
 Members are (variants x grid points) x seeds. A member's id is readable and stable:
 ``selector.threshold=50-s3`` (a short hash is added when the label had to be cleaned).
@@ -38,6 +39,7 @@ from appraisal_flow.data import bundled, data_dir
 COMMAND_LINE = "<command line>"
 HERE = Location(COMMAND_LINE)
 SAFE = re.compile(r"[^A-Za-z0-9._=,+-]")
+DEFAULT_CHECKPOINT_EVERY = 10_000  # steps between a member's checkpoints
 
 
 # -- the sweep file schema ----------------------------------------------------------
@@ -63,6 +65,7 @@ class SweepFile(BaseModel):
     grid: dict[str, list[Any]] = Field(default_factory=dict)
     variants: list[VariantModel] = Field(default_factory=list)
     out: str | None = None
+    checkpoint_every: int = Field(DEFAULT_CHECKPOINT_EVERY, ge=1, le=10**9)
 
     @field_validator("seeds", mode="before")
     @classmethod
@@ -108,6 +111,7 @@ class Sweep:
     out: Path | None = None
     source: str = COMMAND_LINE
     name: str = ""  # the sweep file's stem or the graph's: the default DIR is sweeps/<name>
+    checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY
 
     def members(self) -> list[Member]:
         members = [
@@ -133,6 +137,7 @@ class Sweep:
             "graph": str(self.graph),
             "world": self.world,
             "steps": self.steps,
+            "checkpoint_every": self.checkpoint_every,
             "seeds": self.seeds,
             "source": self.source,
             "variants": [{"label": v.label, "overrides": v.overrides} for v in self.variants],
@@ -291,7 +296,17 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     _check_keys(named, grid, where, data)
     out = Path(model.out) if model.out else None
     variants = combine(named, grid, where)
-    return Sweep(graph, model.steps, model.seeds, variants, model.world, out, file, path.stem)
+    return Sweep(
+        graph,
+        model.steps,
+        model.seeds,
+        variants,
+        model.world,
+        out,
+        file,
+        path.stem,
+        model.checkpoint_every,
+    )
 
 
 def combine(

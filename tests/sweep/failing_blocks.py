@@ -14,7 +14,8 @@ from pathlib import Path
 from pydantic import Field
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out
-from appraisal_flow.core.ports import Scalar
+from appraisal_flow.core.ports import Integer, Scalar
+from appraisal_flow.core.state import State
 
 
 class Noise(Block):
@@ -50,9 +51,7 @@ class Failing(Block):
 
     in_ = In(Scalar())
     out = Out(Scalar())
-
-    def reset(self, rng):
-        self.t = 0
+    t = State(Integer(0, None), doc="steps taken")
 
     def step(self, x):
         if self.t == self.params.fail_at:

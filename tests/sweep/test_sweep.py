@@ -218,6 +218,41 @@ def test_ctrl_c_keeps_finished_members_writes_the_summary_and_the_sweep_resumes(
     assert {m: (out / "runs" / m / "run.json").stat().st_mtime_ns for m in finished} == stamps
 
 
+def test_a_killed_sweep_resumes_its_members_from_their_checkpoints_bit_for_bit(
+    tmp_path, sweep, noisy, env
+):
+    whole, killed = tmp_path / "whole", tmp_path / "killed"
+    common = ("--seeds", "0-1", "--set", "boom.sleep_s=0.0004", "--steps", 4000)
+    common += ("--checkpoint-every", 500, "--workers", 2, "--quiet")
+    assert sweep("sweep", noisy, *common, "--out", whole) == 0
+    process = subprocess.Popen(
+        [sys.executable, "-m", "appraisal_flow", "sweep", str(noisy), *map(str, common)]
+        + ["--out", str(killed)],
+        cwd=ROOT,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not all(
+        json.loads(p.read_text()).get("steps_done", 0) >= 1000
+        for p in [killed / "runs" / f"boom.sleep_s=0.0004-s{s}" / "run.json" for s in (0, 1)]
+        if p.exists()
+    ) or len(list(killed.glob("runs/*/run.json"))) < 2:
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)  # the sweep and its workers die on the spot
+    process.wait(timeout=30)
+    assert sweep("sweep", noisy, *common, "--out", killed) == 0
+    for seed in (0, 1):
+        member = f"boom.sleep_s=0.0004-s{seed}"
+        a, b = whole / "runs" / member, killed / "runs" / member
+        info = json.loads((b / "run.json").read_text())
+        assert info["resumed"][0]["from_step"] >= 1000  # not from step 0
+        assert pd.read_parquet(a / "trace.parquet").equals(pd.read_parquet(b / "trace.parquet"))
+        assert pd.read_csv(a / "metrics.csv").equals(pd.read_csv(b / "metrics.csv"))
+
+
 # -- bad input -------------------------------------------------------------------------------
 
 BAD_FILES = {
