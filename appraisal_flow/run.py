@@ -455,7 +455,9 @@ class _Progress:
                 transient=True,
             )
             self.bar.__enter__()
-            self.task = self.bar.add_task(self.name, total=self.total, completed=self.first, rate=0.0)
+            self.task = self.bar.add_task(
+                self.name, total=self.total, completed=self.first, rate=0.0
+            )
         self.start = time.perf_counter()
         return self
 
@@ -475,7 +477,9 @@ def _plots(out, table, metrics, spec, env, series, steps) -> None:
     save_metric_plots(table, metrics, out / "plots", spec.dt)
     if env is not None and steps:
         records = {
-            k.removeprefix("supervisor."): v for k, v in series.items() if k.startswith("supervisor.")
+            k.removeprefix("supervisor."): v
+            for k, v in series.items()
+            if k.startswith("supervisor.")
         }
         env.save_trajectory(records, out / "plots" / "trajectory.png")
 

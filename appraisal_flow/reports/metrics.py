@@ -113,9 +113,7 @@ def check_metrics(
     if not isinstance(summary, list) or any(
         not isinstance(c, str) or c not in columns for c in summary
     ):
-        problems.add(
-            _at(metrics, "summary", top), "metrics.summary must list metrics columns"
-        )
+        problems.add(_at(metrics, "summary", top), "metrics.summary must list metrics columns")
     problems.raise_if_any(GraphError)
     return {**metrics, "window": window, "columns": resolved}
 
@@ -133,14 +131,18 @@ def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | N
         return None
     of = _series(column["of"], types, resolve)
     if of is None:
-        problems.add(where, f"metrics column {name!r}: no port or supervisor column {column['of']!r}")
+        problems.add(
+            where, f"metrics column {name!r}: no port or supervisor column {column['of']!r}"
+        )
         return None
     port, index = of
     t = types[port]
     out: dict[str, Any] = {"of": port, "agg": agg}
     if "index" in column:
         if index is not None:
-            problems.add(where, f"metrics column {name!r}: {column['of']!r} already names one entry")
+            problems.add(
+                where, f"metrics column {name!r}: {column['of']!r} already names one entry"
+            )
             return None
         index = t.field_index(column["index"]) if isinstance(column["index"], (int, str)) else None
         if index is None or isinstance(column["index"], bool):
@@ -163,7 +165,8 @@ def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | N
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
             labels = f" or one of {', '.join(t.labels)}" if isinstance(t.labels, tuple) else ""
             problems.add(
-                where, f"metrics column {name!r}: value {column['value']!r} must be a number{labels}"
+                where,
+                f"metrics column {name!r}: value {column['value']!r} must be a number{labels}",
             )
             return None
         out["value"] = value
@@ -175,7 +178,9 @@ def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | N
             )
             return None
         if agg not in ("sum", "count", "count_nonzero"):
-            problems.add(where, f"metrics column {name!r}: when goes with sum, count, count_nonzero")
+            problems.add(
+                where, f"metrics column {name!r}: when goes with sum, count, count_nonzero"
+            )
             return None
         out["when"] = when[0]
     return out

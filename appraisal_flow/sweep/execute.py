@@ -11,7 +11,6 @@ member whose worker process dies is retried up to ``RETRIES`` times.
 
 from __future__ import annotations
 
-import json
 import multiprocessing
 import os
 import signal

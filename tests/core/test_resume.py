@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from support import ROOT, cli
 
 from appraisal_flow import rundir
-from support import ROOT, cli
 
 STATEFUL = ROOT / "tests" / "graphs" / "valid" / "stateful.yaml"
 

@@ -235,11 +235,15 @@ def test_a_killed_sweep_resumes_its_members_from_their_checkpoints_bit_for_bit(
         stderr=subprocess.PIPE,
     )
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not all(
-        json.loads(p.read_text()).get("steps_done", 0) >= 1000
-        for p in [killed / "runs" / f"boom.sleep_s=0.0004-s{s}" / "run.json" for s in (0, 1)]
-        if p.exists()
-    ) or len(list(killed.glob("runs/*/run.json"))) < 2:
+    while (
+        time.monotonic() < deadline
+        and not all(
+            json.loads(p.read_text()).get("steps_done", 0) >= 1000
+            for p in [killed / "runs" / f"boom.sleep_s=0.0004-s{s}" / "run.json" for s in (0, 1)]
+            if p.exists()
+        )
+        or len(list(killed.glob("runs/*/run.json"))) < 2
+    ):
         time.sleep(0.05)
     os.killpg(process.pid, signal.SIGKILL)  # the sweep and its workers die on the spot
     process.wait(timeout=30)
