@@ -1,21 +1,30 @@
-"""Engine overhead: microseconds per block-step for a 20-block chain with one delayed
-feedback edge, against the same computation as a hand-written Python loop.
+"""Engine costs, all measured in one run and printed as medians over the repeats:
 
-    python benchmarks/bench_engine.py [--steps 100000] [--repeats 7]
+1. overhead: microseconds per block-step for a 20-block chain with one delayed feedback
+   edge, against the same computation as a hand-written Python loop (and their ratio);
+2. validation: loading, validating and compiling a chain of 100, 1,000 and 5,000 blocks;
+3. checkpoints (exp1 on the arena): the time to take and write one checkpoint, its size,
+   the time to read and restore it, and what checkpointing every 10,000 steps costs a run.
 
-Prints medians over the repeats and the ratio measured in the same run.
+    python benchmarks/bench_engine.py [--steps 100000] [--repeats 7] [--run-steps 50000]
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
+from appraisal_flow import rundir
 from appraisal_flow.blocks.generic import Constant, Gain, Sum
+from appraisal_flow.cli import graph_path
+from appraisal_flow.core.compile import compile_graph
 from appraisal_flow.core.runner import Runner
-from appraisal_flow.core.spec import GraphSpec
+from appraisal_flow.core.spec import GraphSpec, load_graph, parse_graph
 from appraisal_flow.core.validate import validate
+from appraisal_flow.run import RunSettings, open_environment, run_graph
 
 GAINS = 18  # + a constant and a sum = 20 blocks
 
@@ -57,10 +66,72 @@ def hand_loop_seconds(steps: int) -> float:
     return time.perf_counter() - start
 
 
+def chain_yaml(n: int) -> str:
+    """A graph file of ``n`` blocks in a chain: a constant and n-1 gains."""
+    lines = ["name: chain", "blocks:", "  src: {type: constant, params: {value: 1.0}}"]
+    lines += [f"  g{i}: {{type: gain, params: {{k: 0.99}}}}" for i in range(n - 1)]
+    lines += ["connections:", "  - src.out -> g0.in"]
+    lines += [f"  - g{i}.out -> g{i + 1}.in" for i in range(n - 2)]
+    return "\n".join(lines) + "\n"
+
+
+def validation_seconds(n: int) -> tuple[float, float, float]:
+    """(load, validate, compile) seconds for a chain of n blocks."""
+    text = chain_yaml(n)
+    t0 = time.perf_counter()
+    spec = parse_graph(text, "chain.yaml")
+    t1 = time.perf_counter()
+    graph = validate(spec)
+    t2 = time.perf_counter()
+    compile_graph(graph, [], False).build({f"f{i}": None for i in range(n)})
+    return t1 - t0, t2 - t1, time.perf_counter() - t2
+
+
+def checkpoint_figures(steps: int = 10_000) -> tuple[float, float, float]:
+    """exp1 after ``steps`` steps: (seconds to take and write a checkpoint, its size in
+    kB, seconds to read and restore it into a fresh runner)."""
+    spec = load_graph(graph_path("exp1"))
+    graph = validate(spec)
+    env = open_environment(spec, graph, None)
+    runner = Runner(graph, env, record=[])
+    runner.reset(0)
+    runner.run(steps, chunk=steps)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "checkpoint.npz"
+        t0 = time.perf_counter()
+        arrays, meta = runner.checkpoint()
+        rundir.write_arrays(path, arrays, meta)
+        t1 = time.perf_counter()
+        size = path.stat().st_size / 1000
+        other_env = open_environment(spec, graph, None)
+        other = Runner(graph, other_env, record=[])
+        other.reset(0)
+        t2 = time.perf_counter()
+        other.restore(*rundir.read_arrays(path))
+        t3 = time.perf_counter()
+        other_env.close()
+    env.close()
+    return t1 - t0, size, t3 - t2
+
+
+def run_seconds(steps: int, every: int | None) -> float:
+    """Wall time of a whole exp1 run (``run_graph``, as the CLI runs it)."""
+    spec = load_graph(graph_path("exp1"))
+    graph = validate(spec)
+    with tempfile.TemporaryDirectory() as folder:
+        settings = RunSettings(
+            steps=steps, out=Path(folder) / "run", progress=False, checkpoint_every=every
+        )
+        start = time.perf_counter()
+        run_graph(spec, graph, settings)
+        return time.perf_counter() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--steps", type=int, default=100_000)
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--run-steps", type=int, default=50_000)
     args = parser.parse_args()
     blocks = GAINS + 2
     engine, hand = [], []
@@ -75,6 +146,30 @@ def main() -> None:
     print(f"engine:    {per(engine):.3f} us per block-step (median)")
     print(f"hand loop: {per(hand):.3f} us per block-step (median)")
     print(f"ratio engine/hand: {statistics.median(ratios):.2f} (median of paired runs)")
+
+    print("\nvalidation (load + validate + compile), a chain of n blocks:")
+    for n in (100, 1000, 5000):
+        figures = [validation_seconds(n) for _ in range(max(1, args.repeats // 2))]
+        load, check, build = (statistics.median(f[k] for f in figures) for k in range(3))
+        print(
+            f"  {n:5d} blocks: {load + check + build:6.3f} s  "
+            f"(load {load:.3f}, validate {check:.3f}, compile {build:.3f})"
+        )
+
+    print("\ncheckpoints of exp1 (arena, after 10,000 steps):")
+    figures = [checkpoint_figures() for _ in range(args.repeats)]
+    write, size, read = (statistics.median(f[k] for f in figures) for k in range(3))
+    print(f"  take + write {write * 1000:.1f} ms, {size:.0f} kB; read + restore {read * 1000:.1f} ms")
+    plain, checked = [], []
+    for _ in range(max(3, args.repeats // 2)):  # interleaved: both see the same load
+        plain.append(run_seconds(args.run_steps, None))
+        checked.append(run_seconds(args.run_steps, 10_000))
+    cost = statistics.median(c / p - 1 for c, p in zip(checked, plain))
+    print(
+        f"  a {args.run_steps:,}-step run: {statistics.median(plain):.2f} s without, "
+        f"{statistics.median(checked):.2f} s with a checkpoint every 10,000 steps "
+        f"(cost {cost:+.1%}, median of paired runs)"
+    )
 
 
 if __name__ == "__main__":

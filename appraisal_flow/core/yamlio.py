@@ -16,6 +16,10 @@ from pydantic import BaseModel, ValidationError
 from appraisal_flow.core.errors import Location, Problem, Problems, UserError
 
 
+# libyaml's loader composes nodes (with their marks) ~6x faster than the pure-Python one
+LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 class YamlMap(dict):
     """A dict with the location of itself (``where``) and of each key (``at(key)``)."""
 
@@ -92,7 +96,7 @@ def parse_yaml(text: str, file: str) -> Any:
     problems = Problems()
     loader = None
     try:
-        loader = yaml.SafeLoader(text)
+        loader = LOADER(text)
         node = loader.get_single_node()
         if node is None:
             return None
