@@ -69,7 +69,12 @@ def _model_strategy(model: type[BaseModel]) -> st.SearchStrategy[BaseModel]:
 
 
 def _field_strategy(name: str, info: Any) -> st.SearchStrategy[Any]:
-    derived = _annotation_strategy(info.annotation, list(info.metadata))
+    try:
+        derived = _annotation_strategy(info.annotation, list(info.metadata))
+    except TypeError:  # a nested model with a field we cannot draw
+        if info.is_required():
+            raise
+        derived = None
     if info.is_required():
         if derived is None:
             raise TypeError(f"cannot draw param {name!r} ({info.annotation}): give params=")
@@ -96,6 +101,11 @@ def _annotation_strategy(annotation: Any, metadata: list[Any]) -> st.SearchStrat
     if isinstance(annotation, type):
         if issubclass(annotation, bool):
             return st.booleans()
+        if issubclass(annotation, str):
+            pattern = _first(metadata, "pattern")
+            if pattern:
+                return st.from_regex(pattern, fullmatch=True).filter(lambda s: len(s) <= 12)
+            return st.text(alphabet="abcdefghij_", min_size=1, max_size=8)
         if issubclass(annotation, enum.Enum):
             return st.sampled_from(list(annotation))
         if issubclass(annotation, int):

@@ -159,7 +159,9 @@ def main() -> None:
     print("\ncheckpoints of exp1 (arena, after 10,000 steps):")
     figures = [checkpoint_figures() for _ in range(args.repeats)]
     write, size, read = (statistics.median(f[k] for f in figures) for k in range(3))
-    print(f"  take + write {write * 1000:.1f} ms, {size:.0f} kB; read + restore {read * 1000:.1f} ms")
+    print(
+        f"  take + write {write * 1000:.1f} ms, {size:.0f} kB; read + restore {read * 1000:.1f} ms"
+    )
     plain, checked = [], []
     for _ in range(max(3, args.repeats // 2)):  # interleaved: both see the same load
         plain.append(run_seconds(args.run_steps, None))

@@ -118,8 +118,11 @@ class Block:
         kind and shape)."""
         return {name: like(s, inputs) for name, s in self.state_types.items()}
 
-    def check_inputs(self, inputs: dict[str, PortType]) -> str | None:
-        """Why these resolved input types do not go together (e.g. unequal shapes), or None."""
+    def check_inputs(self, inputs: dict[str, PortType]) -> str | tuple | None:
+        """Why these resolved input types do not go together (e.g. unequal shapes), or None.
+
+        Return ``(param_path, message)`` (``(("processes", 2, "sensors"), "no sensor x")``)
+        to have the problem reported at that param's own line."""
         return None
 
     def bind(self, env: Any) -> None:

@@ -445,9 +445,13 @@ def _finish_block(name, block, spec, rates, problems) -> BlockInfo | None:
     except Exception as exc:  # a user's block failing on its own types is bad input
         problems.add(where, f"block {name!r}: cannot work out its types: {exc}")
         return None
+    if isinstance(why, tuple):  # (param path, message): at the param's own line
+        path, why = why
+        where = _param_where(spec.blocks[name], tuple(path))
     if why:
         problems.add(where, f"block {name!r}: {why}")
     ok = not why
+    where = spec.blocks[name].where
     for port, t in block.outputs.items():
         why = t.check_names()
         if why:

@@ -15,7 +15,6 @@ from pydantic import BaseModel, ValidationError
 
 from appraisal_flow.core.errors import Location, Problem, Problems, UserError
 
-
 # libyaml's loader composes nodes (with their marks) ~6x faster than the pure-Python one
 LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 

@@ -1,0 +1,386 @@
+"""The appraisal sequence of the second model: emotional processes and Scherer's checks.
+
+The paper: "We define two different processes: cognition and emotional processes. Each
+process is parallel and independent. Each emotion process is defined by an appraisal
+sequence". Here the processes are the entries of one stimulus vector, and each stimulus
+evaluation check (SEC) is one block, vectorised over the processes, in the order the data
+flows: ``emotional_processes`` -> ``novelty`` -> ``pleasantness`` -> ``goal_significance``
+-> ``coping``. ``graphs/parts/sec.yaml`` wires the four checks as one subgraph.
+
+Port types carry the checks' meanings: a stimulus in [0, 1], novelty and pleasantness
+(valences) in [-1, 1], significance in [0, 1], coping in [-1, 1]; every vector names its
+entries by process.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from appraisal_flow.core.block import Block, BlockParams, In, Out, block
+from appraisal_flow.core.ports import Event, Integer, PortType, Signal, Vector
+from appraisal_flow.core.state import ResolvedState, State
+
+SIDES = ("front", "left", "right", "behind")  # the paper's four body representations
+Valence = Annotated[float, Field(ge=-1, le=1)]
+
+
+class Process(BaseModel):
+    """One emotional process: where its stimulus comes from, the body side it is felt on,
+    its internal tendency and its novelty threshold."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")
+    source: Literal["ir", "colour", "danger", "movement"] = Field(
+        description="ir: the nearest of some IR sensors; colour: a colour class's density "
+        "(one process per class); danger: the supervisor's signal; movement: how far the "
+        "robot moved short of what its wheels were commanded"
+    )
+    sensors: list[str] = Field(default_factory=list, description="ir: sensor names")
+    classes: list[str] | Literal["all"] = Field(
+        "all", description="colour: the classes it covers (one process each), or all"
+    )
+    side: Literal["front", "left", "right", "behind", "position"] = Field(
+        "front", description="body side; position: a colour class's side by where it is seen"
+    )
+    tendency: Valence = Field(
+        0.0,
+        description="internal tendency: -1 an increase displeases, +1 it pleases, 0 neutral",
+    )
+    threshold: float = Field(0.1, ge=0, le=1, description="smallest novelty that counts")
+
+
+@block("emotional_processes")
+class EmotionalProcesses(Block):
+    """The stimulus of every emotional process, with its body side, tendency and threshold.
+
+    in  ir:         float[s] in [0, top]   named IR readings (khepera_ir)
+    in  density:    float[c] in [0, 1]     colour class densities (colour_features)
+    in  position:   float[c] in [-1, 1]    their mean positions
+    in  danger:     bool                   the supervisor's danger signal
+    in  travel:     float[2]               wheel travel actually made last step (mm)
+    in  commanded:  float[2]               wheel travel the motors were commanded (mm)
+    out stimulus:   float[p] in [0, 1]     one entry per process, named by process
+    out side:       int[p] in [0, 3]       body side of each (front, left, right, behind)
+    out tendency:   float[p] in [-1, 1]
+    out threshold:  float[p] in [0, 1]
+
+    The paper's processes: IR proximity per body side, the camera's colour features, the
+    danger signal, and "an internal appraisal (evaluation of the movement based on the
+    motor commands)": the movement stimulus is 1 - travelled / commanded, so a plate the
+    IR cannot see is felt when the robot pushes against it.
+    """
+
+    class Params(BlockParams):
+        processes: list[Process] = Field(
+            min_length=1,
+            max_length=256,
+            description="the process table: {name, source, sensors | classes, side, "
+            "tendency, threshold}",
+        )
+        position_front: float = Field(
+            0.33, ge=0, le=1, description="side 'position': |position| below this is front"
+        )
+
+    ir = In(Vector(None, 0, None), default=np.zeros(0))
+    density = In(Vector(None, 0, 1), default=np.zeros(0))
+    position = In(Vector(None, -1, 1), default=np.zeros(0))
+    danger = In(Event(), default=False)
+    travel = In(Vector(2), default=np.zeros(2))
+    commanded = In(Vector(2), default=np.zeros(2))
+    stimulus = Out(Vector(None, 0, 1))
+    side = Out(Vector(None, 0, 3, kind="int"))
+    tendency = Out(Vector(None, -1, 1))
+    threshold = Out(Vector(None, 0, 1))
+
+    def expand(self, inputs: dict[str, PortType]) -> list[tuple[Process, str | None]]:
+        """The process table with colour entries expanded, one per class: (entry, class)."""
+        classes = list(inputs["density"].fields or ())
+        out: list[tuple[Process, str | None]] = []
+        for p in self.params.processes:
+            if p.source == "colour":
+                chosen = classes if p.classes == "all" else p.classes
+                out += [(p, c) for c in chosen]
+            else:
+                out.append((p, None))
+        return out
+
+    def names(self, inputs: dict[str, PortType]) -> tuple[str, ...]:
+        return tuple(p.name if c is None else f"{p.name}_{c}" for p, c in self.expand(inputs))
+
+    def resolve_outputs(self, inputs):
+        names = self.names(inputs)
+        n = len(names)
+        return {
+            "stimulus": Vector(n, 0, 1, fields=names),
+            "side": Vector(n, 0, 3, kind="int", fields=names),
+            "tendency": Vector(n, -1, 1, fields=names),
+            "threshold": Vector(n, 0, 1, fields=names),
+        }
+
+    def check_inputs(self, inputs):
+        sensors = list(inputs["ir"].fields or ())
+        classes = list(inputs["density"].fields or ())
+        for i, p in enumerate(self.params.processes):
+            where = ("processes", i)
+            if p.source == "ir":
+                if not p.sensors:
+                    return (*where, "sensors"), f"process {p.name!r} names no IR sensor"
+                unknown = [s for s in p.sensors if s not in sensors]
+                if unknown:
+                    return (*where, "sensors"), (
+                        f"process {p.name!r}: no IR sensor {unknown[0]!r} "
+                        f"(sensors: {', '.join(sensors) or 'none: connect ir'})"
+                    )
+            if p.source == "colour" and p.classes != "all":
+                unknown = [c for c in p.classes if c not in classes]
+                if unknown:
+                    return (*where, "classes"), (
+                        f"process {p.name!r}: no colour class {unknown[0]!r} "
+                        f"(classes: {', '.join(classes) or 'none: connect density'})"
+                    )
+            if p.side == "position" and p.source != "colour":
+                return (*where, "side"), f"process {p.name!r}: only colour takes side position"
+        names = self.names(inputs)
+        if len(set(names)) != len(names):
+            twice = sorted({n for n in names if names.count(n) > 1})
+            return ("processes",), f"process names repeat: {', '.join(twice)}"
+        return None
+
+    def reset(self, rng):
+        inputs = self.inputs
+        sensors = list(inputs["ir"].fields or ())
+        classes = list(inputs["density"].fields or ())
+        expanded = self.expand(inputs)
+        top = inputs["ir"].high or 1.0
+        self.ir_mask = np.zeros((len(expanded), len(sensors)))
+        self.kind = np.array([_KINDS.index(p.source) for p, _ in expanded])
+        self.class_index = np.array([classes.index(c) if c else 0 for _, c in expanded])
+        self.fixed_side = np.array([_side(p.side) for p, _ in expanded])
+        self.by_position = np.array([p.side == "position" for p, _ in expanded])
+        for k, (p, _) in enumerate(expanded):
+            for name in p.sensors:
+                self.ir_mask[k, sensors.index(name)] = 1.0 / top
+        self.tendencies = np.array([p.tendency for p, _ in expanded])
+        self.thresholds = np.array([p.threshold for p, _ in expanded])
+        self.is_ir, self.is_colour = self.kind == 0, self.kind == 1
+        self.is_danger, self.is_movement = self.kind == 2, self.kind == 3
+
+    def step(self, ir, density, position, danger, travel, commanded):
+        stimulus = np.zeros(len(self.kind))
+        if self.ir_mask.size:
+            stimulus[self.is_ir] = (self.ir_mask[self.is_ir] * ir).max(axis=1)
+        if density.size:
+            stimulus[self.is_colour] = density[self.class_index[self.is_colour]]
+        stimulus[self.is_danger] = float(danger)
+        wanted = abs(commanded[0]) + abs(commanded[1])
+        if wanted > 1e-9:
+            moved = abs(travel[0]) + abs(travel[1])
+            stimulus[self.is_movement] = min(max(1.0 - moved / wanted, 0.0), 1.0)
+        side = self.fixed_side
+        if self.by_position.any():
+            seen = position[self.class_index]
+            front = self.params.position_front
+            dynamic = np.where(seen < -front, 1, np.where(seen > front, 2, 0))
+            side = np.where(self.by_position, dynamic, self.fixed_side)
+        return np.minimum(stimulus, 1.0), side, self.tendencies, self.thresholds
+
+
+_KINDS = ("ir", "colour", "danger", "movement")
+
+
+def _side(side: str) -> int:
+    return SIDES.index(side) if side in SIDES else 0
+
+
+@block("novelty")
+class Novelty(Block):
+    """Scherer's novelty check: how far each stimulus departs from the recent ones.
+
+    in  stimulus:  float[n]             one value per process
+    in  threshold: float or float[n]    smallest departure that counts (default 0.1)
+    out novelty:   float[n] in [-1, 1]  stimulus - mean of the stack where that departs by
+                                        more than the threshold, else 0 (clipped to [-1, 1])
+
+    The paper: "Novelty compares the difference between a stimulus and a stack which
+    contains previous stimuli (if difference > threshold, return novelty, else return 0)".
+    The stack holds the last ``depth`` stimuli; on the first step the stimulus is its own
+    reference (no novelty).
+    """
+
+    class Params(BlockParams):
+        depth: int = Field(16, ge=1, le=10_000, description="stimuli kept on the stack")
+
+    stimulus = In(Vector(None))
+    threshold = In(Signal(), default=0.1)
+    novelty = Out(Vector(None, -1, 1))
+    stack = State(Signal(), doc="the last depth stimuli, a ring")
+    total = State(Signal(), doc="the sum of the stimuli on the stack")
+    filled = State(Integer(0, None), doc="stimuli on the stack")
+    head = State(Integer(0, None), doc="where the next stimulus goes")
+
+    def resolve_outputs(self, inputs):
+        t = inputs["stimulus"]
+        return {"novelty": PortType("float", t.shape, -1, 1, fields=t.fields)}
+
+    def resolve_state(self, inputs):
+        shape = inputs["stimulus"].shape
+        return {
+            **super().resolve_state(inputs),
+            "stack": ResolvedState(PortType("float", (self.params.depth, *shape))),
+            "total": ResolvedState(PortType("float", shape)),
+        }
+
+    def step(self, stimulus, threshold):
+        if self.filled:
+            departure = stimulus - self.total / self.filled
+            novelty = np.where(np.abs(departure) > threshold, departure, 0.0)
+            novelty = np.clip(novelty, -1.0, 1.0)
+        else:
+            novelty = np.zeros(stimulus.shape)
+        depth = self.params.depth
+        if self.filled == depth:
+            self.total -= self.stack[self.head]
+        else:
+            self.filled += 1
+        self.total += stimulus
+        self.stack[self.head] = stimulus
+        self.head = (self.head + 1) % depth
+        return novelty
+
+
+@block("pleasantness")
+class Pleasantness(Block):
+    """Scherer's intrinsic pleasantness: novelty against each process's internal tendency.
+
+    in  novelty:      float[n] in [-1, 1]
+    in  tendency:     float[n] in [-1, 1]   -1: an increase displeases, +1: it pleases
+    out pleasantness: float[n] in [-1, 1]   -1 disagreeable, 0, or +1 pleasant:
+                                            sign(novelty * tendency) beyond the dead band
+
+    The paper: "Pleasantness compares novelty result with an internal tendency, return -1
+    (disagreeable), 0 or 1 (pleasantness)".
+    """
+
+    class Params(BlockParams):
+        dead_band: float = Field(
+            0.0, ge=0, le=1, description="|novelty * tendency| at or below this gives 0"
+        )
+
+    novelty = In(Vector(None, -1, 1))
+    tendency = In(Signal(), default=-1.0)
+    pleasantness = Out(Vector(None, -1, 1))
+
+    def resolve_outputs(self, inputs):
+        t = inputs["novelty"]
+        return {"pleasantness": PortType("float", t.shape, -1, 1, fields=t.fields)}
+
+    def reset(self, rng):
+        self.dead_band = self.params.dead_band
+
+    def step(self, novelty, tendency):
+        felt = novelty * tendency
+        return np.where(np.abs(felt) > self.dead_band, np.sign(felt), 0.0)
+
+
+@block("goal_significance")
+class GoalSignificance(Block):
+    """Scherer's goal significance: how much each process matters to the goal pursued now.
+
+    in  pleasantness: float[n] in [-1, 1]
+    in  goal:         int in [0, goals-1]   the current goal (from goal focus, delayed)
+    out significance: float[n] in [0, 1]    |pleasantness| * relevance[goal, process]
+
+    The paper: "Goal significance accords behavior significance at previous pleasantness,
+    return (if significance > 0 make behavior associate with this process)". Relevance is
+    a learned table, goals x processes, in the block's declared state: each step the
+    current goal's row moves towards 1 for the processes that are significant now
+    ("associated") and relaxes towards ``base`` for the others.
+    """
+
+    class Params(BlockParams):
+        goals: int = Field(5, ge=1, le=64, description="number of goals")
+        base: float = Field(0.5, ge=0, le=1, description="relevance before any association")
+        rate: float = Field(0.05, ge=0, le=1, description="association learning rate")
+        relax: float = Field(0.001, ge=0, le=1, description="relaxation towards base per step")
+
+        @property
+        def last_goal(self) -> int:
+            return self.goals - 1
+
+    pleasantness = In(Vector(None, -1, 1))
+    goal = In(Integer(0, "last_goal"), default=0)
+    significance = Out(Vector(None, 0, 1))
+    relevance = State(Signal(), doc="goals x processes, learned")
+
+    def resolve_outputs(self, inputs):
+        t = inputs["pleasantness"]
+        return {"significance": PortType("float", t.shape, 0, 1, fields=t.fields)}
+
+    def resolve_state(self, inputs):
+        shape = (self.params.goals, *inputs["pleasantness"].shape)
+        return {"relevance": ResolvedState(PortType("float", shape, 0, 1), self.params.base)}
+
+    def reset(self, rng):
+        p = self.params
+        self.base, self.rate, self.relax = p.base, p.rate, p.relax
+
+    def step(self, pleasantness, goal):
+        row = self.relevance[goal]
+        significance = np.abs(pleasantness) * row
+        associated = significance > 0
+        row += np.where(associated, self.rate * (1.0 - row), self.relax * (self.base - row))
+        return significance
+
+
+@block("coping")
+class Coping(Block):
+    """Scherer's coping potential: can the robot still react to what displeases it?
+
+    in  significance: float[n] in [0, 1]
+    in  pleasantness: float[n] in [-1, 1]
+    out coping:       float[n] in [-1, 1]   0 nothing to cope with; +1 coping (possible to
+                                            react); -1 past the threshold (cannot react)
+
+    The paper: "if significance > 0 and pleasantness < 0, start a counting (if value >
+    threshold, return negative coping (impossible to react), else return positive coping
+    (possible to react)). Stop and reset counting if there are a change in significance
+    dimension or pleasantness dimension." A change is significance becoming or ceasing to
+    be > 0, or pleasantness changing its value (-1, 0, +1).
+    """
+
+    class Params(BlockParams):
+        threshold: int = Field(
+            10, ge=0, le=1_000_000, description="steps counted before coping turns negative"
+        )
+
+    significance = In(Vector(None, 0, 1))
+    pleasantness = In(Vector(None, -1, 1))
+    coping = Out(Vector(None, -1, 1))
+    count = State(Signal(), doc="steps of significant displeasure, per process")
+    was_significant = State(Signal(), doc="significance > 0 on the last step")
+    was_pleasantness = State(Signal(), doc="pleasantness on the last step")
+
+    def resolve_outputs(self, inputs):
+        t = inputs["significance"]
+        return {"coping": PortType("float", t.shape, -1, 1, fields=t.fields)}
+
+    def resolve_state(self, inputs):
+        shape = inputs["significance"].shape
+        return {
+            "count": ResolvedState(PortType("int", shape, 0, None)),
+            "was_significant": ResolvedState(PortType("bool", shape)),
+            "was_pleasantness": ResolvedState(PortType("float", shape, -1, 1)),
+        }
+
+    def step(self, significance, pleasantness):
+        significant = significance > 0
+        active = significant & (pleasantness < 0)
+        changed = (significant != self.was_significant) | (pleasantness != self.was_pleasantness)
+        self.count = np.where(active, np.where(changed, 1, self.count + 1), 0)
+        self.was_significant = significant
+        self.was_pleasantness = np.asarray(pleasantness, dtype=np.float64).copy()
+        return np.where(active, np.where(self.count > self.params.threshold, -1.0, 1.0), 0.0)

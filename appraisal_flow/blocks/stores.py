@@ -1,0 +1,140 @@
+"""State stores of the second model: the internal (appraisal) state and the body representation.
+
+The paper: "Two state systems: the first one provides a representation of appraisal while
+the second one provides a representation of the physical body (appraisal state and body
+representation box)." Both are memories that the engine saves in checkpoints.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from appraisal_flow.blocks.appraisal import SIDES
+from appraisal_flow.core.block import Block, BlockParams, In, Out, block
+from appraisal_flow.core.ports import Event, Vector
+from appraisal_flow.core.state import State
+
+CHECKS = ("novelty", "pleasantness", "significance", "coping")
+
+
+@block("internal_state")
+class InternalState(Block):
+    """The appraisal state: each check's mean over the processes, smoothed, and its moods.
+
+    in  novelty, pleasantness, significance, coping: float[n]   the checks' outputs
+    out state:              float[4: novelty, pleasantness, significance, coping] in [-1, 1]
+    out strong_displeasure: bool   the step the state turns strongly displeased
+    out normal:             bool   the step it is back to normal
+    out displeased:         bool   strongly displeased, from the first until the second
+
+    The paper: "Internal state contains average value returned by each emotional process."
+    Each mean is over the processes with something to say this step (a nonzero value), so
+    many neutral processes do not drown one that matters; novelty counts by its size. The
+    means are smoothed (an exponential moving average). The state turns strongly displeased
+    when smoothed pleasantness falls to ``-displeasure`` and is normal again once it is back
+    above ``-normal``: two thresholds, so a state near one of them does not flicker.
+    """
+
+    class Params(BlockParams):
+        smoothing: float = Field(
+            0.1, gt=0, le=1, description="weight of the newest mean (1: no smoothing)"
+        )
+        displeasure: float = Field(
+            0.5, gt=0, le=1, description="pleasantness at or below -this is strong displeasure"
+        )
+        normal: float = Field(
+            0.2, ge=0, le=1, description="pleasantness above -this is normal again"
+        )
+
+        @model_validator(mode="after")
+        def _hysteresis(self):
+            if self.normal >= self.displeasure:
+                raise ValueError(
+                    f"normal ({self.normal}) must be below displeasure ({self.displeasure})"
+                )
+            return self
+
+    novelty = In(Vector(None, -1, 1))
+    pleasantness = In(Vector(None, -1, 1))
+    significance = In(Vector(None, 0, 1))
+    coping = In(Vector(None, -1, 1))
+    state = Out(Vector(fields=CHECKS, low=-1, high=1))
+    strong_displeasure = Out(Event())
+    normal = Out(Event())
+    displeased = Out(Event())
+    value = State(Vector(fields=CHECKS, low=-1, high=1), doc="the smoothed means")
+    moody = State(Event(), doc="strongly displeased")
+
+    def check_inputs(self, inputs):
+        shapes = {inputs[k].shape for k in CHECKS}
+        if len(shapes) > 1:
+            return f"the four checks must cover the same processes, got shapes {sorted(shapes)}"
+        return None
+
+    def reset(self, rng):
+        p = self.params
+        self.alpha, self.enter, self.leave = p.smoothing, -p.displeasure, -p.normal
+
+    def step(self, novelty, pleasantness, significance, coping):
+        means = np.array(
+            [_mean_said(np.abs(novelty)), _mean_said(pleasantness), _mean_said(significance),
+             _mean_said(coping)]
+        )  # fmt: skip
+        self.value = self.value + self.alpha * (means - self.value)
+        onset = back = False
+        if not self.moody and self.value[1] <= self.enter:
+            self.moody = onset = True
+        elif self.moody and self.value[1] > self.leave:
+            self.moody, back = False, True
+        return self.value, onset, back, self.moody
+
+
+def _mean_said(values: np.ndarray) -> float:
+    """The mean of the nonzero values, 0 when all are 0."""
+    said = values[values != 0]
+    return float(said.mean()) if said.size else 0.0
+
+
+@block("body_representation")
+class BodyRepresentation(Block):
+    """The body representation: pressure felt on each side of the body, front to behind.
+
+    in  significance: float[n] in [0, 1]
+    in  pleasantness: float[n] in [-1, 1]
+    in  side:         int[n] in [0, 3]     each process's side (front, left, right, behind)
+    in  schemes:      float[4] in [0, 1]   a pattern written by schemes (default: zeros)
+    out pattern:      float[4: front, left, right, behind] in [0, 1]
+
+    The paper: "Body representation contains end of appraisal sequence (goal significance)
+    following four body representations (right and left side; front and behind)." Each step
+    a side gains ``gain`` times the significance times displeasure of the processes on it
+    (pleasure counts as negative displeasure: an obstacle moving away relieves) and loses
+    ``decay`` of what it holds; the pattern is that pressure, or a scheme's pattern where it
+    is higher (the schematic level's "illusion of the object").
+    """
+
+    class Params(BlockParams):
+        gain: float = Field(0.3, ge=0, le=10, description="pressure per unit of displeasure")
+        decay: float = Field(0.02, ge=0, le=1, description="share of the pressure lost per step")
+
+    significance = In(Vector(None, 0, 1))
+    pleasantness = In(Vector(None, -1, 1))
+    side = In(Vector(None, 0, 3, kind="int"))
+    schemes = In(Vector(fields=SIDES, low=0, high=1), default=np.zeros(len(SIDES)))
+    pattern = Out(Vector(fields=SIDES, low=0, high=1))
+    pressure = State(Vector(fields=SIDES, low=0, high=1), doc="the integrated pressure")
+
+    def check_inputs(self, inputs):
+        shapes = {inputs[k].shape for k in ("significance", "pleasantness", "side")}
+        if len(shapes) > 1:
+            return f"significance, pleasantness and side must cover the same processes: {shapes}"
+        return None
+
+    def reset(self, rng):
+        self.gain, self.keep = self.params.gain, 1.0 - self.params.decay
+
+    def step(self, significance, pleasantness, side, schemes):
+        drive = np.bincount(side, weights=significance * -pleasantness, minlength=len(SIDES))
+        self.pressure = np.clip(self.pressure * self.keep + self.gain * drive, 0.0, 1.0)
+        return np.maximum(self.pressure, schemes)
