@@ -142,6 +142,8 @@ def cmd_blocks(args) -> int:
             print(f"    in  {port['name']}: {port['type']}")
         for port in entry["outputs"]:
             print(f"    out {port['name']}: {port['type']}")
+        for state in entry["state"]:
+            print(f"    state {state['name']}: {state['type']}  {state['doc']}".rstrip())
         for p in entry["params"]:
             bounds = f" {p['bounds']}" if p["bounds"] else ""
             print(f"    param {p['name']}: {p['type']} = {p['default']!r}{bounds}  {p['doc']}")
@@ -178,6 +180,10 @@ def _describe(name: str, cls) -> dict[str, Any]:
             for n, p in cls.input_ports.items()
         ],
         "outputs": [{"name": n, "type": p.type.describe()} for n, p in cls.output_ports.items()],
+        "state": [
+            {"name": n, "type": s.type.describe(), "doc": s.doc}
+            for n, s in cls.declared_state.items()
+        ],
         "params": params,
     }
 
