@@ -143,16 +143,37 @@ def locate(data: Any, path: tuple[Any, ...], default: Location, value: bool = Fa
     return where
 
 
+class FieldError(ValueError):
+    """A model validator's verdict on some of the model's fields, each fault a path inside
+    the model (``("starts", 2, "x")``) and a message, so ``load_model`` can point at the
+    line of each field at fault rather than at the enclosing mapping.
+
+    Raise it with every fault found, so one pass reports them all.
+    """
+
+    def __init__(self, faults: list[tuple[tuple[Any, ...], str]]):
+        super().__init__("; ".join(message for _, message in faults))
+        self.faults = faults
+
+
 def problems_of(error: ValidationError, data: Any, file: str) -> list[Problem]:
-    """One ``Problem`` per pydantic error, at the YAML place the error's path leads to."""
+    """One ``Problem`` per pydantic error (per fault of a ``FieldError``), at the YAML place
+    the error's path leads to."""
     problems = []
     for item in error.errors(include_url=False):
-        path = tuple(item["loc"])
-        dotted = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in path).lstrip(".")
-        message = item["msg"].removeprefix("Value error, ")
-        where = locate(data, path, Location(file, 1, 1))
-        problems.append(Problem(where, f"{dotted}: {message}" if dotted else message))
+        cause = item.get("ctx", {}).get("error")
+        faults = cause.faults if isinstance(cause, FieldError) else [((), item["msg"])]
+        for path, message in faults:
+            path = (*item["loc"], *path)
+            message = message.removeprefix("Value error, ")
+            where = locate(data, path, Location(file, 1, 1))
+            dotted = _dotted(path)
+            problems.append(Problem(where, f"{dotted}: {message}" if dotted else message))
     return problems
+
+
+def _dotted(path: tuple[Any, ...]) -> str:
+    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in path).lstrip(".")
 
 
 def load_model(model: type[Model], path: Path | str) -> Model:

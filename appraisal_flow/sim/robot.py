@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from appraisal_flow.core.yamlio import load_model
+from appraisal_flow.core.yamlio import FieldError, load_model
 from appraisal_flow.data import data_dir
 
 
@@ -56,10 +56,16 @@ class Sensor(Spec):
     heading_deg: float
 
 
-def _increasing(points: list, what: str) -> None:
-    distances = [point.distance_mm for point in points]
-    if any(b <= a for a, b in zip(distances, distances[1:], strict=False)):
-        raise ValueError(f"{what} distances must increase")
+def _not_increasing(points: list, what: str) -> list[tuple[tuple, str]]:
+    """A fault at each table row whose distance does not exceed the row before it."""
+    return [
+        (
+            (what, i, "distance_mm"),
+            f"{b.distance_mm:g} after {a.distance_mm:g}: {what} distances must increase",
+        )
+        for i, (a, b) in enumerate(zip(points, points[1:]), start=1)
+        if b.distance_mm <= a.distance_mm
+    ]
 
 
 class Infrared(Spec):
@@ -73,8 +79,9 @@ class Infrared(Spec):
 
     @model_validator(mode="after")
     def _tables_sorted(self) -> Infrared:
-        _increasing(self.response, "response")
-        _increasing(self.noise, "noise")
+        faults = _not_increasing(self.response, "response") + _not_increasing(self.noise, "noise")
+        if faults:
+            raise FieldError(faults)
         return self
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.yamlio import load_model
+from appraisal_flow.core.yamlio import FieldError, load_model
 from appraisal_flow.data import data_dir
 
 SOLID_KINDS = ("wall", "box", "building", "cylinder", "plate")
@@ -69,13 +69,17 @@ class Element(Spec):
 
     @model_validator(mode="after")
     def _shape_fits_kind(self) -> Element:
-        if self.kind == "cylinder":
-            if self.radius is None or self.size is not None:
-                raise ValueError("a cylinder needs 'radius' and no 'size'")
-        elif self.size is None or self.radius is not None:
-            raise ValueError(f"a {self.kind} needs 'size' and no 'radius'")
+        """A cylinder has a radius, everything else a size; floor kinds have no height."""
+        needs, forbids = ("radius", "size") if self.kind == "cylinder" else ("size", "radius")
+        faults = []
+        if getattr(self, needs) is None:
+            faults.append(((needs,), f"a {self.kind} needs '{needs}'"))
+        if getattr(self, forbids) is not None:
+            faults.append(((forbids,), f"a {self.kind} has '{needs}', not '{forbids}'"))
         if self.kind in FLOOR_KINDS and self.height is not None:
-            raise ValueError(f"a {self.kind} lies on the floor: no 'height'")
+            faults.append((("height",), f"a {self.kind} lies on the floor: no 'height'"))
+        if faults:
+            raise FieldError(faults)
         return self
 
     def contains_point(self, x: float, y: float, margin: float = 0.0) -> bool:
@@ -143,12 +147,21 @@ class World(Spec):
 
     @model_validator(mode="after")
     def _starts_valid(self) -> World:
+        """``start`` indexes ``starts``, and every start lies on the floor."""
+        faults = []
         if isinstance(self.start, int) and not 0 <= self.start < len(self.starts):
             count = len(self.starts)
-            raise ValueError(f"start {self.start} is not an index into the {count} starts")
+            faults.append((("start",), f"{self.start} is not an index into the {count} starts"))
         for i, start in enumerate(self.starts):
-            if not self.inside(start.x, start.y):
-                raise ValueError(f"starts[{i}] ({start.x}, {start.y}) is off the floor")
+            for axis, value, half in (
+                ("x", start.x, self.size[0] / 2),
+                ("y", start.y, self.size[1] / 2),
+            ):
+                if abs(value) > half:
+                    message = f"{value} is off the floor ({axis} runs from {-half:g} to {half:g})"
+                    faults.append((("starts", i, axis), message))
+        if faults:
+            raise FieldError(faults)
         return self
 
     @property

@@ -93,3 +93,93 @@ def test_a_start_inside_a_solid_is_a_user_error():
     post = {"kind": "cylinder", "center": [0.02, 0.0], "radius": 0.02, "color": "#ff0000"}
     with pytest.raises(UserError, match="inside a solid"):
         KheperaEnvironment(make_world(post))
+
+
+# -- cross-field errors at the line of the field at fault -----------------------------------
+
+
+def problems_in(load, path) -> list[str]:
+    """``LINE:COL: message`` for every problem loading ``path`` reports."""
+    with pytest.raises(UserError) as caught:
+        load(path)
+    assert all(p.location.file == str(path) for p in caught.value.problems)
+    return [f"{p.location.line}:{p.location.col}: {p.message}" for p in caught.value.problems]
+
+
+def test_every_off_floor_start_and_a_bad_start_index_are_reported_at_their_fields(tmp_path):
+    path = tmp_path / "starts.yaml"
+    path.write_text(
+        textwrap.dedent("""\
+        name: starts
+        size: [1.0, 0.8]
+        starts:
+          - {x: 0, y: 0}
+          - {x: 0.2, y: 0.1}
+          - x: 0.7
+            y: -0.5
+        start: 3
+        """)
+    )
+    assert problems_in(load_world, path) == [
+        "6:5: starts[2].x: 0.7 is off the floor (x runs from -0.5 to 0.5)",
+        "7:5: starts[2].y: -0.5 is off the floor (y runs from -0.4 to 0.4)",
+        "8:1: start: 3 is not an index into the 3 starts",
+    ]
+
+
+def test_a_shape_that_does_not_fit_its_kind_is_reported_at_the_field_or_the_element(tmp_path):
+    path = tmp_path / "shapes.yaml"
+    path.write_text(
+        textwrap.dedent("""\
+        name: shapes
+        size: [1.0, 1.0]
+        elements:
+          - {kind: wall, center: [0, 0.3], size: [0.1, 0.02], color: "#000000"}
+          - {kind: cylinder, center: [0.1, 0.1], color: "#ff0000"}
+          - {kind: box, center: [0.2, 0.2], size: [0.1, 0.1], color: "#00ff00",
+             radius: 0.05}
+          - {kind: river, center: [-0.2, 0], size: [0.1, 0.5], height: 0.01, color: "#0000ff"}
+        starts:
+          - {x: 0, y: 0}
+        """)
+    )
+    assert problems_in(load_world, path) == [
+        "5:5: elements[1].radius: a cylinder needs 'radius'",  # no radius key: the element
+        "7:6: elements[2].radius: a box has 'size', not 'radius'",
+        "8:56: elements[3].height: a river lies on the floor: no 'height'",
+    ]
+
+
+def test_robot_tables_whose_distances_do_not_increase_are_reported_at_each_row(tmp_path):
+    from appraisal_flow.data import data_dir
+
+    text = (data_dir("sims") / "khepera.yaml").read_text()
+    response = "    - {distance_mm: 0, value: 1023}\n    - {distance_mm: 50, value: 0}\n"
+    noise = "    - {distance_mm: 0, relative_sd: 0.0}\n    - {distance_mm: 50, relative_sd: 0.01}\n"
+    assert response in text and noise in text
+    text = text.replace(
+        response,
+        "    - {distance_mm: 0, value: 1023}\n"
+        "    - {distance_mm: 40, value: 200}\n"
+        "    - {distance_mm: 30, value: 100}\n"
+        "    - {distance_mm: 30, value: 0}\n",
+    ).replace(
+        noise,
+        "    - {distance_mm: 5, relative_sd: 0.0}\n    - {distance_mm: 5, relative_sd: 0.01}\n",
+    )
+    path = tmp_path / "robot.yaml"
+    path.write_text(text)
+    row = text.splitlines().index("    - {distance_mm: 30, value: 100}") + 1
+    noise_row = text.splitlines().index("    - {distance_mm: 5, relative_sd: 0.01}") + 1
+    assert problems_in(load_robot, path) == [
+        f"{row}:8: ir.response[2].distance_mm: 30 after 40: response distances must increase",
+        f"{row + 1}:8: ir.response[3].distance_mm: 30 after 30: response distances must increase",
+        f"{noise_row}:8: ir.noise[1].distance_mm: 5 after 5: noise distances must increase",
+    ]
+
+
+def test_a_cross_field_error_still_reads_as_a_value_error_in_python():
+    from tests.sim.conftest import make_world
+
+    with pytest.raises(ValueError, match="is off the floor"):
+        make_world(x=2.0)
