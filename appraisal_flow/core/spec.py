@@ -12,6 +12,8 @@ The YAML format::
       src:  {type: constant, params: {value: 1.0}}
       gain: {type: gain, params: {k: 0.5}}
       seq:  {include: sec.yaml, params: {novelty: {threshold: 0.2}}}   # a subgraph
+      # in a derived graph: seq: {params: {novelty: {threshold: 0.3}}} sets an inner param,
+      # seq: {include: other.yaml} replaces the subgraph, seq: null removes it
       slow: {type: gain, every: 4, offset: 1}   # steps on control steps 1, 5, 9, ...
       old:  null                                # in a derived graph: remove a base block
     connections:
@@ -31,7 +33,7 @@ validation's job (``appraisal_flow.core.validate``).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -90,6 +92,12 @@ class Connection:
     initial: Any = None
     where: Location = HERE
     relabel: bool = False  # the consumer's named entries differ from the producer's on purpose
+    written: tuple[str, str] | None = None  # (source, target) as the file wrote them
+
+    @property
+    def written_ends(self) -> tuple[str, str]:
+        """The endpoints as written: a subgraph's exposed port rather than the inner one."""
+        return self.written or (self.source, self.target)
 
     @property
     def source(self) -> str:
@@ -126,6 +134,7 @@ class GraphSpec:
     metrics: dict[str, Any] = field(default_factory=dict)
     inputs: dict[str, list[str]] = field(default_factory=dict)
     outputs: dict[str, str] = field(default_factory=dict)
+    subgraphs: dict[str, str] = field(default_factory=dict)  # included name -> its file
     source: str = "<python>"
     where: dict[str, Location] = field(default_factory=dict)  # top-level keys
 
@@ -256,8 +265,8 @@ def _from_data(data: Any, path: Path, problems: Problems, stack: tuple[Path, ...
 
     spec.where = {key: data.at(key) for key in data}
     _read_settings(data, spec, problems)
-    removed = _read_blocks(data, spec, path, problems, stack)
-    _read_connections(data, spec, removed, problems)
+    _read_blocks(data, spec, path, problems, stack)
+    _read_connections(data, spec, problems)
     _read_exposed(data, spec, problems)
     _read_record(data, spec, problems)
     return spec
@@ -286,15 +295,14 @@ def _read_settings(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
             spec.metrics = merged(spec.metrics, data["metrics"])
 
 
-def _read_blocks(data, spec, path, problems, stack) -> set[str]:
-    """Add, override or remove the file's blocks; returns the names removed."""
-    removed: set[str] = set()
+def _read_blocks(data, spec, path, problems, stack) -> None:
+    """Add, override, replace or remove the file's blocks and subgraphs."""
     blocks = data.get("blocks", YamlMap())
     if blocks is None:
         blocks = YamlMap()
     if not isinstance(blocks, YamlMap):
         problems.add(data.value_at("blocks"), "blocks must be a mapping of name -> {type, params}")
-        return removed
+        return
     if "blocks" not in data and not spec.blocks:
         problems.add(Location(str(path), 1, 1), "a graph needs a 'blocks' mapping")
     for name, entry in blocks.items():
@@ -303,11 +311,9 @@ def _read_blocks(data, spec, path, problems, stack) -> set[str]:
             problems.add(where, f"block name {name!r} must be an identifier (letters, digits, _)")
             continue
         if entry is None:
-            if name not in spec.blocks:
+            if name not in spec.blocks and name not in spec.subgraphs:
                 problems.add(where, f"cannot remove block {name!r}: the base graph has none")
-            for child in [b for b in spec.blocks if b == name or b.startswith(name + ".")]:
-                del spec.blocks[child]
-                removed.add(child)
+            _remove(name, spec)
             continue
         if not isinstance(entry, YamlMap):
             problems.add(where, f"block {name!r} must be a mapping with 'type' (and 'params')")
@@ -326,9 +332,15 @@ def _read_blocks(data, spec, path, problems, stack) -> set[str]:
             continue
         if "include" in entry:
             _include(name, entry, params, spec, path, problems, stack)
-            continue
-        _one_block(name, entry, params, spec, problems, where)
-    return removed
+        elif name in spec.subgraphs and "type" not in entry:
+            _subgraph_keys(name, entry, problems)
+            _inner_params(name, params, spec, problems)
+        elif name in spec.subgraphs:  # a block in place of the subgraph, wired the same way
+            interface = _remove(name, spec)
+            _one_block(name, entry, params, spec, problems, where)
+            _rewire(interface, spec, problems)
+        else:
+            _one_block(name, entry, params, spec, problems, where)
 
 
 def _one_block(name, entry, params, spec, problems, where) -> None:
@@ -357,42 +369,116 @@ def _one_block(name, entry, params, spec, problems, where) -> None:
 
 
 def _include(name, entry, params, spec, path, problems, stack) -> None:
+    """Insert the file's graph as subgraph ``name``, replacing a block or subgraph of that
+    name (the parent's connections to its ports stay, wired to the new one)."""
     target = entry["include"]
     if not isinstance(target, str):
         problems.add(entry.value_at("include"), f"block {name!r}: include must be a file name")
         return
     if "type" in entry:
         problems.add(entry.at("type"), f"block {name!r}: give either type or include, not both")
+    _subgraph_keys(name, entry, problems)
     sub = _load(path.parent / target, problems, stack, entry.value_at("include"))
     if sub is None:
         return
+    replaced = name in spec.blocks or name in spec.subgraphs
+    interface = _remove(name, spec) if replaced else Interface()
+    inside = name + "."
     for inner, block_spec in sub.blocks.items():
-        spec.blocks[f"{name}.{inner}"] = block_spec
+        spec.blocks[inside + inner] = block_spec
     for c in sub.connections:
-        c.src, c.dst = f"{name}.{c.src}", f"{name}.{c.dst}"
+        c.src, c.dst = inside + c.src, inside + c.dst
+        if c.written:
+            c.written = (inside + c.written[0], inside + c.written[1])
         spec.connections.append(c)
-    spec.inputs.update({f"{name}.{p}": [f"{name}.{t}" for t in ts] for p, ts in sub.inputs.items()})
-    spec.outputs.update({f"{name}.{p}": f"{name}.{s}" for p, s in sub.outputs.items()})
-    for inner, values in params.items():
-        target_name = f"{name}.{inner}"
-        if target_name not in spec.blocks or not isinstance(values, YamlMap):
+    spec.inputs.update({inside + p: [inside + t for t in ts] for p, ts in sub.inputs.items()})
+    spec.outputs.update({inside + p: inside + s for p, s in sub.outputs.items()})
+    spec.subgraphs[name] = str(path.parent / target)
+    spec.subgraphs.update({inside + inner: file for inner, file in sub.subgraphs.items()})
+    _inner_params(name, params, spec, problems)
+    _rewire(interface, spec, problems)
+
+
+def _subgraph_keys(name: str, entry: YamlMap, problems: Problems) -> None:
+    for key in ("every", "offset"):
+        if key in entry:
             problems.add(
-                params.at(inner),
-                f"block {name!r}: params of an include are per inner block "
-                f"({', '.join(sub.blocks)}): {{block: {{param: value}}}}",
+                entry.at(key),
+                f"block {name!r} is a subgraph: {key} belongs to its inner blocks "
+                f"({name}.BLOCK: {{{key}: N}})",
             )
-            continue
-        for key, value in values.items():
-            spec.blocks[target_name].params[key] = value
-            spec.blocks[target_name].param_where[key] = values.at(key)
 
 
-def _read_connections(data, spec, removed, problems) -> None:
-    if removed:
-        spec.connections = [
-            c for c in spec.connections if c.src not in removed and c.dst not in removed
-        ]
-        spec.record = [e for e in spec.record if e.rpartition(".")[0] not in removed]
+def _inner_params(name: str, params: YamlMap, spec: GraphSpec, problems: Problems) -> None:
+    """A subgraph's ``params: {inner_block: {param: value}}``, merged over its blocks'."""
+    inside = name + "."
+    inner = [b.removeprefix(inside) for b in spec.blocks if b.startswith(inside)]
+    for block, values in params.items():
+        target = spec.blocks.get(f"{inside}{block}")
+        if target is None:
+            problems.add(
+                params.at(block),
+                f"subgraph {name!r} has no block {block!r} (its blocks: {', '.join(inner)})",
+            )
+        elif not isinstance(values, YamlMap):
+            problems.add(
+                params.value_at(block),
+                f"subgraph {name!r}: params are per inner block: {{{block}: {{param: value}}}}",
+            )
+        else:
+            for key, value in values.items():
+                target.params[key] = value
+                target.param_where[key] = values.at(key)
+
+
+@dataclass
+class Interface:
+    """What a file wrote against a block's or subgraph's own ports (``name.port``): kept
+    when it is replaced, to be wired to the replacement's ports of the same names."""
+
+    connections: list[Connection] = field(default_factory=list)
+    record: list[str] = field(default_factory=list)
+
+
+def _remove(name: str, spec: GraphSpec) -> Interface:
+    """Take block or subgraph ``name`` out, with its connections, exposed ports and record
+    entries; returns its interface."""
+    inside = name + "."
+    gone = {b for b in spec.blocks if b == name or b.startswith(inside)}
+    for b in gone:
+        del spec.blocks[b]
+    touching = [c for c in spec.connections if c.src in gone or c.dst in gone]
+    # one per connection as written, however many inner inputs it fed
+    written = {(c.written_ends, c.where): c for c in touching if _on_ports_of(name, c, gone)}
+    interface = Interface(
+        list(written.values()), [e for e in spec.record if _split_endpoint(e)[0] == name]
+    )
+    spec.connections = [c for c in spec.connections if c.src not in gone and c.dst not in gone]
+    spec.inputs = {p: t for p, t in spec.inputs.items() if not p.startswith(inside)}
+    spec.outputs = {p: s for p, s in spec.outputs.items() if not p.startswith(inside)}
+    spec.subgraphs = {
+        g: f for g, f in spec.subgraphs.items() if g != name and not g.startswith(inside)
+    }
+    spec.record = [e for e in spec.record if not e.startswith(inside)]
+    return interface
+
+
+def _on_ports_of(name: str, c: Connection, gone: set[str]) -> bool:
+    """Whether each end of ``c`` inside ``gone`` was written as ``name.port``."""
+    ends = zip((c.src, c.dst), c.written_ends)
+    return all(_split_endpoint(text)[0] == name for block, text in ends if block in gone)
+
+
+def _rewire(interface: Interface, spec: GraphSpec, problems: Problems) -> None:
+    """Connect and record again, as written, what a replaced block or subgraph had."""
+    for c in interface.connections:
+        (src, src_port), (dst, dst_port) = map(_split_endpoint, c.written_ends)
+        as_written = replace(c, src=src, src_port=src_port, dst=dst, dst_port=dst_port)
+        spec.connections += _through_subgraphs(as_written, spec, problems)
+    spec.record += [e for e in interface.record if e not in spec.record]
+
+
+def _read_connections(data, spec, problems) -> None:
     items = data.get("connections", YamlList())
     if items is None:
         return
@@ -462,11 +548,27 @@ def _through_subgraphs(c: Connection, spec: GraphSpec, problems: Problems) -> li
     src, src_port = c.src, c.src_port
     if c.source in spec.outputs:
         src, src_port = _split_endpoint(spec.outputs[c.source])
+    elif c.src in spec.subgraphs:
+        problems.add(c.where, _no_exposed(c.src, "output", c.src_port, spec.outputs))
+        return []
     targets = spec.inputs.get(c.target, [c.target])
+    if c.target not in spec.inputs and c.dst in spec.subgraphs:
+        problems.add(c.where, _no_exposed(c.dst, "input", c.dst_port, spec.inputs))
+        return []
+    written = (c.source, c.target)
     return [
-        Connection(src, src_port, *_split_endpoint(t), c.delay, c.initial, c.where, c.relabel)
+        Connection(
+            src, src_port, *_split_endpoint(t), c.delay, c.initial, c.where, c.relabel, written
+        )
         for t in targets
     ]
+
+
+def _no_exposed(name: str, kind: str, port: str, exposed: dict) -> str:
+    inside = name + "."
+    ports = [p.removeprefix(inside) for p in exposed if p.startswith(inside)]
+    own = [p for p in ports if "." not in p]
+    return f"subgraph {name!r} exposes no {kind} {port!r} ({kind}s: {', '.join(own) or 'none'})"
 
 
 def _read_exposed(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
@@ -484,10 +586,11 @@ def _read_exposed(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
             ):
                 problems.add(mapping.at(port), f"{key}.{port} must name block.port")
                 continue
-            if key == "inputs":
-                spec.inputs[port] = [t.strip() for t in targets]
+            targets = [t.strip() for t in targets]
+            if key == "inputs":  # a nested subgraph's exposed inputs resolve to its blocks'
+                spec.inputs[port] = [inner for t in targets for inner in spec.inputs.get(t, [t])]
             else:
-                spec.outputs[port] = targets[0].strip()
+                spec.outputs[port] = spec.outputs.get(targets[0], targets[0])
 
 
 def _read_record(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:

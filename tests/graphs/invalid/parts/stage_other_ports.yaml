@@ -1,0 +1,4 @@
+blocks:
+  g: {type: gain}
+inputs: {x: [g.in]}
+outputs: {y: g.out}
