@@ -17,6 +17,7 @@ from typing import Annotated, Any, Literal, Union, get_args, get_origin
 import yaml
 
 from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.overrides import split_assignment
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.data import bundled, bundled_names
@@ -59,18 +60,15 @@ def graph_path(name: str) -> Path:
 
 
 def parse_set(items: list[str]) -> list[tuple[str, Any]]:
-    """``block.param=value`` pairs; the value is read as YAML (numbers, lists, ...)."""
+    """``block.param[.key...]=value`` pairs; the value is read as YAML (numbers, lists, ...)."""
     pairs = []
-    where = Location(COMMAND_LINE)
     for item in items:
-        key, sep, text = item.partition("=")
-        if not sep or "." not in key or not key.strip():
-            raise UserError(Problem(where, f"--set {item!r}: expected block.param=value"))
+        key, text = split_assignment(item)
         try:
             value = yaml.safe_load(text)
         except yaml.YAMLError:
             value = text
-        pairs.append((key.strip(), value))
+        pairs.append((key, value))
     return pairs
 
 
@@ -85,8 +83,7 @@ def load(name: str, sets: list[str] | None = None) -> tuple[GraphSpec, Graph]:
         if folder not in sys.path:
             sys.path.append(folder)
     spec = load_graph(path)
-    for key, value in parse_set(sets or []):
-        spec.set_param(key, value, Location(COMMAND_LINE))
+    spec.set_params((key, value, Location(COMMAND_LINE)) for key, value in parse_set(sets or []))
     return spec, validate(spec)
 
 

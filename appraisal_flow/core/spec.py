@@ -33,13 +33,15 @@ validation's job (``appraisal_flow.core.validate``).
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from appraisal_flow.core.errors import GraphError, Location, Problem, Problems, UserError
+from appraisal_flow.core.errors import GraphError, Location, Problems, UserError
+from appraisal_flow.core.overrides import Override, applied_params, override_for
 from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml, merged, parse_yaml
 
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
@@ -55,7 +57,11 @@ BLOCK_KEYS = ("type", "params", "include", "every", "offset")
 
 @dataclass
 class BlockSpec:
-    """One block of a graph: its type, its params, and where each was written."""
+    """One block of a graph: its type, its params, and where each was written.
+
+    ``overrides`` (from ``--set`` or a sweep) wait here until validation knows the block's
+    class: one may walk into a param the graph leaves at its default.
+    """
 
     type: str
     params: dict[str, Any] = field(default_factory=dict)
@@ -65,14 +71,19 @@ class BlockSpec:
     every: Any = 1  # steps on every Nth control step (checked by validation)
     offset: Any = 0  # ... starting at this one
     rate_where: dict[str, Location] = field(default_factory=dict)
+    overrides: list[Override] = field(default_factory=list)
 
     def param_location(self, name: str) -> Location:
         return self.param_where.get(name, self.where)
 
     def to_dict(self) -> dict[str, Any]:
+        """The block as YAML data, its overrides applied (``GraphError`` if one cannot be)."""
+        params = self.params
+        if self.overrides:
+            params = applied_params(self)
         out: dict[str, Any] = {"type": self.type}
-        if self.params:
-            out["params"] = dict(self.params)
+        if params:
+            out["params"] = dict(params)
         if self.every != 1:
             out["every"] = self.every
         if self.offset != 0:
@@ -161,14 +172,23 @@ class GraphSpec:
         )
         return self
 
-    def set_param(self, dotted: str, value: Any, where: Location = HERE) -> None:
-        """Override ``block.param`` (block names may be dotted), as ``--set`` does."""
-        block_name, _, param = dotted.rpartition(".")
-        if block_name not in self.blocks:
-            raise GraphError(Problem(where, f"--set {dotted}: no block {block_name!r}"))
-        spec = self.blocks[block_name]
-        spec.params[param] = value
-        spec.param_where[param] = where
+    def set_param(self, key: str, value: Any, where: Location = HERE) -> None:
+        """Override ``block.param`` or an entry inside it (``block.param.key.0``), as
+        ``--set`` does; see ``appraisal_flow.core.overrides`` for the key syntax. Checked
+        against the block's params by validation."""
+        self.set_params([(key, value, where)])
+
+    def set_params(self, overrides: Iterable[tuple[str, Any, Location]]) -> None:
+        """``set_param`` for each (key, value, where); every key naming no block is reported."""
+        problems = Problems()
+        for key, value, where in overrides:
+            try:
+                block, override = override_for(key, value, where, self.blocks, self.subgraphs)
+            except GraphError as exc:
+                problems.items.extend(exc.problems)
+                continue
+            self.blocks[block].overrides.append(override)
+        problems.raise_if_any()
 
     # -- dumping -----------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

@@ -23,6 +23,7 @@ from pydantic import ValidationError
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, UnknownBlockType, block_class
 from appraisal_flow.core.errors import Location, Problems
+from appraisal_flow.core.overrides import apply_overrides
 from appraisal_flow.core.ports import NUMPY_DTYPES, PortType, compatible
 from appraisal_flow.core.spec import BlockSpec, Connection, GraphSpec
 from appraisal_flow.core.state import ResolvedState
@@ -148,6 +149,7 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems):
         except UnknownBlockType as exc:
             problems.add(block_spec.type_where, f"block {name!r}: {exc}")
             continue
+        block_spec = apply_overrides(block_spec, cls, problems)  # from --set and sweeps
         try:
             params = cls.Params(**block_spec.params)
         except ValidationError as exc:

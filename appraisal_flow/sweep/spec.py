@@ -30,6 +30,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.overrides import parse_key, split_assignment
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.core.yamlio import YamlMap, load_yaml, locate
@@ -155,8 +156,7 @@ def member_id(variant: Variant, seed: int) -> str:
 def build_graph(graph_file: Path, variant: Variant) -> tuple[GraphSpec, Graph]:
     """Load the graph, apply the variant's overrides, validate: what one member runs."""
     spec = load_graph(graph_file)
-    for key, value in variant.overrides.items():
-        spec.set_param(key, value, variant.where.get(key, HERE))
+    spec.set_params((k, v, variant.where.get(k, HERE)) for k, v in variant.overrides.items())
     return spec, validate(spec)
 
 
@@ -191,13 +191,11 @@ def parse_seeds(value: Any) -> list[int]:
 
 
 def parse_set_values(items: list[str]) -> dict[str, list[Any]]:
-    """``--set block.param=v1,v2`` to grid axes; a YAML list ``[1,2]`` stays one value."""
+    """``--set block.param=v1,v2`` to grid axes; a YAML list ``[1,2]`` stays one value.
+    Keys as ``run --set`` reads them (``appraisal_flow.core.overrides``)."""
     grid: dict[str, list[Any]] = {}
     for item in items:
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep or not re.fullmatch(r"[A-Za-z_][\w.]*\.[A-Za-z_]\w*", key):
-            raise UserError(Problem(HERE, f"--set {item!r}: expected block.param=value[,value...]"))
+        key, text = split_assignment(item)
         if key in grid:
             raise UserError(
                 Problem(
@@ -339,14 +337,21 @@ def _check_keys(named, grid, where, data) -> None:
             problems.append(
                 Problem(data["variants"].at(i), f"variant name {v.label!r} is used twice")
             )
-        for key in v.overrides:
-            if "." not in key:
-                problems.append(Problem(v.where.get(key, HERE), f"{key!r}: expected block.param"))
-    for key in grid:
-        if "." not in key:
-            problems.append(Problem(where.get(key, HERE), f"grid {key!r}: expected block.param"))
+        problems += _bad_keys(v.overrides, v.where, "set")
+    problems += _bad_keys(grid, where, "grid")
     if problems:
         raise UserError(problems)
+
+
+def _bad_keys(keys, where: dict[str, Location], section: str) -> list[Problem]:
+    """A problem for each key that does not read ``block.param[.key...]``."""
+    problems = []
+    for key in keys:
+        try:
+            parse_key(key)
+        except ValueError as exc:
+            problems.append(Problem(where.get(key, HERE), f"{section} {exc}"))
+    return problems
 
 
 def _locations(mapping: Any) -> dict[str, Location]:
