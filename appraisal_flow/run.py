@@ -149,14 +149,11 @@ def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool
 def check_run_metrics(spec: GraphSpec, graph: Graph, env: Environment | None) -> dict[str, Any]:
     """The graph's metrics, checked and resolved, with the backend's own added."""
     types = dict(graph.port_types)
-    metrics = dict(spec.metrics)
+    defaults = {}
     if env is not None:
         types.update({f"supervisor.{k}": t for k, t in env.records().items()})
-        columns = dict(metrics.get("columns") or {})
-        for name, column in env.default_metrics().items():
-            columns.setdefault(name, column)
-        metrics["columns"] = columns
-    return check_metrics(metrics, types, spec.source, graph.endpoint)
+        defaults = env.default_metrics()
+    return check_metrics(spec.metrics, types, spec.source, graph.endpoint, defaults)
 
 
 def graph_of_run(directory: Path, info: dict[str, Any]) -> tuple[GraphSpec, Graph]:

@@ -101,11 +101,11 @@ def _annotation_strategy(annotation: Any, metadata: list[Any]) -> st.SearchStrat
     if isinstance(annotation, type):
         if issubclass(annotation, bool):
             return st.booleans()
-        if issubclass(annotation, str):
+        if issubclass(annotation, str):  # only names: other text (a path) keeps its default
             pattern = _first(metadata, "pattern")
-            if pattern:
-                return st.from_regex(pattern, fullmatch=True).filter(lambda s: len(s) <= 12)
-            return st.text(alphabet="abcdefghij_", min_size=1, max_size=8)
+            if pattern is None:
+                return None
+            return st.from_regex(pattern, fullmatch=True).filter(lambda s: len(s) <= 12)
         if issubclass(annotation, enum.Enum):
             return st.sampled_from(list(annotation))
         if issubclass(annotation, int):

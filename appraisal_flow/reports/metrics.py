@@ -58,12 +58,15 @@ def check_metrics(
     types: dict[str, PortType],
     source: str,
     resolve: Resolver | None = None,
+    defaults: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Every malformed part of a ``metrics`` section as a file:line problem, or the
     section resolved: each column's ``of``/``when`` a series in ``types``, ``index`` an
     int, ``value`` a number.
 
-    ``resolve`` maps other names (a subgraph's output, ``port.field``) to (port, index).
+    ``resolve`` maps other names (a subgraph's output, ``port.field``) to (port, index);
+    ``defaults`` are columns added unless the section has its own of that name (a
+    simulator's own metrics).
     """
     problems = Problems()
     top = location_of(metrics, Location(source))
@@ -84,7 +87,8 @@ def check_metrics(
         problems.add(_at(metrics, "columns", top), "metrics.columns must map a name to {of, agg}")
         columns = {}
     resolved = {}
-    for name, column in columns.items():
+    added = {k: v for k, v in (defaults or {}).items() if k not in columns}
+    for name, column in [*columns.items(), *added.items()]:
         where = _at(columns, name, top)
         if not isinstance(name, str) or not NAME.match(name) or "." in name:
             problems.add(where, f"metrics column name {name!r} must be an identifier")
@@ -92,6 +96,7 @@ def check_metrics(
         column = _column(name, column, types, resolve, where, problems)
         if column is not None:
             resolved[name] = column
+    known = {**columns, **added}
     plots = metrics.get("plots") or {}
     if not isinstance(plots, dict):
         problems.add(_at(metrics, "plots", top), "metrics.plots must map a file name to {columns}")
@@ -101,7 +106,7 @@ def check_metrics(
         if not isinstance(name, str) or not NAME.match(name) or "." in name:
             problems.add(where, f"plot name {name!r} must be an identifier (it names a file)")
         cols = plot.get("columns") if isinstance(plot, dict) else None
-        if not isinstance(cols, list) or not cols or any(c not in columns for c in cols):
+        if not isinstance(cols, list) or not cols or any(c not in known for c in cols):
             problems.add(where, f"plot {name!r}: columns must list metrics columns")
         elif isinstance(plot, dict):
             for key, value in plot.items():
@@ -111,7 +116,7 @@ def check_metrics(
                     problems.add(where, f"plot {name!r}: {key} must be text")
     summary = metrics.get("summary", [])
     if not isinstance(summary, list) or any(
-        not isinstance(c, str) or c not in columns for c in summary
+        not isinstance(c, str) or c not in known for c in summary
     ):
         problems.add(_at(metrics, "summary", top), "metrics.summary must list metrics columns")
     problems.raise_if_any(GraphError)
@@ -126,14 +131,14 @@ def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | N
     if unknown:
         problems.add(where, f"metrics column {name!r}: unknown keys {sorted(map(str, unknown))}")
     agg = column.get("agg", "sum")
+    of = _series(column["of"], types, resolve)
     if not isinstance(agg, str) or agg not in AGGREGATES:
         problems.add(where, f"metrics column {name!r}: agg must be one of {', '.join(AGGREGATES)}")
-        return None
-    of = _series(column["of"], types, resolve)
     if of is None:
         problems.add(
             where, f"metrics column {name!r}: no port or supervisor column {column['of']!r}"
         )
+    if of is None or agg not in AGGREGATES:
         return None
     port, index = of
     t = types[port]

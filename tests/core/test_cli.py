@@ -100,7 +100,7 @@ def test_sigterm_leaves_a_valid_directory_marked_interrupted(tmp_path):
     time.sleep(1.0)
     proc.terminate()
     proc.communicate(timeout=60)
-    assert proc.returncode == 1
+    assert proc.returncode == 130  # the shell convention for a stopped command
     info = json.loads((out / "run.json").read_text())
     assert info["status"] == "interrupted"
     trace = pd.read_parquet(out / "trace.parquet")
@@ -169,7 +169,7 @@ def test_validate_reports_a_bad_metrics_section_at_its_lines(tmp_path):
     result = cli("validate", graph)
     assert result.returncode == 2
     lines = result.stderr.splitlines()
-    assert f"{graph}:3:3: metrics.window must be a whole number >= 1, got 0" in lines
+    assert f"{graph}:3:3: metrics.window must be a whole number in 1..1e9, got 0" in lines
     assert any(
         line.startswith(f"{graph}:5:5: metrics column 'level': agg must be") for line in lines
     )
