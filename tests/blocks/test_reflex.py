@@ -231,7 +231,8 @@ def test_the_reflex_gets_the_robot_out_of_any_corner(opening, heading, gap_a, ga
     # place the robot near the corner with the given gaps to each wall
     na, nb = walls.normals
     target = np.array([RADIUS + gap_a, RADIUS + gap_b])
-    x, y = np.linalg.solve(np.array([na, nb]), target)
+    # least squares: at 180 degrees the two walls coincide and the robot sits between gaps
+    (x, y), *_ = np.linalg.lstsq(np.array([na, nb]), target, rcond=None)
     poses, longest = drive(walls, x, y, heading, 600)
     assert longest < 200, "a turn that never ends: the robot is stuck"
     assert min(walls.gap(px, py) for px, py in poses) > 0, "the robot went into a wall"
