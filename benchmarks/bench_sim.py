@@ -2,8 +2,10 @@
 
 Backend: control steps/s with IR only, with IR and the camera's bottom row, with IR and
 the full 160x120 frame. Graphs (braitenberg, exp1): steps/s and the framework's share of
-a step (time in the graph / total). Last, the peak RSS of a 100k-step ``exp1`` run in its
-own process. Each figure is the median of the repeats, all measured in this one run.
+a step (time in the graph / total), then where a step's time goes: PyBullet's calls, the
+backend's Python glue around them, the supervisor's recording and the graph's plan. Last,
+the peak RSS of a 100k-step ``exp1`` run in its own process. Each figure is the median of
+the repeats, all measured in this one run.
 
     python benchmarks/bench_sim.py [--world city] [--steps 2000] [--repeats 5]
 """
@@ -72,6 +74,58 @@ def graph_figures(name: str, steps: int) -> tuple[float, float]:
     return steps / elapsed, graph_time / (env_time + graph_time)
 
 
+PYBULLET_CALLS = ("_ray_batch", "_step", "_motors", "_joint_states", "_contacts")
+
+
+def _timed(function, total: list[float]):
+    """``function``, adding the seconds each call takes to ``total[0]``."""
+    clock = time.perf_counter
+
+    def timed(*args, **kwargs):
+        start = clock()
+        result = function(*args, **kwargs)
+        total[0] += clock() - start
+        return result
+
+    return timed
+
+
+def step_split(name: str, steps: int) -> dict[str, float]:
+    """Shares of a step of a bundled graph: PyBullet, glue, recording, plan, the rest.
+
+    The environment's bound PyBullet functions, the supervisor's ``update`` and the
+    backend's ``set_motors`` (called by the motors block) are wrapped with timers here,
+    in the benchmark only. Glue is the environment's time (``sense`` + ``act``) less
+    PyBullet and recording, plus ``set_motors``; the plan is the graph's time less
+    ``set_motors``; the rest is the loop and the timers themselves.
+    """
+    spec = load_graph(graph_path(name))
+    env = make_environment(spec.world, spec.dt)
+    pybullet, recording, motors = [0.0], [0.0], [0.0]
+    for attr in PYBULLET_CALLS:
+        setattr(env, attr, _timed(getattr(env, attr), pybullet))
+    env.supervisor.update = _timed(env.supervisor.update, recording)
+    env.set_motors = _timed(env.set_motors, motors)
+    runner = Runner(validate(spec), env, record=[], timed=True)
+    runner.reset(0)
+    pybullet[0] = recording[0] = motors[0] = 0.0
+    start = time.perf_counter()
+    runner.run(steps, chunk=steps)
+    total = time.perf_counter() - start
+    env_time, graph_time = runner.timing
+    env.close()
+    parts = {
+        "pybullet": pybullet[0],
+        "glue": env_time - pybullet[0] - recording[0] + motors[0],
+        "recording": recording[0],
+        "plan": graph_time - motors[0],
+    }
+    parts["rest"] = total - sum(parts.values())
+    return {part: seconds / total for part, seconds in parts.items()} | {
+        "us_per_step": total / steps * 1e6
+    }
+
+
 def peak_rss_mb(name: str, steps: int) -> float:
     """Peak resident memory of ``appraisal-flow run NAME --steps N`` in a fresh process."""
     with tempfile.TemporaryDirectory() as out:
@@ -118,6 +172,17 @@ def main() -> None:
         print(
             f"graph {name:12s} {rate:9.0f} steps/s  framework share {share:5.1%}  "
             f"({graph_steps} steps per repeat, its own world)"
+        )
+    print("split of a step (timers on the PyBullet calls, supervisor and motors):")
+    for name in ("braitenberg", "exp1"):
+        splits = [step_split(name, graph_steps) for _ in range(args.repeats)]
+        median = {part: statistics.median(s[part] for s in splits) for part in splits[0]}
+        overhead = median["glue"] + median["recording"] + median["plan"]
+        print(
+            f"  {name:12s} pybullet {median['pybullet']:5.1%}  glue {median['glue']:5.1%}  "
+            f"recording {median['recording']:5.1%}  plan {median['plan']:5.1%}  "
+            f"rest {median['rest']:5.1%}  (glue+recording+plan {overhead:5.1%}, "
+            f"{median['us_per_step']:.0f} us a timed step)"
         )
     print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")
 
