@@ -75,55 +75,103 @@ def graph_figures(name: str, steps: int) -> tuple[float, float]:
 
 
 PYBULLET_CALLS = ("_ray_batch", "_step", "_motors", "_joint_states", "_contacts")
+SPLIT = ("pybullet", "glue", "recording", "plan", "blocks", "timers")
 
 
-def _timed(function, total: list[float]):
-    """``function``, adding the seconds each call takes to ``total[0]``."""
+class Timer:
+    """Adds up the seconds spent inside the functions it wraps, and counts their calls."""
+
+    def __init__(self):
+        self.seconds, self.calls = 0.0, 0
+
+    def wrap(self, function):
+        clock = time.perf_counter
+
+        def timed(*args, **kwargs):
+            start = clock()
+            result = function(*args, **kwargs)
+            self.seconds += clock() - start
+            self.calls += 1
+            return result
+
+        return timed
+
+
+def timer_cost(calls: int = 200_000) -> tuple[float, float]:
+    """Seconds one timed call adds (outside its window, inside it), measured on a no-op, so
+    that the split can charge them to the timers instead of the caller and the callee."""
+
+    def noop(*args, **kwargs):
+        return None
+
+    timer = Timer()
+    timed = timer.wrap(noop)
     clock = time.perf_counter
+    start = clock()
+    for _ in range(calls):
+        noop(1, x=2)
+    bare = clock() - start
+    start = clock()
+    for _ in range(calls):
+        timed(1, x=2)
+    wrapped = clock() - start
+    inside = timer.seconds / calls
+    return (wrapped - bare) / calls - inside, inside
 
-    def timed(*args, **kwargs):
-        start = clock()
-        result = function(*args, **kwargs)
-        total[0] += clock() - start
-        return result
 
-    return timed
+def step_split(name: str, steps: int, cost: tuple[float, float]) -> dict[str, float]:
+    """Shares of a step of a bundled graph, from timers wrapped (here, in the benchmark
+    only) around the environment's bound PyBullet functions, the supervisor's ``update``,
+    the backend's ``set_motors`` and each block class's ``step``.
 
-
-def step_split(name: str, steps: int) -> dict[str, float]:
-    """Shares of a step of a bundled graph: PyBullet, glue, recording, plan, the rest.
-
-    The environment's bound PyBullet functions, the supervisor's ``update`` and the
-    backend's ``set_motors`` (called by the motors block) are wrapped with timers here,
-    in the benchmark only. Glue is the environment's time (``sense`` + ``act``) less
-    PyBullet and recording, plus ``set_motors``; the plan is the graph's time less
-    ``set_motors``; the rest is the loop and the timers themselves.
+    pybullet: PyBullet's calls; glue: the backend's Python around them (``sense`` and
+    ``act`` less PyBullet and recording, plus ``set_motors``); recording: the supervisor's
+    ``update``; plan: the graph's time less its blocks' steps (the compiled plan itself);
+    blocks: the blocks' steps less ``set_motors``; timers: what the timers cost (``cost``
+    per call, from ``timer_cost``) and the loop around the runner.
     """
     spec = load_graph(graph_path(name))
+    graph = validate(spec)
     env = make_environment(spec.world, spec.dt)
-    pybullet, recording, motors = [0.0], [0.0], [0.0]
+    pybullet, recording, motors, blocks = Timer(), Timer(), Timer(), Timer()
     for attr in PYBULLET_CALLS:
-        setattr(env, attr, _timed(getattr(env, attr), pybullet))
-    env.supervisor.update = _timed(env.supervisor.update, recording)
-    env.set_motors = _timed(env.set_motors, motors)
-    runner = Runner(validate(spec), env, record=[], timed=True)
-    runner.reset(0)
-    pybullet[0] = recording[0] = motors[0] = 0.0
-    start = time.perf_counter()
-    runner.run(steps, chunk=steps)
-    total = time.perf_counter() - start
+        setattr(env, attr, pybullet.wrap(getattr(env, attr)))
+    env.supervisor.update = recording.wrap(env.supervisor.update)
+    env.set_motors = motors.wrap(env.set_motors)
+    classes = {info.cls for info in graph.blocks.values()}
+    steps_of = {cls: vars(cls)["step"] for cls in classes}
+    for cls, step in steps_of.items():
+        cls.step = blocks.wrap(step)
+    try:
+        runner = Runner(graph, env, record=[], timed=True)
+        runner.reset(0)
+        for timer in (pybullet, recording, motors, blocks):
+            timer.seconds, timer.calls = 0.0, 0
+        start = time.perf_counter()
+        runner.run(steps, chunk=steps)
+        total = time.perf_counter() - start
+    finally:
+        for cls, step in steps_of.items():
+            cls.step = step
+        env.close()
+    outside, inside = cost
     env_time, graph_time = runner.timing
-    env.close()
+
+    def own(timer: Timer) -> float:  # time in the wrapped calls, less the timers' share
+        return timer.seconds - timer.calls * inside
+
+    def called(timer: Timer) -> float:  # what the wrapped calls cost their caller in all
+        return timer.seconds + timer.calls * outside
+
     parts = {
-        "pybullet": pybullet[0],
-        "glue": env_time - pybullet[0] - recording[0] + motors[0],
-        "recording": recording[0],
-        "plan": graph_time - motors[0],
+        "pybullet": own(pybullet),
+        "recording": own(recording),
+        "glue": env_time - called(pybullet) - called(recording) + own(motors),
+        "plan": graph_time - called(blocks),
+        "blocks": own(blocks) - called(motors),
     }
-    parts["rest"] = total - sum(parts.values())
-    return {part: seconds / total for part, seconds in parts.items()} | {
-        "us_per_step": total / steps * 1e6
-    }
+    parts["timers"] = total - sum(parts.values())
+    return {part: parts[part] / total for part in SPLIT} | {"us_per_step": total / steps * 1e6}
 
 
 def peak_rss_mb(name: str, steps: int) -> float:
@@ -173,16 +221,16 @@ def main() -> None:
             f"graph {name:12s} {rate:9.0f} steps/s  framework share {share:5.1%}  "
             f"({graph_steps} steps per repeat, its own world)"
         )
-    print("split of a step (timers on the PyBullet calls, supervisor and motors):")
+    print("split of a step (timers on PyBullet's calls, the supervisor, the blocks):")
+    cost = timer_cost()
     for name in ("braitenberg", "exp1"):
-        splits = [step_split(name, graph_steps) for _ in range(args.repeats)]
+        splits = [step_split(name, graph_steps, cost) for _ in range(args.repeats)]
         median = {part: statistics.median(s[part] for s in splits) for part in splits[0]}
         overhead = median["glue"] + median["recording"] + median["plan"]
+        shares = "  ".join(f"{part} {median[part]:5.1%}" for part in SPLIT)
         print(
-            f"  {name:12s} pybullet {median['pybullet']:5.1%}  glue {median['glue']:5.1%}  "
-            f"recording {median['recording']:5.1%}  plan {median['plan']:5.1%}  "
-            f"rest {median['rest']:5.1%}  (glue+recording+plan {overhead:5.1%}, "
-            f"{median['us_per_step']:.0f} us a timed step)"
+            f"  {name:12s} {shares}  -> glue+recording+plan {overhead:5.1%}  "
+            f"({median['us_per_step']:.0f} us a timed step)"
         )
     print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")
 
