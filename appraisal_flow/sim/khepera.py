@@ -16,6 +16,7 @@ import math
 import os
 import sys
 import warnings
+from bisect import bisect_right
 from contextlib import contextmanager
 
 import numpy as np
@@ -59,6 +60,7 @@ ROBOT = 2
 RAY_BACKOFF = 0.002  # m: rays start this far behind each sensor, inside the hull, so a
 # sensor pressed against a face still sees it (a ray starting inside a solid misses it)
 JOINTS = [0, 1, 2]  # the planar chain: x slide, y slide, z turn
+VELOCITY = p.VELOCITY_CONTROL
 ROBOT_COLOR = (0.15, 0.15, 0.15, 1.0)
 
 
@@ -69,6 +71,26 @@ def _rgba(color: tuple[float, float, float]) -> list[float]:
 def _yaw_quaternion(degrees: float) -> list[float]:
     half = math.radians(degrees) / 2
     return [0.0, 0.0, math.sin(half), math.cos(half)]
+
+
+def interpolator(xs: list[float], ys: list[float]):
+    """A piecewise-linear lookup on plain floats, flat beyond the first and last rows, by
+    the same expressions as ``np.interp`` (so readings are bit for bit what numpy gave)."""
+    xs, ys = [float(x) for x in xs], [float(y) for y in ys]
+    slopes = [(ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j]) for j in range(len(xs) - 1)]
+    first, last = xs[0], xs[-1]
+
+    def lookup(x: float) -> float:
+        if x >= last:
+            return ys[-1]
+        if x < first:
+            return ys[0]
+        j = bisect_right(xs, x) - 1
+        if x == xs[j]:
+            return ys[j]
+        return slopes[j] * (x - xs[j]) + ys[j]
+
+    return lookup
 
 
 class KheperaEnvironment:
@@ -90,6 +112,7 @@ class KheperaEnvironment:
         self.dt = dt
         finest = self.spec.control.period_s / self.spec.control.substeps
         self.substeps = max(1, math.ceil(dt / finest - 1e-9))
+        self._constants()
         with _quiet_c_output():
             self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         self.client.setGravity(0, 0, 0)
@@ -112,6 +135,17 @@ class KheperaEnvironment:
         self.reset(np.random.default_rng(0))
 
     # -- building --------------------------------------------------------------------------
+
+    def _constants(self) -> None:
+        """The robot file's numbers that act() and set_motors() use every step, in SI units."""
+        spec = self.spec
+        self._speed_per_unit, self._wheel_base = spec.speed_per_unit, spec.wheel_base
+        self._half_base = spec.wheel_base / 2
+        self._substep = self.dt / self.substeps
+        force = spec.physics.motor_force_n
+        self._forces = [force, force, force * spec.radius]
+        self._contact_tolerance = spec.physics.contact_tolerance_mm / 1000
+        self._command_range = (spec.motors.command_min, spec.motors.command_max)
 
     def _add_body(self, collision: int, visual: int, position, orientation) -> int:
         body = self.client.createMultiBody(
@@ -232,12 +266,19 @@ class KheperaEnvironment:
                 np.sin(heading).tolist(),
             )
         )
-        self._ir_shape = (len(poses), rays)
+        self._ir_rays_per_sensor = rays
         self._ir_heading = poses[:, 2].tolist()
-        table, noise = spec.ir.response, spec.ir.noise
-        self._ir_response = ([q.distance_mm for q in table], [q.value for q in table])
-        self._ir_noise = ([q.distance_mm for q in noise], [q.relative_sd for q in noise])
+        response, noise = spec.ir.response, spec.ir.noise
+        self._ir_response = interpolator(
+            [q.distance_mm for q in response], [q.value for q in response]
+        )
+        self._ir_noise = interpolator(
+            [q.distance_mm for q in noise], [q.relative_sd for q in noise]
+        )
         self._ir_length = spec.ir.range_mm / 1000 + RAY_BACKOFF
+        far_mm = max(1.0 * self._ir_length - RAY_BACKOFF, 0.0) * 1000
+        far_value = self._ir_response(far_mm)
+        self._ir_far = (far_value, self._ir_noise(far_mm) * far_value)
         self._ir_z = spec.ir.height_mm / 1000
         self._ir_max = max(point.value for point in spec.ir.response)
         cam = spec.camera
@@ -274,11 +315,16 @@ class KheperaEnvironment:
         self._warned = False
         self.steps = 0
         self.ir = np.zeros(len(self._ir_heading))
-        self.motion = np.zeros(3)
+        self._draws = np.zeros(len(self._ir_heading))  # the IR noise drawn each step
+        self._motion = (0.0, 0.0, 0.0)
         self._row_cache: tuple[int, np.ndarray] | None = None
 
     def sense(self) -> None:
-        """Read the IR sensors (one batched ray test for all) at the current pose."""
+        """Read the IR sensors (one batched ray test for all) at the current pose.
+
+        In plain floats: on 8 readings numpy's per-call overhead costs more than the
+        arithmetic, and ``interpolator`` computes what ``np.interp`` did, so readings are unchanged.
+        """
         x, y, theta = self.pose
         c, s = math.cos(theta), math.sin(theta)
         z, length = self._ir_z, self._ir_length
@@ -290,18 +336,30 @@ class KheperaEnvironment:
                 (sx + length * (c * cos_h - s * sin_h), sy + length * (s * cos_h + c * sin_h), z)
             )
         hits = self._ray_batch(starts, ends, numThreads=1, collisionFilterMask=OBSTACLE)
-        fraction = np.array([hit[2] if hit[0] >= 0 else 1.0 for hit in hits])
-        if self._ir_shape[1] > 1:
-            fraction = fraction.reshape(self._ir_shape).min(axis=1)  # the beam's nearest
-        distance_mm = np.maximum(fraction * length - RAY_BACKOFF, 0.0) * 1000
-        value = np.interp(distance_mm, *self._ir_response)
-        noise_sd = np.interp(distance_mm, *self._ir_noise) * value
-        reading = value + noise_sd * self.rng.standard_normal(len(value))
-        self.ir = np.minimum(np.maximum(reading, 0.0, out=reading), self._ir_max, out=reading)
+        fraction = [hit[2] if hit[0] >= 0 else 1.0 for hit in hits]
+        beam = self._ir_rays_per_sensor
+        if beam > 1:  # each sensor reads the nearest of its beam's rays
+            fraction = [min(fraction[k : k + beam]) for k in range(0, len(fraction), beam)]
+        response, noise, top = self._ir_response, self._ir_noise, self._ir_max
+        far_value, far_sd = self._ir_far  # what a ray that meets nothing reads
+        readings = []
+        draws = self.rng.standard_normal(out=self._draws).tolist()  # n values, as before
+        for f, draw in zip(fraction, draws):
+            if f == 1.0:
+                reading = far_value + far_sd * draw
+            else:
+                distance_mm = max(f * length - RAY_BACKOFF, 0.0) * 1000
+                value = response(distance_mm)
+                reading = value + noise(distance_mm) * value * draw
+            readings.append(0.0 if reading < 0.0 else top if reading > top else reading)
+        self.ir = np.array(readings)
 
     def set_motors(self, left: float, right: float) -> None:
         """Wheel commands, integers in the robot's range; others are rounded and clamped."""
-        low, high = self.spec.motors.command_min, self.spec.motors.command_max
+        low, high = self._command_range
+        if low <= left <= high and low <= right <= high:  # the usual case, and not NaN
+            self.left, self.right = int(round(left)), int(round(right))
+            return
         commands = []
         for value in (left, right):
             if not math.isfinite(value):
@@ -317,29 +375,30 @@ class KheperaEnvironment:
 
     def act(self) -> None:
         """Drive one control period at the commanded wheel speeds, then let the supervisor look."""
-        body, spec = self._body, self.spec
-        v_left, v_right = self.left * spec.speed_per_unit, self.right * spec.speed_per_unit
-        speed, turn = (v_left + v_right) / 2, (v_right - v_left) / spec.wheel_base
-        force = spec.physics.motor_force_n
-        forces = [force, force, force * spec.radius]
-        h = self.dt / self.substeps
+        body, unit, h = self._body, self._speed_per_unit, self._substep
+        v_left, v_right = self.left * unit, self.right * unit
+        speed, turn = (v_left + v_right) / 2, (v_right - v_left) / self._wheel_base
         x0, y0, theta0 = self.pose
         for k in range(self.substeps):
             mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
             velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
-            self._motors(body, JOINTS, p.VELOCITY_CONTROL, targetVelocities=velocity, forces=forces)
+            self._motors(body, JOINTS, VELOCITY, targetVelocities=velocity, forces=self._forces)
             self._step()
-        x, y, theta = (state[0] for state in self._joint_states(body, JOINTS))
+        (x, *_), (y, *_), (theta, *_) = self._joint_states(body, JOINTS)
         if not math.isfinite(x + y + theta):
             raise RuntimeError(f"physics diverged at step {self.steps}: pose {(x, y, theta)}")
         self.pose = (x, y, theta)
         dx, dy = x - x0, y - y0
         cos0, sin0 = math.cos(theta0), math.sin(theta0)
         forward, lateral, rotation = cos0 * dx + sin0 * dy, -sin0 * dx + cos0 * dy, theta - theta0
-        self.motion = np.array([forward * 1000, lateral * 1000, rotation])
-        tolerance = spec.physics.contact_tolerance_mm / 1000
-        contact = any(point[8] < tolerance for point in self._contacts(bodyA=body))
-        half_base = spec.wheel_base / 2
+        self._motion = (forward * 1000, lateral * 1000, rotation)
+        tolerance = self._contact_tolerance
+        contact = False
+        for point in self._contacts(bodyA=body):
+            if point[8] < tolerance:  # contactDistance, m
+                contact = True
+                break
+        half_base = self._half_base
         commanded = max(abs(v_left), abs(v_right)) * self.dt
         moved = max(abs(forward - rotation * half_base), abs(forward + rotation * half_base))
         wrapped = math.atan2(math.sin(theta), math.cos(theta))
@@ -355,6 +414,12 @@ class KheperaEnvironment:
             self.client = None
 
     # -- more sensors ------------------------------------------------------------------------
+
+    @property
+    def motion(self) -> np.ndarray:
+        """What the robot moved over the last step: forward mm, lateral mm, rotation rad
+        (an array made when asked: most graphs never read it)."""
+        return np.array(self._motion)
 
     @property
     def danger(self) -> bool:
