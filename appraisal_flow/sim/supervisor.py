@@ -32,23 +32,34 @@ SPIN_DISTANCE = 0.0005  # m per step; driving forward at 10 covers 2.6 mm a step
 
 
 class Records:
-    """Per-step columns that grow by doubling, so a step costs one write per column."""
+    """Per-step rows: kept as plain tuples (an append is cheap), packed into one numpy array
+    per column every ``PACK`` steps (so memory stays compact)."""
 
-    def __init__(self, capacity: int = 4096):
-        self.n = 0
-        self.columns = {name: np.zeros(capacity, dtype) for name, dtype in FIELDS.items()}
+    PACK = 1024
+
+    def __init__(self):
+        self.rows: list[tuple] = []
+        self.packed: dict[str, list[np.ndarray]] = {name: [] for name in FIELDS}
 
     def append(self, row: tuple) -> None:
-        if self.n == len(self.columns["x"]):
-            for name, column in self.columns.items():
-                self.columns[name] = np.concatenate([column, np.zeros_like(column)])
-        for column, value in zip(self.columns.values(), row, strict=True):
-            column[self.n] = value
-        self.n += 1
+        self.rows.append(row)
+        if len(self.rows) == self.PACK:
+            self._pack()
+
+    def _pack(self) -> None:
+        if self.rows:
+            for (name, dtype), values in zip(FIELDS.items(), zip(*self.rows), strict=True):
+                self.packed[name].append(np.array(values, dtype))
+            self.rows = []
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Copies of the columns, trimmed to the steps recorded so far."""
-        return {name: column[: self.n].copy() for name, column in self.columns.items()}
+        """The columns of the steps recorded so far (copies)."""
+        self._pack()
+        out = {}
+        for name, chunks in self.packed.items():
+            out[name] = np.concatenate(chunks) if chunks else np.zeros(0, FIELDS[name])
+            self.packed[name] = [out[name].copy()] if chunks else []
+        return out
 
 
 class Supervisor:
@@ -95,7 +106,7 @@ class Supervisor:
     ) -> None:
         """Record one control step: ``commanded`` and ``moved`` are wheel travels (m)."""
         x, y, theta = pose
-        zone = self._zone_at(x, y)
+        zone = self._zone_at(x, y) if self.zones else -1
         entry = zone >= 0 and zone != self.zone
         onset = contact and not self.contact
         stuck = commanded > 1e-9 and moved < self.stuck_ratio * commanded
