@@ -18,13 +18,16 @@ import sys
 import warnings
 from bisect import bisect_right
 from contextlib import contextmanager
+from copy import deepcopy
+from typing import Any
 
 import numpy as np
 
 from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.ports import PortType
 from appraisal_flow.sim.raycast import Solids
 from appraisal_flow.sim.robot import RobotSpec, load_robot
-from appraisal_flow.sim.supervisor import Supervisor
+from appraisal_flow.sim.supervisor import DEFAULT_METRICS, Supervisor
 from appraisal_flow.sim.world import Element, World
 
 
@@ -130,7 +133,7 @@ class KheperaEnvironment:
             extent = max(world.size)
             self.client.resetDebugVisualizerCamera(extent, 0, -60, [0, 0, 0])
         self._prepare_sensors()
-        self.supervisor = Supervisor(world.forbidden_zones)
+        self.supervisor = Supervisor(world.forbidden_zones, self.solids)
         self._body: int | None = None
         self.reset(np.random.default_rng(0))
 
@@ -162,7 +165,7 @@ class KheperaEnvironment:
         position = [center[0], center[1], z + height / 2]
         return self._add_body(collision, visual, position, _yaw_quaternion(yaw_deg))
 
-    def _add_element(self, element: Element, layer: int) -> None:
+    def _add_element(self, element: Element, layer: int) -> int:
         if element.kind == "cylinder":
             shape = {"radius": element.radius}
             collision = self.client.createCollisionShape(
@@ -172,28 +175,31 @@ class KheperaEnvironment:
                 p.GEOM_CYLINDER, length=element.top, rgbaColor=_rgba(element.color), **shape
             )
             position = [element.center[0], element.center[1], element.top / 2]
-            self._add_body(collision, visual, position, [0, 0, 0, 1])
-        elif element.solid:
-            self._add_box(
+            return self._add_body(collision, visual, position, [0, 0, 0, 1])
+        if element.solid:
+            return self._add_box(
                 element.center, element.size, element.top, 0.0, element.yaw_deg, element.color
             )
-        else:  # floor paint, stacked in file order so later zones lie on top
-            self._add_box(
-                element.center,
-                element.size,
-                1e-4,
-                1e-4 * layer,
-                element.yaw_deg,
-                element.color,
-                solid=False,
-            )
+        return self._add_box(  # floor paint, stacked in file order so later zones lie on top
+            element.center,
+            element.size,
+            1e-4,
+            1e-4 * layer,
+            element.yaw_deg,
+            element.color,
+            solid=False,
+        )
 
     def _build_world(self) -> None:
         world = self.world
         self._add_box((0, 0), world.size, 1e-3, -1e-3, 0, world.floor_color, solid=False)
+        self._element_of: dict[int, int] = {}  # body id -> index among the solids
         for layer, element in enumerate(world.border_walls() + world.elements):
-            self._add_element(element, layer)
-        self._solids = Solids(world.border_walls() + world.solids)
+            body = self._add_element(element, layer)
+            if element.solid:
+                self._element_of[body] = len(self._element_of)
+        self.solids = world.border_walls() + world.solids  # what contact_element numbers
+        self._solids = Solids(self.solids)
         self._floor_rgb = np.round(np.asarray(world.floor_color) * 255).astype(np.uint8)
         self._zone_rgb = [
             (zone, np.round(np.asarray(zone.color) * 255).astype(np.uint8))
@@ -392,21 +398,34 @@ class KheperaEnvironment:
         cos0, sin0 = math.cos(theta0), math.sin(theta0)
         forward, lateral, rotation = cos0 * dx + sin0 * dy, -sin0 * dx + cos0 * dy, theta - theta0
         self._motion = (forward * 1000, lateral * 1000, rotation)
-        tolerance = self._contact_tolerance
-        contact = False
+        nearest, element = self._contact_tolerance, -1  # the touched solid, nearest first
         for point in self._contacts(bodyA=body):
-            if point[8] < tolerance:  # contactDistance, m
-                contact = True
-                break
+            if point[8] < nearest:  # contactDistance, m
+                nearest, element = point[8], self._element_of[point[2]]  # bodyUniqueIdB
         half_base = self._half_base
         commanded = max(abs(v_left), abs(v_right)) * self.dt
         moved = max(abs(forward - rotation * half_base), abs(forward + rotation * half_base))
         wrapped = math.atan2(math.sin(theta), math.cos(theta))
-        self.supervisor.update((x, y, wrapped), math.hypot(dx, dy), contact, commanded, moved)
+        self.supervisor.update((x, y, wrapped), math.hypot(dx, dy), element, commanded, moved)
         self.steps += 1
 
+    def records(self) -> dict[str, PortType]:
+        """The supervisor's per-step columns with their types: pose, contacts by element and
+        by kind, stuck, zones, danger, distance, spinning (int columns name their values)."""
+        return dict(self.supervisor.columns)
+
+    def take_records(self) -> dict[str, np.ndarray]:
+        """The records of the steps since the last call (or the reset), then forget them."""
+        return self.supervisor.take()
+
     def ground_truth(self) -> dict[str, np.ndarray]:
+        """The records since the reset or the last ``take_records``, kept."""
         return self.supervisor.ground_truth()
+
+    def default_metrics(self) -> dict[str, dict[str, Any]]:
+        """Metric columns every run on this backend gets: contacts (in all and by element
+        kind), stuck, danger and spinning steps, distance travelled."""
+        return deepcopy(DEFAULT_METRICS)
 
     def close(self) -> None:
         if self.client is not None:

@@ -1,34 +1,78 @@
 """The supervisor: ground truth the robot's controller never sees directly.
 
-Each control step it records the pose, whether the robot touches an obstacle, whether it
-is stuck, which forbidden zone it is in and the distance it travelled. It also raises the
-danger signal while the robot is inside a forbidden zone (the paper's "policeman").
+Each control step it records the pose, what the robot touches (which element, of which
+kind), whether it is stuck, which forbidden zone it is in and the distance it travelled. It
+also raises the danger signal while the robot is inside a forbidden zone (the paper's
+"policeman").
 """
 
 from __future__ import annotations
 
 import math
+from collections import Counter
+from typing import Any
 
 import numpy as np
 
-from appraisal_flow.sim.world import Element
+from appraisal_flow.core.ports import Event, Integer, PortType, Scalar
+from appraisal_flow.sim.world import SOLID_KINDS, Element
 
-# Column name -> dtype of each per-step record.
-FIELDS = {
-    "x": np.float64,  # m
-    "y": np.float64,  # m
-    "theta": np.float64,  # rad, in (-pi, pi]
-    "contact": np.bool_,  # touching an obstacle
-    "contact_onset": np.bool_,  # touching now, not on the step before
-    "stuck": np.bool_,  # commanded to move but (almost) did not
-    "zone": np.int16,  # index into zone_names, -1 outside every forbidden zone
-    "zone_entry": np.bool_,  # entered a forbidden zone this step
-    "danger": np.bool_,  # the danger signal sent to the robot
-    "distance": np.float64,  # m travelled by the centre this step
-    "spinning": np.bool_,  # turned in place: more than SPIN_TURN with the centre (almost) still
-}
 SPIN_TURN = math.radians(2.0)  # rad per step; spinning in place at 10/-10 turns ~5.6 deg a step
 SPIN_DISTANCE = 0.0005  # m per step; driving forward at 10 covers 2.6 mm a step
+DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int16}  # how each kind is stored
+
+# Metric columns every simulator run gets, in the graph's metrics format.
+DEFAULT_METRICS: dict[str, dict[str, Any]] = {
+    "contacts": {"of": "supervisor.contact_onset", "agg": "sum"},
+    "contact_steps": {"of": "supervisor.contact", "agg": "sum"},
+    "stuck_steps": {"of": "supervisor.stuck", "agg": "sum"},
+    "danger_entries": {"of": "supervisor.zone_entry", "agg": "sum"},
+    "danger_steps": {"of": "supervisor.danger", "agg": "sum"},
+    "distance_m": {"of": "supervisor.distance", "agg": "sum"},
+    "spin_steps": {"of": "supervisor.spinning", "agg": "sum"},
+} | {
+    f"contacts_{kind}": {
+        "of": "supervisor.contact_kind",
+        "agg": "count",
+        "value": kind,
+        "when": "supervisor.contact_onset",
+    }
+    for kind in SOLID_KINDS
+}
+
+
+def labels(elements: list[Element]) -> tuple[str, ...]:
+    """``none`` then a distinct name per element: its own, else its kind and index; a name
+    that repeats (or is ``none``) gets ``#1``, ``#2``, ... in order."""
+    names = [e.name or f"{e.kind} {i}" for i, e in enumerate(elements)]
+    counts = Counter(["none", *names])
+    seen: Counter[str] = Counter()
+    distinct = []
+    for name in names:
+        if counts[name] > 1:
+            seen[name] += 1
+            name = f"{name} #{seen[name]}"
+        distinct.append(name)
+    return ("none", *distinct)
+
+
+def record_types(zones: list[Element], solids: list[Element]) -> dict[str, PortType]:
+    """The supervisor's per-step columns, in row order, with their types."""
+    return {
+        "x": Scalar(),  # m
+        "y": Scalar(),  # m
+        "theta": Scalar(-math.pi, math.pi),  # rad
+        "contact": Event(),  # touching a solid
+        "contact_onset": Event(),  # touching now, not on the step before
+        "contact_element": Integer(-1, len(solids) - 1, labels(solids)),  # the nearest touched
+        "contact_kind": Integer(-1, len(SOLID_KINDS) - 1, ("none", *SOLID_KINDS)),  # its kind
+        "stuck": Event(),  # commanded to move but (almost) did not
+        "zone": Integer(-1, len(zones) - 1, labels(zones)),  # the forbidden zone it is in
+        "zone_entry": Event(),  # entered a forbidden zone this step
+        "danger": Event(),  # the danger signal sent to the robot
+        "distance": Scalar(0, None),  # m travelled by the centre this step
+        "spinning": Event(),  # turned more than SPIN_TURN with the centre (almost) still
+    }
 
 
 class Records:
@@ -37,9 +81,10 @@ class Records:
 
     PACK = 1024
 
-    def __init__(self):
+    def __init__(self, dtypes: dict[str, Any]):
+        self.dtypes = dtypes
         self.rows: list[tuple] = []
-        self.packed: dict[str, list[np.ndarray]] = {name: [] for name in FIELDS}
+        self.packed: dict[str, list[np.ndarray]] = {name: [] for name in dtypes}
 
     def append(self, row: tuple) -> None:
         self.rows.append(row)
@@ -48,7 +93,7 @@ class Records:
 
     def _pack(self) -> None:
         if self.rows:
-            for (name, dtype), values in zip(FIELDS.items(), zip(*self.rows), strict=True):
+            for (name, dtype), values in zip(self.dtypes.items(), zip(*self.rows), strict=True):
                 self.packed[name].append(np.array(values, dtype))
             self.rows = []
 
@@ -57,8 +102,16 @@ class Records:
         self._pack()
         out = {}
         for name, chunks in self.packed.items():
-            out[name] = np.concatenate(chunks) if chunks else np.zeros(0, FIELDS[name])
-            self.packed[name] = [out[name].copy()] if chunks else []
+            joined = np.concatenate(chunks) if chunks else np.zeros(0, self.dtypes[name])
+            self.packed[name] = [joined] if chunks else []
+            out[name] = joined.copy()
+        return out
+
+    def take(self) -> dict[str, np.ndarray]:
+        """``arrays()``, then forget them."""
+        out = self.arrays()
+        for chunks in self.packed.values():
+            chunks.clear()
         return out
 
 
@@ -66,19 +119,29 @@ class Supervisor:
     """Watches forbidden zones with hysteresis and records ground truth every step.
 
     The robot is in a zone once its centre is inside it, and leaves only when its centre is
-    ``hysteresis`` (m) outside it, so wobbling on an edge counts as one entry.
+    ``hysteresis`` (m) outside it, so wobbling on an edge counts as one entry. Contacts are
+    by element: ``solids`` lists what can be touched, in the order ``contact_element``
+    numbers them.
     """
 
-    def __init__(self, zones: list[Element], hysteresis: float = 0.01, stuck_ratio: float = 0.1):
+    def __init__(
+        self,
+        zones: list[Element],
+        solids: list[Element],
+        hysteresis: float = 0.01,
+        stuck_ratio: float = 0.1,
+    ):
         self.zones = zones
-        self.zone_names = [zone.name or f"{zone.kind} {i}" for i, zone in enumerate(zones)]
+        self.columns = record_types(zones, solids)
+        self.zone_names = list(self.columns["zone"].labels[1:])
+        self.kind_of = [SOLID_KINDS.index(e.kind) for e in solids]  # element -> kind index
         self.hysteresis = hysteresis
         self.stuck_ratio = stuck_ratio
         self.reset(0.0, 0.0)
 
     def reset(self, x: float, y: float) -> None:
         """Forget the records; start in whatever zone (x, y) is in."""
-        self.records = Records()
+        self.records = Records({name: DTYPES[t.kind] for name, t in self.columns.items()})
         self.zone = -1
         self.zone = self._zone_at(x, y)
         self.contact = False
@@ -100,21 +163,29 @@ class Supervisor:
         self,
         pose: tuple[float, float, float],
         distance: float,
-        contact: bool,
+        element: int,
         commanded: float,
         moved: float,
     ) -> None:
-        """Record one control step: ``commanded`` and ``moved`` are wheel travels (m)."""
+        """Record one control step: ``element`` is the touched solid's index (-1 none);
+        ``commanded`` and ``moved`` are wheel travels (m)."""
         x, y, theta = pose
         zone = self._zone_at(x, y) if self.zones else -1
         entry = zone >= 0 and zone != self.zone
+        contact = element >= 0
         onset = contact and not self.contact
+        kind = self.kind_of[element] if contact else -1
         stuck = commanded > 1e-9 and moved < self.stuck_ratio * commanded
         turn = 0.0 if self.theta is None else abs(math.remainder(theta - self.theta, math.tau))
         spinning = turn > SPIN_TURN and distance < SPIN_DISTANCE
         self.zone, self.contact, self.theta = zone, contact, theta
-        row = (x, y, theta, contact, onset, stuck, zone, entry, zone >= 0, distance, spinning)
-        self.records.append(row)
+        row = (x, y, theta, contact, onset, element, kind, stuck, zone, entry, zone >= 0, distance)
+        self.records.append((*row, spinning))
 
     def ground_truth(self) -> dict[str, np.ndarray]:
+        """The records since the reset or the last ``take``."""
         return self.records.arrays()
+
+    def take(self) -> dict[str, np.ndarray]:
+        """The records since the reset or the last ``take``, then forget them."""
+        return self.records.take()

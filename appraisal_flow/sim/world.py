@@ -156,26 +156,27 @@ class World(Spec):
         return [e for e in self.elements if e.solid]
 
     def border_walls(self) -> list[Element]:
-        """The border as four wall elements, inner faces on the floor's edges."""
+        """The border as four wall elements (north, south, east, west), inner faces on the
+        floor's edges."""
         if self.border is None:
             return []
         sx, sy, t = self.size[0], self.size[1], self.border.thickness
         placements = (
-            ((0, sy / 2 + t / 2), (sx + 2 * t, t)),
-            ((0, -sy / 2 - t / 2), (sx + 2 * t, t)),
-            ((sx / 2 + t / 2, 0), (t, sy)),
-            ((-sx / 2 - t / 2, 0), (t, sy)),
+            ("north", (0, sy / 2 + t / 2), (sx + 2 * t, t)),
+            ("south", (0, -sy / 2 - t / 2), (sx + 2 * t, t)),
+            ("east", (sx / 2 + t / 2, 0), (t, sy)),
+            ("west", (-sx / 2 - t / 2, 0), (t, sy)),
         )
         return [
             Element(
                 kind="wall",
-                name="border",
+                name=f"border {side}",
                 center=center,
                 size=extent,
                 height=self.border.height,
                 color=self.border.color,
             )
-            for center, extent in placements
+            for side, center, extent in placements
         ]
 
     @property

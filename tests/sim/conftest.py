@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 
@@ -48,3 +50,32 @@ def drive(env: KheperaEnvironment, left: int, right: int, steps: int) -> None:
         env.sense()
         env.set_motors(left, right)
         env.act()
+
+
+@dataclass
+class Wanderer:
+    """A deterministic controller that bumps into things: full speed ahead until the front
+    IR saturates or the robot stops moving, then back off and turn (the turn's length and
+    side follow the step count), then ahead again. Its own state is these three fields."""
+
+    phase: str = "forward"
+    left: int = 0  # steps left in this phase
+    step: int = 0
+
+    def drive(self, env: KheperaEnvironment, steps: int) -> None:
+        for _ in range(steps):
+            env.sense()
+            blocked = env.ir[:6].max() > 1000 or env.motion[0] < 1.0
+            if self.phase == "forward" and self.step > 2 and blocked:
+                self.phase, self.left = "back", 12
+            elif self.phase != "forward":
+                self.left -= 1
+                if self.left <= 0:
+                    turn = ("turn", 8 + self.step % 23)
+                    self.phase, self.left = turn if self.phase == "back" else ("forward", 0)
+            if self.phase == "turn":
+                env.set_motors(*((15, -15) if (self.step // 97) % 2 else (-15, 15)))
+            else:
+                env.set_motors(*((20, 19) if self.phase == "forward" else (-15, -15)))
+            env.act()
+            self.step += 1
