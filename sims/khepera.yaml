@@ -34,15 +34,17 @@ ir:
   noise:
     - {distance_mm: 0, relative_sd: 0.0}
     - {distance_mm: 50, relative_sd: 0.01}
-  sensors:                    # Webots Khepera1.proto; 0-5 are the six front sensors
-    - {x_mm: 12, y_mm: 24.5, heading_deg: 85}     # 0 left
-    - {x_mm: 21, y_mm: 18.5, heading_deg: 45}     # 1 front-left
-    - {x_mm: 27, y_mm: 7.5, heading_deg: 0}       # 2 front
-    - {x_mm: 27, y_mm: -7.5, heading_deg: 0}      # 3 front
-    - {x_mm: 21, y_mm: -18.5, heading_deg: -45}   # 4 front-right
-    - {x_mm: 12, y_mm: -24.5, heading_deg: -85}   # 5 right
-    - {x_mm: -26, y_mm: -9, heading_deg: 180}     # 6 rear
-    - {x_mm: -26, y_mm: 9, heading_deg: 180}      # 7 rear
+  # Webots Khepera1.proto; 0-5 are the six front sensors, left to right. Each name (distinct)
+  # names its entry of the IR vector: in traces (ir.values.l45) and in metrics (index: l45).
+  sensors:
+    - {name: l90, x_mm: 12, y_mm: 24.5, heading_deg: 85}        # 0 left
+    - {name: l45, x_mm: 21, y_mm: 18.5, heading_deg: 45}        # 1 front-left
+    - {name: l15, x_mm: 27, y_mm: 7.5, heading_deg: 0}          # 2 front
+    - {name: r15, x_mm: 27, y_mm: -7.5, heading_deg: 0}         # 3 front
+    - {name: r45, x_mm: 21, y_mm: -18.5, heading_deg: -45}      # 4 front-right
+    - {name: r90, x_mm: 12, y_mm: -24.5, heading_deg: -85}      # 5 right
+    - {name: rear_r, x_mm: -26, y_mm: -9, heading_deg: 180}     # 6 rear, right side
+    - {name: rear_l, x_mm: -26, y_mm: 9, heading_deg: 180}      # 7 rear, left side
 
 camera:
   x_mm: 25                    # at the front edge of the top, looking forward

@@ -286,7 +286,7 @@ class KheperaEnvironment:
         far_value = self._ir_response(far_mm)
         self._ir_far = (far_value, self._ir_noise(far_mm) * far_value)
         self._ir_z = spec.ir.height_mm / 1000
-        self._ir_max = max(point.value for point in spec.ir.response)
+        self._ir_max = spec.ir_max
         cam = spec.camera
         self._cam_pos = np.array([cam.x_mm, cam.y_mm, cam.height_mm]) / 1000
         # Bottom-row pixel rays in the robot frame, through pixel centres.
@@ -408,6 +408,15 @@ class KheperaEnvironment:
         wrapped = math.atan2(math.sin(theta), math.cos(theta))
         self.supervisor.update((x, y, wrapped), math.hypot(dx, dy), element, commanded, moved)
         self.steps += 1
+
+    def sensors(self) -> dict[str, PortType]:
+        """Each sensor with its type: ``ir`` (entries named after the robot file's sensors),
+        ``camera_row``, ``motion``, ``danger``."""
+        return self.spec.sensor_types()
+
+    def motors(self) -> dict[str, PortType]:
+        """Each wheel's command (``left``, ``right``) in the robot file's range."""
+        return self.spec.motor_types()
 
     def records(self) -> dict[str, PortType]:
         """The supervisor's per-step columns with their types: pose, contacts by element and

@@ -10,8 +10,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from appraisal_flow.core.ports import Array, Event, PortType, Scalar, Vector
 from appraisal_flow.core.yamlio import load_model
 from appraisal_flow.data import data_dir
 
@@ -51,6 +52,7 @@ class NoisePoint(Spec):
 
 
 class Sensor(Spec):
+    name: str = Field(min_length=1, description="names the sensor's entry in the IR vector")
     x_mm: float
     y_mm: float
     heading_deg: float
@@ -76,6 +78,15 @@ class Infrared(Spec):
         _increasing(self.response, "response")
         _increasing(self.noise, "noise")
         return self
+
+    @field_validator("sensors")
+    @classmethod
+    def _names_distinct(cls, sensors: list[Sensor]) -> list[Sensor]:
+        names = [sensor.name for sensor in sensors]
+        repeated = sorted({name for name in names if names.count(name) > 1})
+        if repeated:
+            raise ValueError(f"IR sensor names must differ: {', '.join(repeated)} repeat")
+        return sensors
 
 
 class Camera(Spec):
@@ -126,6 +137,31 @@ class RobotSpec(Spec):
     def speed_per_unit(self) -> float:
         """Wheel surface speed per motor command unit, m/s."""
         return self.motors.mm_per_s_per_unit / 1000
+
+    @property
+    def sensor_names(self) -> tuple[str, ...]:
+        """The IR sensors' names, in the order of the IR vector."""
+        return tuple(sensor.name for sensor in self.ir.sensors)
+
+    @property
+    def ir_max(self) -> float:
+        """The largest IR reading (the response table's top)."""
+        return max(point.value for point in self.ir.response)
+
+    def sensor_types(self) -> dict[str, PortType]:
+        """Each sensor's readings as a port type: the IR vector (entries named after the
+        sensors), the camera's bottom row, the motion sensor, the danger signal."""
+        return {
+            "ir": Vector(len(self.ir.sensors), 0, self.ir_max, fields=self.sensor_names),
+            "camera_row": Array(self.camera.width, 3, low=0, high=255, kind="int"),
+            "motion": Vector(3),
+            "danger": Event(),
+        }
+
+    def motor_types(self) -> dict[str, PortType]:
+        """Each wheel's command, in the motors' range."""
+        command = Scalar(self.motors.command_min, self.motors.command_max)
+        return {"left": command, "right": command}
 
     def sensor_poses(self) -> np.ndarray:
         """IR sensors as rows (x m, y m, heading rad) in the robot frame."""

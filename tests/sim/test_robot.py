@@ -1,0 +1,134 @@
+"""Robot facts come from the robot file: sensor names, the IR top reading, motor range."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import appraisal_flow.sim.blocks as sim_blocks
+from appraisal_flow.core.errors import UserError
+from appraisal_flow.core.runner import Runner
+from appraisal_flow.core.spec import GraphSpec
+from appraisal_flow.core.validate import validate
+from appraisal_flow.data import data_dir
+from appraisal_flow.sim import load_robot
+from appraisal_flow.sim.khepera import KheperaEnvironment
+from tests.sim.conftest import make_world
+
+ROBOT_FILE = data_dir("sims") / "khepera.yaml"
+NAMES = ("l90", "l45", "l15", "r15", "r45", "r90", "rear_r", "rear_l")
+
+
+def other_robot():
+    """The bundled robot with six sensors a..f, a 0..4095 IR and commands in -10..10."""
+    robot = load_robot()
+    sensors = [s.model_copy(update={"name": n}) for s, n in zip(robot.ir.sensors, "abcdef")]
+    response = [robot.ir.response[0].model_copy(update={"value": 4095.0}), robot.ir.response[1]]
+    ir = robot.ir.model_copy(update={"sensors": sensors, "response": response})
+    motors = robot.motors.model_copy(update={"command_min": -10, "command_max": 10})
+    camera = robot.camera.model_copy(update={"width": 80})
+    return robot.model_copy(update={"ir": ir, "motors": motors, "camera": camera})
+
+
+def sensing_graph(**ir_params) -> GraphSpec:
+    spec = GraphSpec(name="sensing", world="arena")
+    spec.add("ir", "khepera_ir", **ir_params).add("row", "khepera_camera_row")
+    spec.add("stop", "constant", value=0.0).add("motors", "khepera_motors")
+    spec.connect("stop.out", "motors.left").connect("stop.out", "motors.right")
+    return spec
+
+
+def test_the_robot_files_sensors_are_named():
+    robot = load_robot()
+    assert robot.sensor_names == NAMES and robot.ir_max == 1023
+
+
+def test_the_environment_offers_its_sensors_and_motors_by_name(env_for):
+    env = env_for(make_world())
+    sensors, motors = env.sensors(), env.motors()
+    assert sensors["ir"].fields == NAMES and (sensors["ir"].low, sensors["ir"].high) == (0, 1023)
+    assert sensors["camera_row"].shape == (160, 3) and set(sensors) >= {"motion", "danger"}
+    assert {name: (t.low, t.high) for name, t in motors.items()} == {
+        "left": (-20, 20),
+        "right": (-20, 20),
+    }
+    env.sense()
+    assert sensors["ir"].check_value(env.ir) is None
+
+
+def test_simulator_block_types_are_read_from_the_robot_file(monkeypatch):
+    graph = validate(sensing_graph())
+    ir = graph.port_types["ir.values"]
+    assert ir.fields == NAMES and ir.shape == (8,) and ir.high == 1023
+    assert graph.port_types["row.rgb"].shape == (160, 3)
+    monkeypatch.setattr(sim_blocks, "robot", other_robot)
+    graph = validate(sensing_graph())
+    ir = graph.port_types["ir.values"]
+    assert ir.fields == tuple("abcdef") and ir.shape == (6,) and ir.high == 4095
+    assert graph.port_types["row.rgb"].shape == (80, 3)
+    left = graph.blocks["motors"].inputs["left"]
+    assert (left.low, left.high) == (-10, 10)
+
+
+def test_a_sensor_count_that_is_not_the_robots_is_a_validation_error():
+    with pytest.raises(UserError, match="the robot has 8 IR sensors, not 6"):
+        validate(sensing_graph(count=6))
+    validate(sensing_graph(count=8))
+
+
+def test_a_graph_made_for_another_robot_is_refused_when_bound(monkeypatch):
+    monkeypatch.setattr(sim_blocks, "robot", other_robot)
+    graph = validate(sensing_graph())
+    monkeypatch.undo()
+    env = KheperaEnvironment(make_world())
+    try:
+        with pytest.raises(ValueError, match="ir.values is float\\[6: a, b"):
+            Runner(graph, env)
+    finally:
+        env.close()
+
+
+def test_repeated_or_missing_sensor_names_are_errors_at_their_line(tmp_path):
+    text = ROBOT_FILE.read_text()
+    repeated, unnamed = tmp_path / "repeated.yaml", tmp_path / "unnamed.yaml"
+    repeated.write_text(text.replace("name: l45,", "name: l90,"))
+    unnamed.write_text(text.replace("{name: r15, ", "{"))
+    line = text.splitlines().index("  sensors:") + 1
+    with pytest.raises(UserError) as caught:
+        load_robot(repeated)
+    assert str(caught.value) == (
+        f"{repeated}:{line}:3: ir.sensors: IR sensor names must differ: l90 repeat"
+    )
+    with pytest.raises(UserError) as caught:
+        load_robot(unnamed)
+    assert f"{unnamed}:{line + 4}:7: ir.sensors[3].name: Field required" == str(caught.value)
+
+
+def test_a_bad_robot_file_stops_the_command_line_with_its_line_and_no_traceback(tmp_path):
+    bad = tmp_path / "robot.yaml"
+    bad.write_text(ROBOT_FILE.read_text().replace("name: l45,", "name: l90,"))
+    code = (
+        "import sys, appraisal_flow.sim.blocks as b, appraisal_flow.sim.robot as r\n"
+        f"b.robot = lambda: r.load_robot({str(bad)!r})\n"
+        "from appraisal_flow.cli import main\n"
+        "sys.exit(main(['validate', 'exp1']))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert f"{bad}:" in result.stderr and "IR sensor names must differ: l90 repeat" in result.stderr
+
+
+def test_the_ir_block_gives_the_environments_readings(env_for):
+    env = env_for(
+        make_world({"kind": "wall", "center": [0.06, 0.0], "size": [0.02, 0.4], "color": "#808080"})
+    )
+    spec = sensing_graph()
+    runner = Runner(validate(spec), env, record=["ir.values"])
+    runner.reset(0)
+    runner.run(3)
+    readings = runner.trace()["ir.values"]
+    assert readings.shape == (3, 8) and np.array_equal(readings[-1], env.ir)
+    assert readings[:, NAMES.index("l15")].min() > 300
