@@ -24,7 +24,7 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, Phase, assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from pydantic import BaseModel, ValidationError
@@ -200,6 +200,10 @@ def inputs_strategy(block: Block) -> st.SearchStrategy[tuple[Any, ...]]:
 # -- building a lone block --------------------------------------------------------
 
 
+class InputsMismatch(ValueError):
+    """The block's params do not fit its input types (``Block.check_inputs`` says why)."""
+
+
 def build_block(
     block_class: type[Block],
     params: BlockParams | dict[str, Any] | None = None,
@@ -208,7 +212,9 @@ def build_block(
     """A block with every port type resolved, as validation would in a graph.
 
     An input with an open type takes its type from ``input_types``, else a scalar
-    (``Signal``), else a length of 3 for each open dimension (``Vector(None)``).
+    (``Signal``), else a length of 3 for each open dimension (``Vector(None)``). Inputs the
+    block's ``check_inputs`` refuses (a sensor index beyond the length) raise
+    ``InputsMismatch``, as validation would report them.
     """
     if isinstance(params, dict):
         params = block_class.Params(**params)
@@ -236,6 +242,9 @@ def build_block(
         if port not in inputs:
             inputs[port] = inputs[declared.like]
     block.inputs = inputs
+    why = block.check_inputs(block.inputs)
+    if why:
+        raise InputsMismatch(f"{_name(block)}: {why}")
     block.outputs = block.resolve_outputs(block.inputs)
     block.state_types = block.resolve_state(block.inputs)
     open_outputs = [n for n, t in block.outputs.items() if not t.resolved]
@@ -269,7 +278,8 @@ def check_block(
     Over ``max_examples`` runs of ``steps`` steps (params drawn unless given), each
     output fits its declared type, two fresh instances reset with one seed give
     bitwise equal outputs, a reset replays them, inputs are not mutated, and an
-    array returned on a step is not changed by later steps. A failure raises
+    array returned on a step is not changed by later steps. Drawn params that do not
+    fit ``input_types`` (``check_inputs``) are skipped. A failure raises
     AssertionError naming the block, the check, the params and the step.
     """
     if block_class.environment:
@@ -292,7 +302,12 @@ def check_block(
     @given(data=st.data())
     def contract(data):
         p = data.draw(drawn_params, label="params")
-        probe = build_block(block_class, p, input_types)
+        try:
+            probe = build_block(block_class, p, input_types)
+        except InputsMismatch:
+            if params is not None:
+                raise
+            assume(False)  # drawn params that do not fit the inputs: not this block's use
         sequence = data.draw(
             st.lists(inputs_strategy(probe), min_size=steps, max_size=steps), label="inputs"
         )

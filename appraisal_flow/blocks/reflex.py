@@ -13,9 +13,9 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from appraisal_flow.blocks.sensing import IR_MAX, SensorIndex
+from appraisal_flow.blocks.sensing import IR, SensorIndex, check_ir
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
-from appraisal_flow.core.ports import Event, Integer, Vector
+from appraisal_flow.core.ports import Event, Integer
 from appraisal_flow.core.state import State
 
 SPEEDS = (-20, -10, 0, 10, 20)  # wheel speed of each motor level
@@ -109,7 +109,7 @@ class Reflex(Block):
     in  hit:    bool              a hit on this step
     in  onset:  bool              a new hit (only used to extend a side turn)
     in  side:   int in [-1, 1]    side of the hit: +1 left, 0 front, -1 right
-    in  ir:     float[8]          IR readings, to break front ties (default: zeros)
+    in  ir:     float[*]          IR readings, to break front ties (default: 8 zeros)
     out config: int in [0, 24]    the motor configuration (12, stop, when inactive)
     out active: bool              the reflex is turning (the hit or its hold)
     """
@@ -140,13 +140,19 @@ class Reflex(Block):
     hit = In(Event())
     onset = In(Event(), default=False)
     side = In(Integer(-1, 1), default=0)
-    ir = In(Vector(8, 0, IR_MAX), default=np.zeros(8))
+    ir = In(IR, default=np.zeros(8))
     config = Out(Integer(0, MOTOR_CONFIGS - 1))
     active = Out(Event())
     turn = State(Integer(0, MOTOR_CONFIGS - 1), initial=STOP, doc="the turn's configuration")
     turn_left = State(Integer(), doc="steps the turn still lasts at least")
     hold_left = State(Integer(), doc="steps the turn goes on after the hit")
     turning = State(Event(), doc="the reflex is acting")
+
+    def check_inputs(self, inputs):
+        p = self.params
+        return check_ir(
+            inputs["ir"], top=False, left_sensors=p.left_sensors, right_sensors=p.right_sensors
+        )
 
     def reset(self, rng):
         p, table = self.params, self.params.motor_table
@@ -199,33 +205,43 @@ class Reflex(Block):
 class Braitenberg(Block):
     """A Braitenberg avoider: each wheel's speed a weighted sum of IR readings. No learning.
 
-    in  ir:          float[8] in [0, 1023]
-    out left, right: int in [-20, 20]    forward_speed + weights . ir / 1023, rounded, clamped
+    in  ir:          float[*] in [0, top]
+    out left, right: int in [-20, 20]    forward_speed + weights . ir / top, rounded, clamped
     """
 
     class Params(BlockParams):
         forward_speed: int = Field(10, ge=-20, le=20, description="both wheels with nothing seen")
         left_weights: list[float] = Field(
             [10, 14, 8, -24, -14, -10, 0, 0],
-            min_length=8,
-            max_length=8,
-            description="left wheel speed added per sensor at full reading (1023)",
+            min_length=1,
+            description="left wheel speed added per sensor at the top reading, one weight "
+            "per IR reading",
         )
         right_weights: list[float] = Field(
             [-10, -14, -24, 8, 14, 10, 0, 0],
-            min_length=8,
-            max_length=8,
-            description="right wheel speed added per sensor at full reading (1023)",
+            min_length=1,
+            description="right wheel speed added per sensor at the top reading, one weight "
+            "per IR reading",
         )
 
-    ir = In(Vector(8, 0, IR_MAX))
+    ir = In(IR)
     left = Out(Integer(-20, 20))
     right = Out(Integer(-20, 20))
 
+    def check_inputs(self, inputs):
+        ir = inputs["ir"]
+        why = check_ir(ir)
+        for side in ("left_weights", "right_weights"):
+            weights = getattr(self.params, side)
+            if why is None and len(ir.shape) == 1 and len(weights) != ir.shape[0]:
+                why = f"{side} has {len(weights)} weights for {ir.shape[0]} IR readings"
+        return why
+
     def reset(self, rng):
+        top = self.inputs["ir"].high
         self.base = self.params.forward_speed
-        self.left_weights = [w / IR_MAX for w in self.params.left_weights]
-        self.right_weights = [w / IR_MAX for w in self.params.right_weights]
+        self.left_weights = [w / top for w in self.params.left_weights]
+        self.right_weights = [w / top for w in self.params.right_weights]
 
     def step(self, ir):
         values = ir.tolist()  # plain floats: 8 products cost less than numpy's call overhead

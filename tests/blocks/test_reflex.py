@@ -1,6 +1,7 @@
 """Motor codec and the avoidance reflex."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -10,8 +11,9 @@ from hypothesis import strategies as st
 
 from appraisal_flow.blocks.reflex import Braitenberg, MotorDecode, MotorEncode, Reflex, motor_speeds
 from appraisal_flow.blocks.sensing import HitDetector
+from appraisal_flow.core.ports import Vector
 from appraisal_flow.data import data_dir
-from appraisal_flow.testing import check_block
+from appraisal_flow.testing import InputsMismatch, build_block, check_block
 
 ROBOT = yaml.safe_load((data_dir("sims") / "khepera.yaml").read_text())
 MM_PER_UNIT = ROBOT["motors"]["mm_per_s_per_unit"]
@@ -20,8 +22,11 @@ DT = ROBOT["control"]["period_s"]
 RADIUS = ROBOT["body"]["diameter_mm"] / 2
 
 
+KHEPERA_IR = {"ir": Vector(8, 0, 1023)}  # what the simulator's khepera_ir gives
+
+
 def ready(cls, **params):
-    block = cls(**params)
+    block = build_block(cls, params, KHEPERA_IR if "ir" in cls.input_ports else None)
     block.reset(np.random.default_rng(0))
     return block
 
@@ -151,7 +156,9 @@ def test_a_front_onset_during_a_side_turn_makes_it_a_front_turn_the_same_way():
 
 def test_random_front_ties_come_from_the_reset_rng():
     def turns(seed):
-        reflex = Reflex(front_tie="random", hold_steps=0, front_turn_steps=1)
+        reflex = build_block(
+            Reflex, {"front_tie": "random", "hold_steps": 0, "front_turn_steps": 1}, KHEPERA_IR
+        )
         reflex.reset(np.random.default_rng(seed))
         return [reflex.step(h, h, 0, np.zeros(8))[0] for h in [True, False] * 20]
 
@@ -160,11 +167,11 @@ def test_random_front_ties_come_from_the_reset_rng():
 
 
 def test_reflex_keeps_the_block_contract():
-    check_block(Reflex)
+    check_block(Reflex, input_types=KHEPERA_IR)
 
 
 def test_reflex_with_random_ties_keeps_the_block_contract():
-    check_block(Reflex, params={"front_tie": "random"})
+    check_block(Reflex, params={"front_tie": "random"}, input_types=KHEPERA_IR)
 
 
 # -- getting free: a kinematic robot between two straight walls -----------------------
@@ -243,13 +250,12 @@ def test_the_reflex_gets_the_robot_out_of_any_corner(opening, heading, gap_a, ga
 
 
 def test_braitenberg_passes_the_block_contract():
-    check_block(Braitenberg)
+    check_block(Braitenberg, input_types=KHEPERA_IR)
 
 
 @pytest.mark.parametrize("sensor,turns", [(0, "right"), (1, "right"), (4, "left"), (5, "left")])
 def test_braitenberg_turns_away_from_the_side_it_sees(sensor, turns):
-    vehicle = Braitenberg()
-    vehicle.reset(None)
+    vehicle = ready(Braitenberg)
     ir = np.zeros(8)
     ir[sensor] = 1023.0
     left, right = vehicle.step(ir)
@@ -257,9 +263,30 @@ def test_braitenberg_turns_away_from_the_side_it_sees(sensor, turns):
 
 
 def test_braitenberg_backs_off_from_a_wall_ahead_and_drives_on_when_clear():
-    vehicle = Braitenberg()
-    vehicle.reset(None)
+    vehicle = ready(Braitenberg)
     ahead = np.zeros(8)
     ahead[2:4] = 1023.0
     assert all(speed < 0 for speed in vehicle.step(ahead))
     assert vehicle.step(np.zeros(8)) == (10, 10)
+
+
+def test_braitenberg_scales_its_weights_to_the_inputs_top_reading():
+    khepera, finer = ready(Braitenberg), build_block(Braitenberg, {}, {"ir": Vector(8, 0, 4095)})
+    finer.reset(None)
+    for sensor in range(6):
+        ir = np.zeros(8)
+        ir[sensor] = 1.0
+        assert khepera.step(ir * 1023) == finer.step(ir * 4095)
+
+
+@pytest.mark.parametrize(
+    "cls, params, length, message",
+    [
+        (Braitenberg, {}, 6, "left_weights has 8 weights for 6 IR readings"),
+        (Reflex, {"right_sensors": [3, 4, 9]}, 8, "right_sensors [9]"),
+        (Reflex, {}, 5, "right_sensors [5]"),
+    ],
+)
+def test_params_that_do_not_fit_the_ir_input_are_refused(cls, params, length, message):
+    with pytest.raises(InputsMismatch, match=re.escape(message)):
+        build_block(cls, params, {"ir": Vector(length, 0, 1023)})

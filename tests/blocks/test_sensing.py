@@ -1,6 +1,7 @@
 """Sensing blocks: the IR quantizer and the hit detector."""
 
 import itertools
+import re
 
 import numpy as np
 import pytest
@@ -10,19 +11,23 @@ from hypothesis.extra import numpy as hnp
 from pydantic import ValidationError
 
 from appraisal_flow.blocks.sensing import HitDetector, IrQuantizer
-from appraisal_flow.testing import check_block
+from appraisal_flow.core.ports import Vector
+from appraisal_flow.testing import InputsMismatch, build_block, check_block
 
 readings = hnp.arrays(np.float64, 8, elements=st.floats(0, 1023))
 
 
-def quantizer(**params):
-    block = IrQuantizer(**params)
+KHEPERA_IR = {"ir": Vector(8, 0, 1023)}  # what the simulator's khepera_ir gives
+
+
+def quantizer(ir=KHEPERA_IR, **params):
+    block = build_block(IrQuantizer, params, ir)
     block.reset(np.random.default_rng(0))
     return block
 
 
-def detector(**params):
-    block = HitDetector(**params)
+def detector(ir=KHEPERA_IR, **params):
+    block = build_block(HitDetector, params, ir)
     block.reset(np.random.default_rng(0))
     return block
 
@@ -31,7 +36,7 @@ def detector(**params):
 
 
 def test_default_edges_are_10_mm_bands_of_the_linear_ir():
-    assert IrQuantizer.Params().level_edges() == [205, 410, 614, 819]
+    assert IrQuantizer.Params().level_edges(1023) == [205, 410, 614, 819]
 
 
 @given(readings)
@@ -95,7 +100,7 @@ def test_returned_levels_cannot_be_written():
         {"edges": [819, 614, 410, 205]},
         {"edges": [205, 410]},
         {"sensors": [0, 0]},
-        {"sensors": [8]},
+        {"sensors": [-1]},
     ],
 )
 def test_inconsistent_quantizer_params_are_rejected(params):
@@ -104,7 +109,7 @@ def test_inconsistent_quantizer_params_are_rejected(params):
 
 
 def test_ir_quantizer_keeps_the_block_contract():
-    check_block(IrQuantizer)
+    check_block(IrQuantizer, input_types=KHEPERA_IR)
 
 
 # -- hit_detector -----------------------------------------------------------------------
@@ -147,4 +152,42 @@ def test_the_side_of_a_hit_is_where_the_strongest_sensor_is(sensor, side):
 
 
 def test_hit_detector_keeps_the_block_contract():
-    check_block(HitDetector)
+    check_block(HitDetector, input_types=KHEPERA_IR)
+
+
+# -- the IR range comes from the producer ---------------------------------------------
+
+
+def test_the_quantizer_spreads_its_default_edges_over_the_inputs_top_reading():
+    q = quantizer(ir={"ir": Vector(8, 0, 4095)})
+    assert q.params.level_edges(4095) == [819, 1638, 2457, 3276]
+    levels, _ = q.step(np.array([0.0, 818.9, 819.0, 2000.0, 3276.0, 4095.0, 0.0, 0.0]))
+    assert levels.tolist() == [0, 0, 1, 2, 4, 4]
+
+
+def test_the_hit_strength_scales_to_the_inputs_top_reading():
+    ir = np.zeros(8)
+    ir[2] = 1450.0
+    _, _, strength, _ = detector(ir={"ir": Vector(8, 0, 2000)}).step(ir)
+    assert strength == pytest.approx(0.5)  # (1450 - 900) / (2000 - 900)
+
+
+@pytest.mark.parametrize(
+    "build, ir, message",
+    [
+        (lambda ir: quantizer(ir, sensors=[0, 8]), Vector(8, 0, 1023), "sensors [8]"),
+        (lambda ir: quantizer(ir, edges=[205, 410, 614, 1100]), Vector(8, 0, 1023), "edges"),
+        (lambda ir: quantizer(ir), Vector(8, 0, None), "needs a top reading"),
+        (lambda ir: detector(ir, sensors=[6], sides=[0]), Vector(6, 0, 1023), "sensors [6]"),
+        (lambda ir: detector(ir, threshold=1023), Vector(8, 0, 1023), "not below the top"),
+    ],
+)
+def test_params_that_do_not_fit_the_ir_input_are_refused(build, ir, message):
+    with pytest.raises(InputsMismatch, match=re.escape(message)):
+        build({"ir": ir})
+
+
+def test_a_longer_ir_input_takes_sensor_indices_beyond_eight():
+    q = quantizer({"ir": Vector(12, 0, 1023)}, sensors=[10, 11], levels=2)
+    levels, config = q.step(np.array([0.0] * 10 + [0.0, 1000.0]))
+    assert levels.tolist() == [0, 1] and config == 2
