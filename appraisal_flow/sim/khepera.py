@@ -12,9 +12,11 @@ body back out (``substeps: 3`` in the robot file brings that under 1 mm).
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import math
 import os
 import sys
+import tempfile
 import warnings
 from bisect import bisect_right
 from contextlib import contextmanager
@@ -65,6 +67,13 @@ RAY_BACKOFF = 0.002  # m: rays start this far behind each sensor, inside the hul
 JOINTS = [0, 1, 2]  # the planar chain: x slide, y slide, z turn
 VELOCITY = p.VELOCITY_CONTROL
 ROBOT_COLOR = (0.15, 0.15, 0.15, 1.0)
+
+
+_KIND_NAMES = {"u": "uint8", "f": "float", "iu": "int", "b": "bool"}
+
+
+def _digest(blob: np.ndarray) -> np.ndarray:
+    return np.frombuffer(hashlib.sha256(blob.tobytes()).digest(), np.uint8).copy()
 
 
 def _rgba(color: tuple[float, float, float]) -> list[float]:
@@ -435,6 +444,132 @@ class KheperaEnvironment:
         """Metric columns every run on this backend gets: contacts (in all and by element
         kind), stuck, danger and spinning steps, distance travelled."""
         return deepcopy(DEFAULT_METRICS)
+
+    # -- checkpoints ---------------------------------------------------------------------
+
+    def state(self) -> dict[str, np.ndarray]:
+        """Everything that changes while running, as named arrays: PyBullet's whole state
+        (``bullet``: its ``.bullet`` file as bytes, with their sha256), the pose, motor
+        commands, motion and IR reading the backend holds, its counters and the
+        supervisor's. Not the records (take them first) nor the rng (the runner's)."""
+        with tempfile.TemporaryDirectory() as folder:
+            path = os.path.join(folder, "state.bullet")
+            self.client.saveBullet(path)
+            with open(path, "rb") as file:
+                blob = np.frombuffer(file.read(), np.uint8).copy()
+        return {
+            "bullet": blob,
+            "bullet_sha256": _digest(blob),
+            "pose": np.array(self.pose),
+            "motors": np.array([self.left, self.right]),
+            "motion": np.array(self._motion),
+            "ir": self.ir.copy(),
+            "steps": np.array(self.steps),
+            "clamped_commands": np.array(self.clamped_commands),
+            "warned": np.array(self._warned),
+        } | {f"supervisor.{key}": value for key, value in self.supervisor.state().items()}
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from what ``state()`` gave, in an environment built from the same files
+        and reset. A state that does not fit (a missing or unknown key, a wrong shape or
+        type, a corrupt or foreign PyBullet blob) is a ``ValueError`` naming what is wrong,
+        and leaves the environment as it was."""
+        expected = self._state_layout()
+        missing = [key for key in expected if key not in state]
+        if missing:
+            raise ValueError(f"environment state does not fit: missing {', '.join(missing)}")
+        unknown = [key for key in state if key not in expected]
+        if unknown:
+            raise ValueError(f"environment state does not fit: unknown {', '.join(unknown)}")
+        values = {key: np.asarray(value) for key, value in state.items()}
+        for key, (kinds, shape) in expected.items():
+            value = values[key]
+            fits = value.shape == shape if shape is not None else value.ndim == 1 and value.size
+            if value.dtype.kind not in kinds or not fits:
+                want = "[bytes]" if shape is None else list(shape)
+                raise ValueError(
+                    f"environment state {key!r}: {value.dtype}{list(value.shape)}, expected "
+                    f"{_KIND_NAMES[kinds]}{want}"
+                )
+        blob = values["bullet"]
+        if blob.dtype != np.uint8:
+            raise ValueError(f"environment state 'bullet': {blob.dtype}, not a uint8 blob")
+        if not np.array_equal(_digest(blob), values["bullet_sha256"]):
+            raise ValueError("environment state 'bullet' is corrupt: its sha256 does not match")
+        low, high = self._command_range
+        if not all(low <= command <= high for command in values["motors"].tolist()):
+            raise ValueError(
+                f"environment state 'motors' {values['motors'].tolist()}: not in "
+                f"the robot's command range {low}..{high}"
+            )
+        supervisor = {
+            key.removeprefix("supervisor."): value
+            for key, value in values.items()
+            if key.startswith("supervisor.")
+        }
+        self.supervisor.check_state(supervisor)
+        pose = tuple(float(v) for v in values["pose"])
+        self._restore_bullet(blob, pose)
+        self.pose = pose
+        self.left, self.right = (int(v) for v in values["motors"])
+        self._motion = tuple(float(v) for v in values["motion"])
+        self.ir = values["ir"].astype(np.float64)
+        self.steps = int(values["steps"])
+        self.clamped_commands = int(values["clamped_commands"])
+        self._warned = bool(values["warned"])
+        self.supervisor.load_state(supervisor)
+        self._row_cache = None
+
+    def _state_layout(self) -> dict[str, tuple[str, tuple[int, ...] | None]]:
+        """Each state key with its dtype kinds and shape (None: bytes, any length)."""
+        n = len(self.ir)
+        layout = {
+            "bullet": ("u", None),
+            "bullet_sha256": ("u", (32,)),
+            "pose": ("f", (3,)),
+            "motors": ("iu", (2,)),
+            "motion": ("f", (3,)),
+            "ir": ("f", (n,)),
+            "steps": ("iu", ()),
+            "clamped_commands": ("iu", ()),
+            "warned": ("b", ()),
+        }
+        layout |= {f"supervisor.{k}": v for k, v in self.supervisor.state_layout().items()}
+        return layout
+
+    def _restore_bullet(self, blob: np.ndarray, pose: tuple[float, float, float]) -> None:
+        """Put PyBullet's state back from a ``.bullet`` blob, or leave it as it was and say
+        why: PyBullet refuses it, or the robot it puts back is not at ``pose``."""
+        undo = self.client.saveState()
+        try:
+            with tempfile.TemporaryDirectory() as folder:
+                path = os.path.join(folder, "state.bullet")
+                with open(path, "wb") as file:
+                    file.write(blob.tobytes())
+                with _quiet_c_output():
+                    self.client.restoreState(fileName=path)
+            restored = tuple(s[0] for s in self._joint_states(self._body, JOINTS))
+            if restored != pose:
+                raise ValueError(
+                    f"its robot stands at {restored}, the state's pose is {pose}: the blob "
+                    "belongs to another state"
+                )
+        except (p.error, ValueError) as exc:
+            self.client.restoreState(stateId=undo)
+            reason = "PyBullet cannot restore it" if isinstance(exc, p.error) else str(exc)
+            raise ValueError(
+                f"environment state 'bullet' does not fit this world: {reason}"
+            ) from None
+        finally:
+            self.client.removeState(undo)
+
+    def identity(self) -> dict[str, str]:
+        """Content hashes of the world and robot descriptions this environment was built
+        from: a checkpoint made from other files does not fit."""
+        return {
+            "world": hashlib.sha256(self.world.model_dump_json().encode()).hexdigest()[:16],
+            "robot": hashlib.sha256(self.spec.model_dump_json().encode()).hexdigest()[:16],
+        }
 
     def close(self) -> None:
         if self.client is not None:

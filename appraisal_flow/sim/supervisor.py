@@ -182,6 +182,32 @@ class Supervisor:
         row = (x, y, theta, contact, onset, element, kind, stuck, zone, entry, zone >= 0, distance)
         self.records.append((*row, spinning))
 
+    def state(self) -> dict[str, np.ndarray]:
+        """What carries over from one step to the next (not the records): the zone it is in
+        (hysteresis), whether it touched, its last heading (NaN before the first step)."""
+        theta = math.nan if self.theta is None else self.theta
+        return {
+            "zone": np.array(self.zone),
+            "contact": np.array(self.contact),
+            "theta": np.array(theta),
+        }
+
+    def state_layout(self) -> dict[str, tuple[str, tuple[int, ...]]]:
+        """Each state key with its dtype kinds and shape."""
+        return {"zone": ("iu", ()), "contact": ("b", ()), "theta": ("f", ())}
+
+    def check_state(self, state: dict[str, np.ndarray]) -> None:
+        """Raise ``ValueError`` if a state (of the right shapes) cannot be this supervisor's."""
+        zone = int(state["zone"])
+        if not -1 <= zone < len(self.zones):
+            raise ValueError(f"supervisor zone {zone}: this world has {len(self.zones)} zones")
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        self.check_state(state)
+        theta = float(state["theta"])
+        self.zone, self.contact = int(state["zone"]), bool(state["contact"])
+        self.theta = None if math.isnan(theta) else theta
+
     def ground_truth(self) -> dict[str, np.ndarray]:
         """The records since the reset or the last ``take``."""
         return self.records.arrays()

@@ -54,20 +54,25 @@ def drive(env: KheperaEnvironment, left: int, right: int, steps: int) -> None:
 
 @dataclass
 class Wanderer:
-    """A deterministic controller that bumps into things: full speed ahead until the front
-    IR saturates or the robot stops moving, then back off and turn (the turn's length and
-    side follow the step count), then ahead again. Its own state is these three fields."""
+    """A deterministic controller that bumps into things: full speed ahead until it has not
+    moved for a few steps (pushing on what it hit), then back off and turn (the turn's
+    length and side follow the step count), then ahead again. Its own state is these four
+    fields; it reads the IR only to return it."""
 
     phase: str = "forward"
     left: int = 0  # steps left in this phase
     step: int = 0
+    pushing: int = 0  # steps in a row it moved (almost) nothing going forward
 
-    def drive(self, env: KheperaEnvironment, steps: int) -> None:
+    def drive(self, env: KheperaEnvironment, steps: int) -> np.ndarray:
+        """Drive ``steps`` steps; the IR readings of each step."""
+        readings = []
         for _ in range(steps):
             env.sense()
-            blocked = env.ir[:6].max() > 1000 or env.motion[0] < 1.0
-            if self.phase == "forward" and self.step > 2 and blocked:
-                self.phase, self.left = "back", 12
+            readings.append(env.ir)
+            self.pushing = self.pushing + 1 if env.motion[0] < 1.0 else 0
+            if self.phase == "forward" and self.step > 2 and self.pushing > 8:
+                self.phase, self.left, self.pushing = "back", 12, 0
             elif self.phase != "forward":
                 self.left -= 1
                 if self.left <= 0:
@@ -79,3 +84,4 @@ class Wanderer:
                 env.set_motors(*((20, 19) if self.phase == "forward" else (-15, -15)))
             env.act()
             self.step += 1
+        return np.array(readings).reshape(steps, -1)
