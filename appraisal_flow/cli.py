@@ -222,7 +222,7 @@ def _terminate(signum, frame):
 
 
 def cmd_world_show(args) -> int:
-    from appraisal_flow.reports.maps import save_world_map
+    from appraisal_flow.sim.maps import save_world_map
     from appraisal_flow.sim.world import load_world
 
     world = load_world(args.world)

@@ -571,6 +571,21 @@ class KheperaEnvironment:
             "robot": hashlib.sha256(self.spec.model_dump_json().encode()).hexdigest()[:16],
         }
 
+    # -- pictures ----------------------------------------------------------------------
+
+    def draw_map(self, ax: Any) -> None:
+        """The world from above on a matplotlib axes, with a legend per element kind."""
+        from appraisal_flow.sim.maps import draw_world
+
+        draw_world(self.world, ax)
+
+    def save_trajectory(self, records: dict[str, np.ndarray], path: str | os.PathLike) -> None:
+        """The robot's path over this world's map as a PNG, from the records of a run
+        (``x``, ``y``, ``contact_onset``, ``zone_entry``)."""
+        from appraisal_flow.sim.maps import save_trajectory
+
+        save_trajectory(self.world, records, path)
+
     def close(self) -> None:
         if self.client is not None:
             self.client.disconnect()

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from appraisal_flow.core.errors import UserError
-from appraisal_flow.reports.maps import save_trajectory, save_world_map
 from appraisal_flow.sim import bundled_worlds, load_robot, load_world, make_environment
+from appraisal_flow.sim.maps import save_trajectory, save_world_map
 
 
 def test_bundled_worlds_load_with_the_kinds_they_promise():
@@ -80,10 +80,54 @@ def test_maps_draw_the_world_and_a_trajectory(tmp_path):
         env.act()
     save_world_map(env.world, tmp_path / "city.png")
     save_trajectory(env.world, env.ground_truth(), tmp_path / "path.png")
+    env.save_trajectory(env.ground_truth(), tmp_path / "through_env.png")
     env.close()
-    assert (tmp_path / "city.png").stat().st_size > 1000
-    assert (tmp_path / "path.png").stat().st_size > 1000
+    for name in ("city", "path", "through_env"):
+        assert (tmp_path / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert (tmp_path / f"{name}.png").stat().st_size > 1000
     assert np.isfinite(env.ground_truth()["x"]).all()
+
+
+def legend_of(world) -> list[str]:
+    import matplotlib.pyplot as plt
+
+    from appraisal_flow.sim.maps import draw_world
+
+    fig, ax = plt.subplots()
+    draw_world(world, ax)
+    legends = [a for a in ax.artists if hasattr(a, "get_texts")]
+    plt.close(fig)
+    return [text.get_text() for legend in legends for text in legend.get_texts()]
+
+
+def test_the_map_legend_has_one_entry_per_element_kind_present(env_for):
+    import matplotlib.pyplot as plt
+
+    from tests.sim.conftest import make_world
+
+    assert legend_of(load_world("city")) == ["wall", "river", "green space", "building", "plate"]
+    assert legend_of(load_world("arena")) == ["wall", "box", "cylinder"]
+    street = {"kind": "street", "center": [0, 0.3], "size": [1.0, 0.1], "color": "#555555"}
+    bare = make_world(street).model_copy(update={"border": None})
+    assert legend_of(bare) == ["street"]
+    fig, ax = plt.subplots()
+    env_for(load_world("arena")).draw_map(ax)  # the environment draws its own world
+    assert [t.get_text() for t in ax.artists[0].get_texts()] == ["wall", "box", "cylinder"]
+    plt.close(fig)
+
+
+def test_the_reports_know_no_world():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "import appraisal_flow.reports.bands, appraisal_flow.reports.maps\n"
+        "import appraisal_flow.reports.metrics, appraisal_flow.reports.plots\n"
+        "print(sorted(m for m in sys.modules if m.startswith('appraisal_flow.sim')))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0 and result.stdout.strip() == "[]", result.stderr
 
 
 def test_a_start_inside_a_solid_is_a_user_error():
