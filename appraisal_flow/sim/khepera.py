@@ -323,7 +323,7 @@ class KheperaEnvironment:
             where = Location(self.world.name)
             raise UserError(Problem(where, f"start ({x}, {y}) puts the robot inside a solid"))
         self._add_robot(x, y, theta)
-        self.pose = (x, y, theta)
+        self._pose = (x, y, theta)
         self.supervisor.reset(x, y)
         self.left = self.right = 0
         self.clamped_commands = 0
@@ -340,7 +340,7 @@ class KheperaEnvironment:
         In plain floats: on 8 readings numpy's per-call overhead costs more than the
         arithmetic, and ``interpolator`` computes what ``np.interp`` did, so readings are unchanged.
         """
-        x, y, theta = self.pose
+        x, y, theta = self._pose
         c, s = math.cos(theta), math.sin(theta)
         z, length = self._ir_z, self._ir_length
         starts, ends = [], []
@@ -393,7 +393,7 @@ class KheperaEnvironment:
         body, unit, h = self._body, self._speed_per_unit, self._substep
         v_left, v_right = self.left * unit, self.right * unit
         speed, turn = (v_left + v_right) / 2, (v_right - v_left) / self._wheel_base
-        x0, y0, theta0 = self.pose
+        x0, y0, theta0 = self._pose
         for k in range(self.substeps):
             mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
             velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
@@ -402,7 +402,7 @@ class KheperaEnvironment:
         (x, *_), (y, *_), (theta, *_) = self._joint_states(body, JOINTS)
         if not math.isfinite(x + y + theta):
             raise RuntimeError(f"physics diverged at step {self.steps}: pose {(x, y, theta)}")
-        self.pose = (x, y, theta)
+        self._pose = (x, y, theta)
         dx, dy = x - x0, y - y0
         cos0, sin0 = math.cos(theta0), math.sin(theta0)
         forward, lateral, rotation = cos0 * dx + sin0 * dy, -sin0 * dx + cos0 * dy, theta - theta0
@@ -426,6 +426,11 @@ class KheperaEnvironment:
     def motors(self) -> dict[str, PortType]:
         """Each wheel's command (``left``, ``right``) in the robot file's range."""
         return self.spec.motor_types()
+
+    def pose(self) -> tuple[float, float, float]:
+        """The robot's pose now: x m, y m, heading rad (as PyBullet's joints hold it, not
+        wrapped; the records' ``theta`` is wrapped to (-pi, pi])."""
+        return self._pose
 
     def records(self) -> dict[str, PortType]:
         """The supervisor's per-step columns with their types: pose, contacts by element and
@@ -460,7 +465,7 @@ class KheperaEnvironment:
         return {
             "bullet": blob,
             "bullet_sha256": _digest(blob),
-            "pose": np.array(self.pose),
+            "pose": np.array(self._pose),
             "motors": np.array([self.left, self.right]),
             "motion": np.array(self._motion),
             "ir": self.ir.copy(),
@@ -510,7 +515,7 @@ class KheperaEnvironment:
         self.supervisor.check_state(supervisor)
         pose = tuple(float(v) for v in values["pose"])
         self._restore_bullet(blob, pose)
-        self.pose = pose
+        self._pose = pose
         self.left, self.right = (int(v) for v in values["motors"])
         self._motion = tuple(float(v) for v in values["motion"])
         self.ir = values["ir"].astype(np.float64)
@@ -613,7 +618,7 @@ class KheperaEnvironment:
         """
         if self._row_cache is not None and self._row_cache[0] == self.steps:
             return self._row_cache[1]
-        x, y, theta = self.pose
+        x, y, theta = self._pose
         c, s = math.cos(theta), math.sin(theta)
         rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         eye = np.array([x, y, 0.0]) + rot @ self._cam_pos
@@ -645,7 +650,7 @@ class KheperaEnvironment:
         Lit by ambient light only, so each element shows its own colour, as in camera_row.
         """
         cam = self.spec.camera
-        x, y, theta = self.pose
+        x, y, theta = self._pose
         c, s = math.cos(theta), math.sin(theta)
         eye = [
             x + c * self._cam_pos[0] - s * self._cam_pos[1],

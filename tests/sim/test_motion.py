@@ -16,8 +16,8 @@ def test_straight_drive_covers_the_commanded_distance(env_for, robot):
     env = env_for(make_world(x=-0.3))
     drive(env, 10, 10, 100)
     expected = 10 * robot.speed_per_unit * 100 * env.dt
-    assert env.pose[0] + 0.3 == pytest.approx(expected, rel=0.05)
-    assert abs(env.pose[1]) < 1e-6 and abs(env.pose[2]) < 1e-6
+    assert env.pose()[0] + 0.3 == pytest.approx(expected, rel=0.05)
+    assert abs(env.pose()[1]) < 1e-6 and abs(env.pose()[2]) < 1e-6
     assert env.ground_truth()["distance"].sum() == pytest.approx(expected, rel=0.05)
 
 
@@ -31,7 +31,7 @@ def test_turning_in_place_matches_the_wheel_base(env_for, robot):
         turned += env.motion[2]
     expected = -2 * 10 * robot.speed_per_unit / robot.wheel_base * 30 * env.dt
     assert turned == pytest.approx(expected, rel=0.02)
-    assert math.hypot(env.pose[0], env.pose[1]) < 1e-4
+    assert math.hypot(env.pose()[0], env.pose()[1]) < 1e-4
 
 
 @pytest.mark.parametrize("theta_deg", [0, 30, 60])
@@ -59,7 +59,7 @@ def test_full_speed_into_a_corner_holds(env_for, robot):
     ]
     env = env_for(make_world(*corner, theta_deg=45))
     drive(env, 20, 20, 200)
-    x, y, _ = env.pose
+    x, y, _ = env.pose()
     assert x < 0.19 - robot.radius + 1e-3 and y < 0.19 - robot.radius + 1e-3
 
 
@@ -129,8 +129,8 @@ def test_random_start_is_free_and_drawn_from_the_rng(robot):
     poses = []
     for seed in (1, 1, 2):
         env.reset(np.random.default_rng(seed))
-        poses.append(env.pose)
-        assert world.free(env.pose[0], env.pose[1], robot.radius)
+        poses.append(env.pose())
+        assert world.free(env.pose()[0], env.pose()[1], robot.radius)
     env.close()
     assert poses[0] == poses[1] != poses[2]
 

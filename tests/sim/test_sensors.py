@@ -42,7 +42,7 @@ def test_plate_is_invisible_to_ir_but_stops_the_robot(env_for, robot):
     env.sense()
     assert (env.ir == 0).all()
     plate_face = 0.17
-    assert env.pose[0] == pytest.approx(plate_face - robot.radius, abs=1e-3)
+    assert env.pose()[0] == pytest.approx(plate_face - robot.radius, abs=1e-3)
     forward = 20 * robot.speed_per_unit * env.dt * 1000
     assert abs(env.motion[0]) < 0.05 * forward  # pushing, not moving: the motion sensor knows
     truth = env.ground_truth()

@@ -28,7 +28,7 @@ def same(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> list[str]:
 def run_on(env: KheperaEnvironment, wanderer: Wanderer, steps: int) -> dict[str, np.ndarray]:
     """Drive, then everything the steps gave: the records, the IR of every step, the pose."""
     readings = wanderer.drive(env, steps)
-    return env.take_records() | {"ir": readings, "pose": np.array(env.pose)}
+    return env.take_records() | {"ir": readings, "pose": np.array(env.pose())}
 
 
 def fresh(world: str, seed: int = 99) -> tuple[KheperaEnvironment, np.random.Generator]:
@@ -68,7 +68,7 @@ def test_the_state_holds_what_changes_and_a_fresh_environment_takes_all_of_it(en
     assert state["bullet"].dtype == np.uint8 and state["bullet"].size > 1000
     assert {"pose", "motors", "motion", "ir", "steps", "clamped_commands"} <= set(state)
     assert {"supervisor.zone", "supervisor.contact", "supervisor.theta"} <= set(state)
-    assert int(state["steps"]) == 201 and tuple(state["pose"]) == env.pose
+    assert int(state["steps"]) == 201 and tuple(state["pose"]) == env.pose()
     assert int(state["clamped_commands"]) == 1 and bool(state["warned"])
     # every value of its own (the pose must stay: it has to match the blob)
     odd = {
@@ -107,7 +107,7 @@ with np.load(f"{folder}/state.npz") as data:
     env.load_state({key: data[key] for key in data.files})
 wanderer = Wanderer(**saved["wanderer"])
 readings = wanderer.drive(env, saved["steps"])
-np.savez(f"{folder}/resumed.npz", ir=readings, pose=np.array(env.pose), **env.take_records())
+np.savez(f"{folder}/resumed.npz", ir=readings, pose=np.array(env.pose()), **env.take_records())
 """
 
 
