@@ -282,6 +282,7 @@ class KheperaEnvironment:
             )
         )
         self._ir_rays_per_sensor = rays
+        self._rays_heading, self._rays_turned = math.nan, []  # see _turn_rays
         self._ir_heading = poses[:, 2].tolist()
         response, noise = spec.ir.response, spec.ir.noise
         self._ir_response = interpolator(
@@ -338,18 +339,18 @@ class KheperaEnvironment:
         """Read the IR sensors (one batched ray test for all) at the current pose.
 
         In plain floats: on 8 readings numpy's per-call overhead costs more than the
-        arithmetic, and ``interpolator`` computes what ``np.interp`` did, so readings are unchanged.
+        arithmetic, and ``interpolator`` computes what ``np.interp`` did, so the readings
+        are the ones numpy gave.
         """
         x, y, theta = self._pose
-        c, s = math.cos(theta), math.sin(theta)
+        if theta != self._rays_heading:  # the rays turn with the robot; straight, they do not
+            self._rays_heading, self._rays_turned = theta, self._turn_rays(theta)
         z, length = self._ir_z, self._ir_length
         starts, ends = [], []
-        for u, v, cos_h, sin_h in self._ir_rays:
-            sx, sy = x + c * u - s * v, y + s * u + c * v
+        for cu, sv, su, cv, ex, ey in self._rays_turned:
+            sx, sy = x + cu - sv, y + su + cv
             starts.append((sx, sy, z))
-            ends.append(
-                (sx + length * (c * cos_h - s * sin_h), sy + length * (s * cos_h + c * sin_h), z)
-            )
+            ends.append((sx + ex, sy + ey, z))
         hits = self._ray_batch(starts, ends, numThreads=1, collisionFilterMask=OBSTACLE)
         fraction = [hit[2] if hit[0] >= 0 else 1.0 for hit in hits]
         beam = self._ir_rays_per_sensor
@@ -368,6 +369,22 @@ class KheperaEnvironment:
                 reading = value + noise(distance_mm) * value * draw
             readings.append(0.0 if reading < 0.0 else top if reading > top else reading)
         self.ir = np.array(readings)
+
+    def _turn_rays(self, theta: float) -> list[tuple[float, ...]]:
+        """The IR rays turned by the heading theta: for each, the terms its start and end
+        are made of (start x + c u - s v, y + s u + c v; end the start plus the direction)."""
+        c, s, length = math.cos(theta), math.sin(theta), self._ir_length
+        return [
+            (
+                c * u,
+                s * v,
+                s * u,
+                c * v,
+                length * (c * cos_h - s * sin_h),
+                length * (s * cos_h + c * sin_h),
+            )
+            for u, v, cos_h, sin_h in self._ir_rays
+        ]
 
     def set_motors(self, left: float, right: float) -> None:
         """Wheel commands, integers in the robot's range; others are rounded and clamped."""
@@ -395,8 +412,9 @@ class KheperaEnvironment:
         speed, turn = (v_left + v_right) / 2, (v_right - v_left) / self._wheel_base
         x0, y0, theta0 = self._pose
         for k in range(self.substeps):
-            mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
-            velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
+            if turn or not k:  # going straight, every substep has the same velocity
+                mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
+                velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
             self._motors(body, JOINTS, VELOCITY, targetVelocities=velocity, forces=self._forces)
             self._step()
         (x, *_), (y, *_), (theta, *_) = self._joint_states(body, JOINTS)
