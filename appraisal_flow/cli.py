@@ -264,7 +264,7 @@ DEFAULT_STEPS = 1000
 
 
 def cmd_world_show(args) -> int:
-    from appraisal_flow.reports.maps import save_world_map
+    from appraisal_flow.sim.maps import save_world_map
     from appraisal_flow.sim.world import load_world
 
     world = load_world(args.world)

@@ -2,8 +2,10 @@
 
 Backend: control steps/s with IR only, with IR and the camera's bottom row, with IR and
 the full 160x120 frame. Graphs (braitenberg, exp1): steps/s and the framework's share of
-a step (time in the graph / total). Last, the peak RSS of a 100k-step ``exp1`` run in its
-own process. Each figure is the median of the repeats, all measured in this one run.
+a step (time in the graph / total), then where a step's time goes: PyBullet's calls, the
+backend's Python glue around them, the supervisor's recording and the graph's plan. Last,
+the peak RSS of a 100k-step ``exp1`` run in its own process. Each figure is the median of
+the repeats, all measured in this one run.
 
     python benchmarks/bench_sim.py [--world city] [--steps 2000] [--repeats 5]
 """
@@ -72,6 +74,106 @@ def graph_figures(name: str, steps: int) -> tuple[float, float]:
     return steps / elapsed, graph_time / (env_time + graph_time)
 
 
+PYBULLET_CALLS = ("_ray_batch", "_step", "_motors", "_joint_states", "_contacts")
+SPLIT = ("pybullet", "glue", "recording", "plan", "blocks", "timers")
+
+
+class Timer:
+    """Adds up the seconds spent inside the functions it wraps, and counts their calls."""
+
+    def __init__(self):
+        self.seconds, self.calls = 0.0, 0
+
+    def wrap(self, function):
+        clock = time.perf_counter
+
+        def timed(*args, **kwargs):
+            start = clock()
+            result = function(*args, **kwargs)
+            self.seconds += clock() - start
+            self.calls += 1
+            return result
+
+        return timed
+
+
+def timer_cost(calls: int = 200_000) -> tuple[float, float]:
+    """Seconds one timed call adds (outside its window, inside it), measured on a no-op, so
+    that the split can charge them to the timers instead of the caller and the callee."""
+
+    def noop(*args, **kwargs):
+        return None
+
+    timer = Timer()
+    timed = timer.wrap(noop)
+    clock = time.perf_counter
+    start = clock()
+    for _ in range(calls):
+        noop(1, x=2)
+    bare = clock() - start
+    start = clock()
+    for _ in range(calls):
+        timed(1, x=2)
+    wrapped = clock() - start
+    inside = timer.seconds / calls
+    return (wrapped - bare) / calls - inside, inside
+
+
+def step_split(name: str, steps: int, cost: tuple[float, float]) -> dict[str, float]:
+    """Shares of a step of a bundled graph, from timers wrapped (here, in the benchmark
+    only) around the environment's bound PyBullet functions, the supervisor's ``update``,
+    the backend's ``set_motors`` and each block class's ``step``.
+
+    pybullet: PyBullet's calls; glue: the backend's Python around them (``sense`` and
+    ``act`` less PyBullet and recording, plus ``set_motors``); recording: the supervisor's
+    ``update``; plan: the graph's time less its blocks' steps (the compiled plan itself);
+    blocks: the blocks' steps less ``set_motors``; timers: what the timers cost (``cost``
+    per call, from ``timer_cost``) and the loop around the runner.
+    """
+    spec = load_graph(graph_path(name))
+    graph = validate(spec)
+    env = make_environment(spec.world, spec.dt)
+    pybullet, recording, motors, blocks = Timer(), Timer(), Timer(), Timer()
+    for attr in PYBULLET_CALLS:
+        setattr(env, attr, pybullet.wrap(getattr(env, attr)))
+    env.supervisor.update = recording.wrap(env.supervisor.update)
+    env.set_motors = motors.wrap(env.set_motors)
+    classes = {info.cls for info in graph.blocks.values()}
+    steps_of = {cls: vars(cls)["step"] for cls in classes}
+    for cls, step in steps_of.items():
+        cls.step = blocks.wrap(step)
+    try:
+        runner = Runner(graph, env, record=[], timed=True)
+        runner.reset(0)
+        for timer in (pybullet, recording, motors, blocks):
+            timer.seconds, timer.calls = 0.0, 0
+        start = time.perf_counter()
+        runner.run(steps, chunk=steps)
+        total = time.perf_counter() - start
+    finally:
+        for cls, step in steps_of.items():
+            cls.step = step
+        env.close()
+    outside, inside = cost
+    env_time, graph_time = runner.timing
+
+    def own(timer: Timer) -> float:  # time in the wrapped calls, less the timers' share
+        return timer.seconds - timer.calls * inside
+
+    def called(timer: Timer) -> float:  # what the wrapped calls cost their caller in all
+        return timer.seconds + timer.calls * outside
+
+    parts = {
+        "pybullet": own(pybullet),
+        "recording": own(recording),
+        "glue": env_time - called(pybullet) - called(recording) + own(motors),
+        "plan": graph_time - called(blocks),
+        "blocks": own(blocks) - called(motors),
+    }
+    parts["timers"] = total - sum(parts.values())
+    return {part: parts[part] / total for part in SPLIT} | {"us_per_step": total / steps * 1e6}
+
+
 def peak_rss_mb(name: str, steps: int) -> float:
     """Peak resident memory of ``appraisal-flow run NAME --steps N`` in a fresh process."""
     with tempfile.TemporaryDirectory() as out:
@@ -118,6 +220,17 @@ def main() -> None:
         print(
             f"graph {name:12s} {rate:9.0f} steps/s  framework share {share:5.1%}  "
             f"({graph_steps} steps per repeat, its own world)"
+        )
+    print("split of a step (timers on PyBullet's calls, the supervisor, the blocks):")
+    cost = timer_cost()
+    for name in ("braitenberg", "exp1"):
+        splits = [step_split(name, graph_steps, cost) for _ in range(args.repeats)]
+        median = {part: statistics.median(s[part] for s in splits) for part in splits[0]}
+        overhead = median["glue"] + median["recording"] + median["plan"]
+        shares = "  ".join(f"{part} {median[part]:5.1%}" for part in SPLIT)
+        print(
+            f"  {name:12s} {shares}  -> glue+recording+plan {overhead:5.1%}  "
+            f"({median['us_per_step']:.0f} us a timed step)"
         )
     print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")
 

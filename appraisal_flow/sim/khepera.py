@@ -12,18 +12,24 @@ body back out (``substeps: 3`` in the robot file brings that under 1 mm).
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import math
 import os
 import sys
+import tempfile
 import warnings
+from bisect import bisect_right
 from contextlib import contextmanager
+from copy import deepcopy
+from typing import Any
 
 import numpy as np
 
 from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.ports import PortType
 from appraisal_flow.sim.raycast import Solids
 from appraisal_flow.sim.robot import RobotSpec, load_robot
-from appraisal_flow.sim.supervisor import Supervisor
+from appraisal_flow.sim.supervisor import DEFAULT_METRICS, Supervisor
 from appraisal_flow.sim.world import Element, World
 
 
@@ -59,7 +65,15 @@ ROBOT = 2
 RAY_BACKOFF = 0.002  # m: rays start this far behind each sensor, inside the hull, so a
 # sensor pressed against a face still sees it (a ray starting inside a solid misses it)
 JOINTS = [0, 1, 2]  # the planar chain: x slide, y slide, z turn
+VELOCITY = p.VELOCITY_CONTROL
 ROBOT_COLOR = (0.15, 0.15, 0.15, 1.0)
+
+
+_KIND_NAMES = {"u": "uint8", "f": "float", "iu": "int", "b": "bool"}
+
+
+def _digest(blob: np.ndarray) -> np.ndarray:
+    return np.frombuffer(hashlib.sha256(blob.tobytes()).digest(), np.uint8).copy()
 
 
 def _rgba(color: tuple[float, float, float]) -> list[float]:
@@ -69,6 +83,26 @@ def _rgba(color: tuple[float, float, float]) -> list[float]:
 def _yaw_quaternion(degrees: float) -> list[float]:
     half = math.radians(degrees) / 2
     return [0.0, 0.0, math.sin(half), math.cos(half)]
+
+
+def interpolator(xs: list[float], ys: list[float]):
+    """A piecewise-linear lookup on plain floats, flat beyond the first and last rows, by
+    the same expressions as ``np.interp`` (so readings are bit for bit what numpy gave)."""
+    xs, ys = [float(x) for x in xs], [float(y) for y in ys]
+    slopes = [(ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j]) for j in range(len(xs) - 1)]
+    first, last = xs[0], xs[-1]
+
+    def lookup(x: float) -> float:
+        if x >= last:
+            return ys[-1]
+        if x < first:
+            return ys[0]
+        j = bisect_right(xs, x) - 1
+        if x == xs[j]:
+            return ys[j]
+        return slopes[j] * (x - xs[j]) + ys[j]
+
+    return lookup
 
 
 class KheperaEnvironment:
@@ -90,6 +124,7 @@ class KheperaEnvironment:
         self.dt = dt
         finest = self.spec.control.period_s / self.spec.control.substeps
         self.substeps = max(1, math.ceil(dt / finest - 1e-9))
+        self._constants()
         with _quiet_c_output():
             self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         self.client.setGravity(0, 0, 0)
@@ -107,11 +142,22 @@ class KheperaEnvironment:
             extent = max(world.size)
             self.client.resetDebugVisualizerCamera(extent, 0, -60, [0, 0, 0])
         self._prepare_sensors()
-        self.supervisor = Supervisor(world.forbidden_zones)
+        self.supervisor = Supervisor(world.forbidden_zones, self.solids)
         self._body: int | None = None
         self.reset(np.random.default_rng(0))
 
     # -- building --------------------------------------------------------------------------
+
+    def _constants(self) -> None:
+        """The robot file's numbers that act() and set_motors() use every step, in SI units."""
+        spec = self.spec
+        self._speed_per_unit, self._wheel_base = spec.speed_per_unit, spec.wheel_base
+        self._half_base = spec.wheel_base / 2
+        self._substep = self.dt / self.substeps
+        force = spec.physics.motor_force_n
+        self._forces = [force, force, force * spec.radius]
+        self._contact_tolerance = spec.physics.contact_tolerance_mm / 1000
+        self._command_range = (spec.motors.command_min, spec.motors.command_max)
 
     def _add_body(self, collision: int, visual: int, position, orientation) -> int:
         body = self.client.createMultiBody(
@@ -128,7 +174,7 @@ class KheperaEnvironment:
         position = [center[0], center[1], z + height / 2]
         return self._add_body(collision, visual, position, _yaw_quaternion(yaw_deg))
 
-    def _add_element(self, element: Element, layer: int) -> None:
+    def _add_element(self, element: Element, layer: int) -> int:
         if element.kind == "cylinder":
             shape = {"radius": element.radius}
             collision = self.client.createCollisionShape(
@@ -138,28 +184,31 @@ class KheperaEnvironment:
                 p.GEOM_CYLINDER, length=element.top, rgbaColor=_rgba(element.color), **shape
             )
             position = [element.center[0], element.center[1], element.top / 2]
-            self._add_body(collision, visual, position, [0, 0, 0, 1])
-        elif element.solid:
-            self._add_box(
+            return self._add_body(collision, visual, position, [0, 0, 0, 1])
+        if element.solid:
+            return self._add_box(
                 element.center, element.size, element.top, 0.0, element.yaw_deg, element.color
             )
-        else:  # floor paint, stacked in file order so later zones lie on top
-            self._add_box(
-                element.center,
-                element.size,
-                1e-4,
-                1e-4 * layer,
-                element.yaw_deg,
-                element.color,
-                solid=False,
-            )
+        return self._add_box(  # floor paint, stacked in file order so later zones lie on top
+            element.center,
+            element.size,
+            1e-4,
+            1e-4 * layer,
+            element.yaw_deg,
+            element.color,
+            solid=False,
+        )
 
     def _build_world(self) -> None:
         world = self.world
         self._add_box((0, 0), world.size, 1e-3, -1e-3, 0, world.floor_color, solid=False)
+        self._element_of: dict[int, int] = {}  # body id -> index among the solids
         for layer, element in enumerate(world.border_walls() + world.elements):
-            self._add_element(element, layer)
-        self._solids = Solids(world.border_walls() + world.solids)
+            body = self._add_element(element, layer)
+            if element.solid:
+                self._element_of[body] = len(self._element_of)
+        self.solids = world.border_walls() + world.solids  # what contact_element numbers
+        self._solids = Solids(self.solids)
         self._floor_rgb = np.round(np.asarray(world.floor_color) * 255).astype(np.uint8)
         self._zone_rgb = [
             (zone, np.round(np.asarray(zone.color) * 255).astype(np.uint8))
@@ -232,14 +281,22 @@ class KheperaEnvironment:
                 np.sin(heading).tolist(),
             )
         )
-        self._ir_shape = (len(poses), rays)
+        self._ir_rays_per_sensor = rays
+        self._rays_heading, self._rays_turned = math.nan, []  # see _turn_rays
         self._ir_heading = poses[:, 2].tolist()
-        table, noise = spec.ir.response, spec.ir.noise
-        self._ir_response = ([q.distance_mm for q in table], [q.value for q in table])
-        self._ir_noise = ([q.distance_mm for q in noise], [q.relative_sd for q in noise])
+        response, noise = spec.ir.response, spec.ir.noise
+        self._ir_response = interpolator(
+            [q.distance_mm for q in response], [q.value for q in response]
+        )
+        self._ir_noise = interpolator(
+            [q.distance_mm for q in noise], [q.relative_sd for q in noise]
+        )
         self._ir_length = spec.ir.range_mm / 1000 + RAY_BACKOFF
+        far_mm = max(1.0 * self._ir_length - RAY_BACKOFF, 0.0) * 1000
+        far_value = self._ir_response(far_mm)
+        self._ir_far = (far_value, self._ir_noise(far_mm) * far_value)
         self._ir_z = spec.ir.height_mm / 1000
-        self._ir_max = max(point.value for point in spec.ir.response)
+        self._ir_max = spec.ir_max
         cam = spec.camera
         self._cam_pos = np.array([cam.x_mm, cam.y_mm, cam.height_mm]) / 1000
         # Bottom-row pixel rays in the robot frame, through pixel centres.
@@ -267,41 +324,74 @@ class KheperaEnvironment:
             where = Location(self.world.name)
             raise UserError(Problem(where, f"start ({x}, {y}) puts the robot inside a solid"))
         self._add_robot(x, y, theta)
-        self.pose = (x, y, theta)
+        self._pose = (x, y, theta)
         self.supervisor.reset(x, y)
         self.left = self.right = 0
         self.clamped_commands = 0
         self._warned = False
         self.steps = 0
         self.ir = np.zeros(len(self._ir_heading))
-        self.motion = np.zeros(3)
+        self._draws = np.zeros(len(self._ir_heading))  # the IR noise drawn each step
+        self._motion = (0.0, 0.0, 0.0)
         self._row_cache: tuple[int, np.ndarray] | None = None
 
     def sense(self) -> None:
-        """Read the IR sensors (one batched ray test for all) at the current pose."""
-        x, y, theta = self.pose
-        c, s = math.cos(theta), math.sin(theta)
+        """Read the IR sensors (one batched ray test for all) at the current pose.
+
+        In plain floats: on 8 readings numpy's per-call overhead costs more than the
+        arithmetic, and ``interpolator`` computes what ``np.interp`` did, so the readings
+        are the ones numpy gave.
+        """
+        x, y, theta = self._pose
+        if theta != self._rays_heading:  # the rays turn with the robot; straight, they do not
+            self._rays_heading, self._rays_turned = theta, self._turn_rays(theta)
         z, length = self._ir_z, self._ir_length
         starts, ends = [], []
-        for u, v, cos_h, sin_h in self._ir_rays:
-            sx, sy = x + c * u - s * v, y + s * u + c * v
+        for cu, sv, su, cv, ex, ey in self._rays_turned:
+            sx, sy = x + cu - sv, y + su + cv
             starts.append((sx, sy, z))
-            ends.append(
-                (sx + length * (c * cos_h - s * sin_h), sy + length * (s * cos_h + c * sin_h), z)
-            )
+            ends.append((sx + ex, sy + ey, z))
         hits = self._ray_batch(starts, ends, numThreads=1, collisionFilterMask=OBSTACLE)
-        fraction = np.array([hit[2] if hit[0] >= 0 else 1.0 for hit in hits])
-        if self._ir_shape[1] > 1:
-            fraction = fraction.reshape(self._ir_shape).min(axis=1)  # the beam's nearest
-        distance_mm = np.maximum(fraction * length - RAY_BACKOFF, 0.0) * 1000
-        value = np.interp(distance_mm, *self._ir_response)
-        noise_sd = np.interp(distance_mm, *self._ir_noise) * value
-        reading = value + noise_sd * self.rng.standard_normal(len(value))
-        self.ir = np.minimum(np.maximum(reading, 0.0, out=reading), self._ir_max, out=reading)
+        fraction = [hit[2] if hit[0] >= 0 else 1.0 for hit in hits]
+        beam = self._ir_rays_per_sensor
+        if beam > 1:  # each sensor reads the nearest of its beam's rays
+            fraction = [min(fraction[k : k + beam]) for k in range(0, len(fraction), beam)]
+        response, noise, top = self._ir_response, self._ir_noise, self._ir_max
+        far_value, far_sd = self._ir_far  # what a ray that meets nothing reads
+        readings = []
+        draws = self.rng.standard_normal(out=self._draws).tolist()  # n values, as before
+        for f, draw in zip(fraction, draws):
+            if f == 1.0:
+                reading = far_value + far_sd * draw
+            else:
+                distance_mm = max(f * length - RAY_BACKOFF, 0.0) * 1000
+                value = response(distance_mm)
+                reading = value + noise(distance_mm) * value * draw
+            readings.append(0.0 if reading < 0.0 else top if reading > top else reading)
+        self.ir = np.array(readings)
+
+    def _turn_rays(self, theta: float) -> list[tuple[float, ...]]:
+        """The IR rays turned by the heading theta: for each, the terms its start and end
+        are made of (start x + c u - s v, y + s u + c v; end the start plus the direction)."""
+        c, s, length = math.cos(theta), math.sin(theta), self._ir_length
+        return [
+            (
+                c * u,
+                s * v,
+                s * u,
+                c * v,
+                length * (c * cos_h - s * sin_h),
+                length * (s * cos_h + c * sin_h),
+            )
+            for u, v, cos_h, sin_h in self._ir_rays
+        ]
 
     def set_motors(self, left: float, right: float) -> None:
         """Wheel commands, integers in the robot's range; others are rounded and clamped."""
-        low, high = self.spec.motors.command_min, self.spec.motors.command_max
+        low, high = self._command_range
+        if low <= left <= high and low <= right <= high:  # the usual case, and not NaN
+            self.left, self.right = int(round(left)), int(round(right))
+            return
         commands = []
         for value in (left, right):
             if not math.isfinite(value):
@@ -317,37 +407,207 @@ class KheperaEnvironment:
 
     def act(self) -> None:
         """Drive one control period at the commanded wheel speeds, then let the supervisor look."""
-        body, spec = self._body, self.spec
-        v_left, v_right = self.left * spec.speed_per_unit, self.right * spec.speed_per_unit
-        speed, turn = (v_left + v_right) / 2, (v_right - v_left) / spec.wheel_base
-        force = spec.physics.motor_force_n
-        forces = [force, force, force * spec.radius]
-        h = self.dt / self.substeps
-        x0, y0, theta0 = self.pose
+        body, unit, h = self._body, self._speed_per_unit, self._substep
+        v_left, v_right = self.left * unit, self.right * unit
+        speed, turn = (v_left + v_right) / 2, (v_right - v_left) / self._wheel_base
+        x0, y0, theta0 = self._pose
         for k in range(self.substeps):
-            mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
-            velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
-            self._motors(body, JOINTS, p.VELOCITY_CONTROL, targetVelocities=velocity, forces=forces)
+            if turn or not k:  # going straight, every substep has the same velocity
+                mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
+                velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
+            self._motors(body, JOINTS, VELOCITY, targetVelocities=velocity, forces=self._forces)
             self._step()
-        x, y, theta = (state[0] for state in self._joint_states(body, JOINTS))
+        (x, *_), (y, *_), (theta, *_) = self._joint_states(body, JOINTS)
         if not math.isfinite(x + y + theta):
             raise RuntimeError(f"physics diverged at step {self.steps}: pose {(x, y, theta)}")
-        self.pose = (x, y, theta)
+        self._pose = (x, y, theta)
         dx, dy = x - x0, y - y0
         cos0, sin0 = math.cos(theta0), math.sin(theta0)
         forward, lateral, rotation = cos0 * dx + sin0 * dy, -sin0 * dx + cos0 * dy, theta - theta0
-        self.motion = np.array([forward * 1000, lateral * 1000, rotation])
-        tolerance = spec.physics.contact_tolerance_mm / 1000
-        contact = any(point[8] < tolerance for point in self._contacts(bodyA=body))
-        half_base = spec.wheel_base / 2
+        self._motion = (forward * 1000, lateral * 1000, rotation)
+        nearest, element = self._contact_tolerance, -1  # the touched solid, nearest first
+        for point in self._contacts(bodyA=body):
+            if point[8] < nearest:  # contactDistance, m
+                nearest, element = point[8], self._element_of[point[2]]  # bodyUniqueIdB
+        half_base = self._half_base
         commanded = max(abs(v_left), abs(v_right)) * self.dt
         moved = max(abs(forward - rotation * half_base), abs(forward + rotation * half_base))
         wrapped = math.atan2(math.sin(theta), math.cos(theta))
-        self.supervisor.update((x, y, wrapped), math.hypot(dx, dy), contact, commanded, moved)
+        self.supervisor.update((x, y, wrapped), math.hypot(dx, dy), element, commanded, moved)
         self.steps += 1
 
+    def sensors(self) -> dict[str, PortType]:
+        """Each sensor with its type: ``ir`` (entries named after the robot file's sensors),
+        ``camera_row``, ``motion``, ``danger``."""
+        return self.spec.sensor_types()
+
+    def motors(self) -> dict[str, PortType]:
+        """Each wheel's command (``left``, ``right``) in the robot file's range."""
+        return self.spec.motor_types()
+
+    def pose(self) -> tuple[float, float, float]:
+        """The robot's pose now: x m, y m, heading rad (as PyBullet's joints hold it, not
+        wrapped; the records' ``theta`` is wrapped to (-pi, pi])."""
+        return self._pose
+
+    def records(self) -> dict[str, PortType]:
+        """The supervisor's per-step columns with their types: pose, contacts by element and
+        by kind, stuck, zones, danger, distance, spinning (int columns name their values)."""
+        return dict(self.supervisor.columns)
+
+    def take_records(self) -> dict[str, np.ndarray]:
+        """The records of the steps since the last call (or the reset), then forget them."""
+        return self.supervisor.take()
+
     def ground_truth(self) -> dict[str, np.ndarray]:
+        """The records since the reset or the last ``take_records``, kept."""
         return self.supervisor.ground_truth()
+
+    def default_metrics(self) -> dict[str, dict[str, Any]]:
+        """Metric columns every run on this backend gets: contacts (in all and by element
+        kind), stuck, danger and spinning steps, distance travelled."""
+        return deepcopy(DEFAULT_METRICS)
+
+    # -- checkpoints ---------------------------------------------------------------------
+
+    def state(self) -> dict[str, np.ndarray]:
+        """Everything that changes while running, as named arrays: PyBullet's whole state
+        (``bullet``: its ``.bullet`` file as bytes, with their sha256), the pose, motor
+        commands, motion and IR reading the backend holds, its counters and the
+        supervisor's. Not the records (take them first) nor the rng (the runner's)."""
+        with tempfile.TemporaryDirectory() as folder:
+            path = os.path.join(folder, "state.bullet")
+            self.client.saveBullet(path)
+            with open(path, "rb") as file:
+                blob = np.frombuffer(file.read(), np.uint8).copy()
+        return {
+            "bullet": blob,
+            "bullet_sha256": _digest(blob),
+            "pose": np.array(self._pose),
+            "motors": np.array([self.left, self.right]),
+            "motion": np.array(self._motion),
+            "ir": self.ir.copy(),
+            "steps": np.array(self.steps),
+            "clamped_commands": np.array(self.clamped_commands),
+            "warned": np.array(self._warned),
+        } | {f"supervisor.{key}": value for key, value in self.supervisor.state().items()}
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from what ``state()`` gave, in an environment built from the same files
+        and reset. A state that does not fit (a missing or unknown key, a wrong shape or
+        type, a corrupt or foreign PyBullet blob) is a ``ValueError`` naming what is wrong,
+        and leaves the environment as it was."""
+        expected = self._state_layout()
+        missing = [key for key in expected if key not in state]
+        if missing:
+            raise ValueError(f"environment state does not fit: missing {', '.join(missing)}")
+        unknown = [key for key in state if key not in expected]
+        if unknown:
+            raise ValueError(f"environment state does not fit: unknown {', '.join(unknown)}")
+        values = {key: np.asarray(value) for key, value in state.items()}
+        for key, (kinds, shape) in expected.items():
+            value = values[key]
+            fits = value.shape == shape if shape is not None else value.ndim == 1 and value.size
+            if value.dtype.kind not in kinds or not fits:
+                want = "[bytes]" if shape is None else list(shape)
+                raise ValueError(
+                    f"environment state {key!r}: {value.dtype}{list(value.shape)}, expected "
+                    f"{_KIND_NAMES[kinds]}{want}"
+                )
+        blob = values["bullet"]
+        if blob.dtype != np.uint8:
+            raise ValueError(f"environment state 'bullet': {blob.dtype}, not a uint8 blob")
+        if not np.array_equal(_digest(blob), values["bullet_sha256"]):
+            raise ValueError("environment state 'bullet' is corrupt: its sha256 does not match")
+        low, high = self._command_range
+        if not all(low <= command <= high for command in values["motors"].tolist()):
+            raise ValueError(
+                f"environment state 'motors' {values['motors'].tolist()}: not in "
+                f"the robot's command range {low}..{high}"
+            )
+        supervisor = {
+            key.removeprefix("supervisor."): value
+            for key, value in values.items()
+            if key.startswith("supervisor.")
+        }
+        self.supervisor.check_state(supervisor)
+        pose = tuple(float(v) for v in values["pose"])
+        self._restore_bullet(blob, pose)
+        self._pose = pose
+        self.left, self.right = (int(v) for v in values["motors"])
+        self._motion = tuple(float(v) for v in values["motion"])
+        self.ir = values["ir"].astype(np.float64)
+        self.steps = int(values["steps"])
+        self.clamped_commands = int(values["clamped_commands"])
+        self._warned = bool(values["warned"])
+        self.supervisor.load_state(supervisor)
+        self._row_cache = None
+
+    def _state_layout(self) -> dict[str, tuple[str, tuple[int, ...] | None]]:
+        """Each state key with its dtype kinds and shape (None: bytes, any length)."""
+        n = len(self.ir)
+        layout = {
+            "bullet": ("u", None),
+            "bullet_sha256": ("u", (32,)),
+            "pose": ("f", (3,)),
+            "motors": ("iu", (2,)),
+            "motion": ("f", (3,)),
+            "ir": ("f", (n,)),
+            "steps": ("iu", ()),
+            "clamped_commands": ("iu", ()),
+            "warned": ("b", ()),
+        }
+        layout |= {f"supervisor.{k}": v for k, v in self.supervisor.state_layout().items()}
+        return layout
+
+    def _restore_bullet(self, blob: np.ndarray, pose: tuple[float, float, float]) -> None:
+        """Put PyBullet's state back from a ``.bullet`` blob, or leave it as it was and say
+        why: PyBullet refuses it, or the robot it puts back is not at ``pose``."""
+        undo = self.client.saveState()
+        try:
+            with tempfile.TemporaryDirectory() as folder:
+                path = os.path.join(folder, "state.bullet")
+                with open(path, "wb") as file:
+                    file.write(blob.tobytes())
+                with _quiet_c_output():
+                    self.client.restoreState(fileName=path)
+            restored = tuple(s[0] for s in self._joint_states(self._body, JOINTS))
+            if restored != pose:
+                raise ValueError(
+                    f"its robot stands at {restored}, the state's pose is {pose}: the blob "
+                    "belongs to another state"
+                )
+        except (p.error, ValueError) as exc:
+            self.client.restoreState(stateId=undo)
+            reason = "PyBullet cannot restore it" if isinstance(exc, p.error) else str(exc)
+            raise ValueError(
+                f"environment state 'bullet' does not fit this world: {reason}"
+            ) from None
+        finally:
+            self.client.removeState(undo)
+
+    def identity(self) -> dict[str, str]:
+        """Content hashes of the world and robot descriptions this environment was built
+        from: a checkpoint made from other files does not fit."""
+        return {
+            "world": hashlib.sha256(self.world.model_dump_json().encode()).hexdigest()[:16],
+            "robot": hashlib.sha256(self.spec.model_dump_json().encode()).hexdigest()[:16],
+        }
+
+    # -- pictures ----------------------------------------------------------------------
+
+    def draw_map(self, ax: Any) -> None:
+        """The world from above on a matplotlib axes, with a legend per element kind."""
+        from appraisal_flow.sim.maps import draw_world
+
+        draw_world(self.world, ax)
+
+    def save_trajectory(self, records: dict[str, np.ndarray], path: str | os.PathLike) -> None:
+        """The robot's path over this world's map as a PNG, from the records of a run
+        (``x``, ``y``, ``contact_onset``, ``zone_entry``)."""
+        from appraisal_flow.sim.maps import save_trajectory
+
+        save_trajectory(self.world, records, path)
 
     def close(self) -> None:
         if self.client is not None:
@@ -355,6 +615,12 @@ class KheperaEnvironment:
             self.client = None
 
     # -- more sensors ------------------------------------------------------------------------
+
+    @property
+    def motion(self) -> np.ndarray:
+        """What the robot moved over the last step: forward mm, lateral mm, rotation rad
+        (an array made when asked: most graphs never read it)."""
+        return np.array(self._motion)
 
     @property
     def danger(self) -> bool:
@@ -370,7 +636,7 @@ class KheperaEnvironment:
         """
         if self._row_cache is not None and self._row_cache[0] == self.steps:
             return self._row_cache[1]
-        x, y, theta = self.pose
+        x, y, theta = self._pose
         c, s = math.cos(theta), math.sin(theta)
         rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         eye = np.array([x, y, 0.0]) + rot @ self._cam_pos
@@ -402,7 +668,7 @@ class KheperaEnvironment:
         Lit by ambient light only, so each element shows its own colour, as in camera_row.
         """
         cam = self.spec.camera
-        x, y, theta = self.pose
+        x, y, theta = self._pose
         c, s = math.cos(theta), math.sin(theta)
         eye = [
             x + c * self._cam_pos[0] - s * self._cam_pos[1],

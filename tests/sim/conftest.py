@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 
@@ -48,3 +50,38 @@ def drive(env: KheperaEnvironment, left: int, right: int, steps: int) -> None:
         env.sense()
         env.set_motors(left, right)
         env.act()
+
+
+@dataclass
+class Wanderer:
+    """A deterministic controller that bumps into things: full speed ahead until it has not
+    moved for a few steps (pushing on what it hit), then back off and turn (the turn's
+    length and side follow the step count), then ahead again. Its own state is these four
+    fields; it reads the IR only to return it."""
+
+    phase: str = "forward"
+    left: int = 0  # steps left in this phase
+    step: int = 0
+    pushing: int = 0  # steps in a row it moved (almost) nothing going forward
+
+    def drive(self, env: KheperaEnvironment, steps: int) -> np.ndarray:
+        """Drive ``steps`` steps; the IR readings of each step."""
+        readings = []
+        for _ in range(steps):
+            env.sense()
+            readings.append(env.ir)
+            self.pushing = self.pushing + 1 if env.motion[0] < 1.0 else 0
+            if self.phase == "forward" and self.step > 2 and self.pushing > 8:
+                self.phase, self.left, self.pushing = "back", 12, 0
+            elif self.phase != "forward":
+                self.left -= 1
+                if self.left <= 0:
+                    turn = ("turn", 8 + self.step % 23)
+                    self.phase, self.left = turn if self.phase == "back" else ("forward", 0)
+            if self.phase == "turn":
+                env.set_motors(*((15, -15) if (self.step // 97) % 2 else (-15, 15)))
+            else:
+                env.set_motors(*((20, 19) if self.phase == "forward" else (-15, -15)))
+            env.act()
+            self.step += 1
+        return np.array(readings).reshape(steps, -1)
