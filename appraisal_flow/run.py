@@ -77,7 +77,8 @@ def run_graph(spec: GraphSpec, graph: Graph, settings: RunSettings) -> RunResult
 
 def resume_run(directory: Path, settings: RunSettings) -> RunResult:
     """Continue the run in ``directory`` from its checkpoint to ``settings.steps`` steps in
-    all (0: the steps it was asked for), appending to its trace, metrics and plots."""
+    all (0: the steps it was asked for), appending to its trace, metrics and plots. A run
+    killed while writing its last files (its checkpoint already at the end) is finished."""
     info = _resumable(directory)
     spec, graph = graph_of_run(directory, info)
     target = settings.steps or info["steps"]
@@ -97,7 +98,8 @@ def resume_run(directory: Path, settings: RunSettings) -> RunResult:
     arrays, meta = rundir.read_arrays(checkpoint)
     step = meta.get("step")
     where = Location(str(directory))
-    if isinstance(step, int) and target <= step:
+    finished = info.get("status") == "completed"
+    if isinstance(step, int) and (target < step or (target == step and finished)):
         raise UserError(
             Problem(
                 where,

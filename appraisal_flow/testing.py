@@ -212,7 +212,12 @@ def inputs_strategy(block: Block) -> st.SearchStrategy[tuple[Any, ...]]:
 
 
 class InputsMismatch(ValueError):
-    """The block's params do not fit its input types (``Block.check_inputs`` says why)."""
+    """The block's params do not fit its input types (``Block.check_inputs`` says why);
+    ``path`` is the param at fault when the block names one."""
+
+    def __init__(self, message: str, path: tuple = ()):
+        super().__init__(message)
+        self.path = path
 
 
 def build_block(
@@ -254,8 +259,11 @@ def build_block(
             inputs[port] = inputs[declared.like]
     block.inputs = inputs
     why = block.check_inputs(block.inputs)
+    path: tuple = ()
+    if isinstance(why, tuple):
+        path, why = tuple(why[0]), why[1]
     if why:
-        raise InputsMismatch(f"{_name(block)}: {why}")
+        raise InputsMismatch(f"{_name(block)}: {why}", path)
     block.outputs = block.resolve_outputs(block.inputs)
     block.state_types = block.resolve_state(block.inputs)
     open_outputs = [n for n, t in block.outputs.items() if not t.resolved]

@@ -22,7 +22,7 @@ from appraisal_flow.blocks.colour import ColourFeatures, default_classes
 from appraisal_flow.blocks.goals import GoalDecision, GoalFocus
 from appraisal_flow.blocks.stores import BodyRepresentation, InternalState
 from appraisal_flow.core.ports import Array, Vector
-from appraisal_flow.testing import build_block, check_block
+from appraisal_flow.testing import InputsMismatch, build_block, check_block
 
 FAST = {"steps": 12, "max_examples": 12}
 P = Vector(5, 0, 1)  # five processes: stimulus, significance
@@ -150,13 +150,13 @@ def test_movement_is_felt_only_while_the_wheels_are_commanded():
 
 def test_an_unknown_sensor_or_class_is_reported_at_its_entry():
     table = [{"name": "x", "source": "ir", "sensors": ["l16"]}]
-    block = build_block(EmotionalProcesses, {"processes": table}, PROCESS_INPUTS)
-    path, message = block.check_inputs(block.inputs)
-    assert path == ("processes", 0, "sensors") and "no IR sensor 'l16'" in message
+    with pytest.raises(InputsMismatch, match="no IR sensor 'l16'") as caught:
+        build_block(EmotionalProcesses, {"processes": table}, PROCESS_INPUTS)
+    assert caught.value.path == ("processes", 0, "sensors")
     table = [{"name": "c", "source": "colour", "classes": ["green"]}]
-    block = build_block(EmotionalProcesses, {"processes": table}, PROCESS_INPUTS)
-    path, message = block.check_inputs(block.inputs)
-    assert path == ("processes", 0, "classes") and "no colour class 'green'" in message
+    with pytest.raises(InputsMismatch, match="no colour class 'green'") as caught:
+        build_block(EmotionalProcesses, {"processes": table}, PROCESS_INPUTS)
+    assert caught.value.path == ("processes", 0, "classes")
 
 
 @pytest.mark.parametrize(

@@ -67,7 +67,7 @@ def test_a_shorter_run_resumed_to_more_steps_equals_one_long_run(graph, tmp_path
     assert info["resumed"][0]["from_step"] == 1234
 
 
-def start(graph: Path, out: Path, steps: int, every: int) -> subprocess.Popen:
+def start(graph: Path | str, out: Path, steps: int, every: int) -> subprocess.Popen:
     command = [sys.executable, "-m", "appraisal_flow", "run", str(graph), "--quiet"]
     command += ["--steps", str(steps), "--checkpoint-every", str(every), "--out", str(out)]
     command += ["--seed", "2"]
@@ -100,6 +100,25 @@ def test_a_run_killed_at_a_random_step_resumes_to_the_uninterrupted_result(graph
         assert (killed / "trace.parquet").is_file()  # a whole directory, as far as it ran
     else:
         assert info["status"] == "running"  # killed: the reader tells it by its dead pid
+    resumed = run("--resume", killed)
+    assert resumed.returncode == 0, resumed.stderr
+    same_run(whole, killed)
+
+
+def test_exp1_killed_at_a_random_step_resumes_to_the_uninterrupted_run(tmp_path):
+    """The first model on PyBullet: the robot's pose, contacts, the association matrix and
+    the reflex's turn all continue from the checkpoint as if nothing had happened."""
+    steps, every = 12_000, 2_500
+    whole, killed = tmp_path / "whole", tmp_path / "killed"
+    assert run("exp1", "--steps", steps, "--seed", 2, "--out", whole).returncode == 0
+    process = start("exp1", killed, steps, every)
+    wait_running(killed, process)
+    time.sleep(random.uniform(0.5, 2.0))
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=60)
+    done = rundir.read_json(killed / "run.json").get("steps_done", steps)
+    if done >= steps:
+        pytest.skip("the run ended before the signal came: nothing was interrupted")
     resumed = run("--resume", killed)
     assert resumed.returncode == 0, resumed.stderr
     same_run(whole, killed)

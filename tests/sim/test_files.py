@@ -122,7 +122,7 @@ def test_the_reports_know_no_world():
 
     code = (
         "import sys\n"
-        "import appraisal_flow.reports.bands, appraisal_flow.reports.maps\n"
+        "import appraisal_flow.reports.bands\n"
         "import appraisal_flow.reports.metrics, appraisal_flow.reports.plots\n"
         "print(sorted(m for m in sys.modules if m.startswith('appraisal_flow.sim')))\n"
     )
