@@ -155,38 +155,45 @@ class EmotionalProcesses(Block):
         sensors = list(inputs["ir"].fields or ())
         classes = list(inputs["density"].fields or ())
         expanded = self.expand(inputs)
-        top = inputs["ir"].high or 1.0
-        self.ir_mask = np.zeros((len(expanded), len(sensors)))
-        self.kind = np.array([_KINDS.index(p.source) for p, _ in expanded])
-        self.class_index = np.array([classes.index(c) if c else 0 for _, c in expanded])
+        self.scale = 1.0 / (inputs["ir"].high or 1.0)
+        # per process: what it reads (plain Python: a few dozen entries cost less this way)
+        self.sources = [
+            (_KINDS.index(p.source), [sensors.index(n) for n in p.sensors] or classes.index(c))
+            if p.source in ("ir", "colour")
+            else (_KINDS.index(p.source), None)
+            for p, c in expanded
+        ]
         self.fixed_side = np.array([_side(p.side) for p, _ in expanded])
-        self.by_position = np.array([p.side == "position" for p, _ in expanded])
-        for k, (p, _) in enumerate(expanded):
-            for name in p.sensors:
-                self.ir_mask[k, sensors.index(name)] = 1.0 / top
+        self.by_position = [
+            (k, classes.index(c)) for k, (p, c) in enumerate(expanded) if p.side == "position"
+        ]
         self.tendencies = np.array([p.tendency for p, _ in expanded])
         self.thresholds = np.array([p.threshold for p, _ in expanded])
-        self.is_ir, self.is_colour = self.kind == 0, self.kind == 1
-        self.is_danger, self.is_movement = self.kind == 2, self.kind == 3
+        self.front = self.params.position_front
 
     def step(self, ir, density, position, danger, travel, commanded):
-        stimulus = np.zeros(len(self.kind))
-        if self.ir_mask.size:
-            stimulus[self.is_ir] = (self.ir_mask[self.is_ir] * ir).max(axis=1)
-        if density.size:
-            stimulus[self.is_colour] = density[self.class_index[self.is_colour]]
-        stimulus[self.is_danger] = float(danger)
+        readings, densities = ir.tolist(), density.tolist()
         wanted = abs(commanded[0]) + abs(commanded[1])
+        stuck = 0.0
         if wanted > 1e-9:
             moved = abs(travel[0]) + abs(travel[1])
-            stimulus[self.is_movement] = min(max(1.0 - moved / wanted, 0.0), 1.0)
+            stuck = min(max(1.0 - moved / wanted, 0.0), 1.0)
+        felt = 1.0 if danger else 0.0
+        stimulus = []
+        for kind, what in self.sources:
+            if kind == 0:
+                stimulus.append(min(max(readings[i] for i in what) * self.scale, 1.0))
+            elif kind == 1:
+                stimulus.append(densities[what])
+            else:
+                stimulus.append(felt if kind == 2 else stuck)
         side = self.fixed_side
-        if self.by_position.any():
-            seen = position[self.class_index]
-            front = self.params.position_front
-            dynamic = np.where(seen < -front, 1, np.where(seen > front, 2, 0))
-            side = np.where(self.by_position, dynamic, self.fixed_side)
-        return np.minimum(stimulus, 1.0), side, self.tendencies, self.thresholds
+        if self.by_position:
+            side = self.fixed_side.copy()
+            seen, front = position.tolist(), self.front
+            for k, c in self.by_position:
+                side[k] = 1 if seen[c] < -front else 2 if seen[c] > front else 0
+        return np.array(stimulus), side, self.tendencies, self.thresholds
 
 
 _KINDS = ("ir", "colour", "danger", "movement")
@@ -234,11 +241,17 @@ class Novelty(Block):
             "total": ResolvedState(PortType("float", shape)),
         }
 
+    def reset(self, rng):
+        t = self.inputs["stimulus"]
+        inside = t.low is not None and t.high is not None and t.high - t.low <= 1
+        self.clip = not inside  # a departure from [0, 1] values needs no clipping
+
     def step(self, stimulus, threshold):
         if self.filled:
             departure = stimulus - self.total / self.filled
             novelty = np.where(np.abs(departure) > threshold, departure, 0.0)
-            novelty = np.clip(novelty, -1.0, 1.0)
+            if self.clip:
+                novelty = np.clip(novelty, -1.0, 1.0)
         else:
             novelty = np.zeros(stimulus.shape)
         depth = self.params.depth
@@ -282,8 +295,10 @@ class Pleasantness(Block):
         self.dead_band = self.params.dead_band
 
     def step(self, novelty, tendency):
-        felt = novelty * tendency
-        return np.where(np.abs(felt) > self.dead_band, np.sign(felt), 0.0)
+        band = self.dead_band
+        return np.array(
+            [1.0 if f > band else -1.0 if f < -band else 0.0 for f in (novelty * tendency).tolist()]
+        )
 
 
 @block("goal_significance")
@@ -329,11 +344,14 @@ class GoalSignificance(Block):
         self.base, self.rate, self.relax = p.base, p.rate, p.relax
 
     def step(self, pleasantness, goal):
-        row = self.relevance[goal]
-        significance = np.abs(pleasantness) * row
-        associated = significance > 0
-        row += np.where(associated, self.rate * (1.0 - row), self.relax * (self.base - row))
-        return significance
+        row = self.relevance[goal].tolist()
+        significance = [abs(p) * w for p, w in zip(pleasantness.tolist(), row)]
+        rate, relax, base = self.rate, self.relax, self.base
+        self.relevance[goal] = [
+            w + rate * (1.0 - w) if s > 0 else w + relax * (base - w)
+            for s, w in zip(significance, row)
+        ]
+        return np.array(significance)
 
 
 @block("coping")
@@ -376,11 +394,23 @@ class Coping(Block):
             "was_pleasantness": ResolvedState(PortType("float", shape, -1, 1)),
         }
 
+    def reset(self, rng):
+        self.threshold = self.params.threshold
+
     def step(self, significance, pleasantness):
-        significant = significance > 0
-        active = significant & (pleasantness < 0)
-        changed = (significant != self.was_significant) | (pleasantness != self.was_pleasantness)
-        self.count = np.where(active, np.where(changed, 1, self.count + 1), 0)
-        self.was_significant = significant
-        self.was_pleasantness = np.asarray(pleasantness, dtype=np.float64).copy()
-        return np.where(active, np.where(self.count > self.params.threshold, -1.0, 1.0), 0.0)
+        sig, pleas = significance.tolist(), pleasantness.tolist()
+        counts, coping, was_sig = [], [], self.was_significant.tolist()
+        for s, p, count, ws, wp in zip(
+            sig, pleas, self.count.tolist(), was_sig, self.was_pleasantness.tolist()
+        ):
+            if s > 0 and p < 0:
+                count = 1 if (not ws or p != wp) else count + 1
+                coping.append(-1.0 if count > self.threshold else 1.0)
+            else:
+                count = 0
+                coping.append(0.0)
+            counts.append(count)
+        self.count = np.array(counts, dtype=np.int64)
+        self.was_significant = np.array([s > 0 for s in sig])
+        self.was_pleasantness = np.array(pleas, dtype=np.float64)
+        return np.array(coping)

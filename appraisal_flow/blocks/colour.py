@@ -131,21 +131,23 @@ class ColourFeatures(Block):
     position = Out(Vector("count", -1, 1, fields="names"))
 
     def reset(self, rng):
-        width = self.inputs["rgb"].shape[0]
-        self.across = (np.arange(width) + 0.5) / width * 2 - 1
-        self.width = width
+        self.width = self.inputs["rgb"].shape[0]
         self.class_of: dict[int, int] = {}  # packed 0xRRGGBB -> class index (-1: none)
 
     def step(self, rgb):
+        # a row of a flat-shaded world is a few runs of one colour: walk the runs
         packed = (rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]
-        colours, which = np.unique(packed, return_inverse=True)
-        classes = np.array([self._class(int(c)) for c in colours])[which]
-        n = self.params.count
-        seen = classes >= 0
-        counts = np.bincount(classes[seen], minlength=n).astype(np.float64)
-        sums = np.bincount(classes[seen], weights=self.across[seen], minlength=n)
-        density = counts / self.width
-        position = np.divide(sums, counts, out=np.zeros(n), where=counts > 0)
+        starts = [0, *(np.flatnonzero(packed[1:] != packed[:-1]) + 1).tolist(), self.width]
+        colours = packed[starts[:-1]].tolist()
+        n, width = self.params.count, self.width
+        counts, spans = [0] * n, [0.0] * n
+        for colour, first, end in zip(colours, starts, starts[1:]):
+            k = self._class(colour)
+            if k >= 0:
+                counts[k] += end - first
+                spans[k] += (end * end - first * first) / width  # sum of (i + 0.5) * 2 / w
+        density = np.array([c / width for c in counts])
+        position = np.array([s / c - 1.0 if c else 0.0 for s, c in zip(spans, counts)])
         return density, position
 
     def _class(self, colour: int) -> int:

@@ -99,9 +99,9 @@ class GoalFocus(Block):
 
     def reset(self, rng):
         p = self.params
-        self.expectations = np.array([g.expected for g in p.goals])
+        self.expectations = [list(g.expected) for g in p.goals]
         self.speeds = [np.array(g.speed, dtype=np.float64) for g in p.goals]
-        self.expected_rows = [row.copy() for row in self.expectations]
+        self.expected_rows = [np.array(g.expected, dtype=np.float64) for g in p.goals]
         self.hysteresis, self.min_dwell, self.coping = p.hysteresis, p.min_dwell, p.coping
 
     def step(self, body, state, suggest):
@@ -117,11 +117,12 @@ class GoalFocus(Block):
     def _choose(self, body, coping, suggest) -> int:
         if suggest >= 0:
             return suggest
-        fit = np.abs(self.expectations - body).mean(axis=1)
+        felt = body.tolist()
+        fit = [sum(abs(e - b) for e, b in zip(row, felt)) / len(felt) for row in self.expectations]
         if coping <= self.coping:  # cannot cope with this goal: the best of the others
-            fit[self.current] = np.inf
-            return int(np.argmin(fit))
-        best = int(np.argmin(fit))
+            fit[self.current] = float("inf")
+            return fit.index(min(fit))
+        best = fit.index(min(fit))
         return best if fit[self.current] - fit[best] > self.hysteresis else self.current
 
 
@@ -167,13 +168,14 @@ class GoalDecision(Block):
     def reset(self, rng):
         g = self.params.gains
         rows = [g.front, g.left, g.right, g.behind]
-        self.to_left = np.array([r[0] for r in rows])
-        self.to_right = np.array([r[1] for r in rows])
+        self.to_left = [r[0] for r in rows]
+        self.to_right = [r[1] for r in rows]
         self.limit = self.params.limit
 
     def step(self, body, expected, speed):
-        delta = body - expected
-        left = round(float(speed[0] + self.to_left @ delta))
-        right = round(float(speed[1] + self.to_right @ delta))
+        delta = [b - e for b, e in zip(body.tolist(), expected.tolist())]
+        base_left, base_right = speed.tolist()
+        left = round(base_left + sum(w * d for w, d in zip(self.to_left, delta)))
+        right = round(base_right + sum(w * d for w, d in zip(self.to_right, delta)))
         limit = self.limit
         return max(-limit, min(limit, left)), max(-limit, min(limit, right))

@@ -77,23 +77,27 @@ class InternalState(Block):
         self.alpha, self.enter, self.leave = p.smoothing, -p.displeasure, -p.normal
 
     def step(self, novelty, pleasantness, significance, coping):
-        means = np.array(
-            [_mean_said(np.abs(novelty)), _mean_said(pleasantness), _mean_said(significance),
-             _mean_said(coping)]
-        )  # fmt: skip
-        self.value = self.value + self.alpha * (means - self.value)
+        means = (
+            _mean_said([abs(v) for v in novelty.tolist()]),
+            _mean_said(pleasantness.tolist()),
+            _mean_said(significance.tolist()),
+            _mean_said(coping.tolist()),
+        )
+        alpha = self.alpha
+        value = [v + alpha * (m - v) for v, m in zip(self.value.tolist(), means)]
+        self.value = np.array(value)
         onset = back = False
-        if not self.moody and self.value[1] <= self.enter:
+        if not self.moody and value[1] <= self.enter:
             self.moody = onset = True
-        elif self.moody and self.value[1] > self.leave:
+        elif self.moody and value[1] > self.leave:
             self.moody, back = False, True
         return self.value, onset, back, self.moody
 
 
-def _mean_said(values: np.ndarray) -> float:
+def _mean_said(values: list[float]) -> float:
     """The mean of the nonzero values, 0 when all are 0."""
-    said = values[values != 0]
-    return float(said.mean()) if said.size else 0.0
+    said = [v for v in values if v != 0]
+    return sum(said) / len(said) if said else 0.0
 
 
 @block("body_representation")
@@ -135,6 +139,14 @@ class BodyRepresentation(Block):
         self.gain, self.keep = self.params.gain, 1.0 - self.params.decay
 
     def step(self, significance, pleasantness, side, schemes):
-        drive = np.bincount(side, weights=significance * -pleasantness, minlength=len(SIDES))
-        self.pressure = np.clip(self.pressure * self.keep + self.gain * drive, 0.0, 1.0)
-        return np.maximum(self.pressure, schemes)
+        drive = [0.0] * len(SIDES)
+        for s, p, k in zip(significance.tolist(), pleasantness.tolist(), side.tolist()):
+            if s and p:
+                drive[k] -= s * p
+        keep, gain = self.keep, self.gain
+        pressure = [
+            min(max(v * keep + gain * d, 0.0), 1.0)
+            for v, d in zip(self.pressure.tolist(), drive)
+        ]
+        self.pressure = np.array(pressure)
+        return np.array([max(v, w) for v, w in zip(pressure, schemes.tolist())])

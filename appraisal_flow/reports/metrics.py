@@ -35,7 +35,10 @@ from appraisal_flow.core.ports import PortType
 from appraisal_flow.core.spec import NAME
 from appraisal_flow.core.yamlio import location_of
 
-AGGREGATES = ("sum", "mean", "max", "min", "last", "onsets", "share", "count", "count_nonzero")
+AGGREGATES = (
+    "sum", "mean", "max", "min", "last", "onsets", "share", "count", "count_nonzero",
+    "changes", "distinct",
+)  # fmt: skip
 COLUMN_KEYS = ("of", "agg", "value", "index", "when")
 DEFAULT_WINDOW = 1000
 Resolver = Callable[[str], "tuple[str, int | None] | None"]
@@ -230,6 +233,9 @@ def window_metrics(
         elif agg == "count_nonzero":
             values = values != 0
             agg = "sum"
+        elif agg == "changes":
+            values = np.concatenate([np.zeros((1, *values.shape[1:]), bool), values[1:] != values[:-1]])
+            agg = "sum"
         if "when" in column:
             mask = np.asarray(series[column["when"]])[:steps].astype(bool)
             values = values * mask.reshape(-1, *[1] * (values.ndim - 1))
@@ -247,6 +253,10 @@ def window_metrics(
 def _reduce(values: np.ndarray, starts: np.ndarray, agg: str, window: int) -> np.ndarray:
     if len(values) == 0:
         return np.zeros((0, *values.shape[1:]))
+    if agg == "distinct":  # how many different values each window holds (cells visited)
+        return np.array(
+            [len(np.unique(values[s : s + window], axis=0)) for s in starts], np.float64
+        )
     values = values.astype(np.float64)
     if agg == "last":
         ends = np.minimum(starts + window, len(values)) - 1

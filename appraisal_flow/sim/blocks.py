@@ -12,6 +12,8 @@ from __future__ import annotations
 from functools import cache
 from typing import ClassVar
 
+import numpy as np
+
 from pydantic import Field, model_validator
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
@@ -127,15 +129,33 @@ class CameraRow(KheperaBlock):
 
 @block("khepera_motion")
 class Motion(KheperaBlock):
-    """What the robot actually moved over the last step (an optic-flow or ground sensor).
+    """What the robot moved over the last step (an optic-flow or ground sensor), and what its
+    wheels were driven to move (the wheel encoders).
 
-    out motion: float[3]   forward mm, lateral mm (left +), rotation rad (counter-clockwise +)
+    out motion:    float[3: forward, lateral, rotation]   mm, mm (left +), rad (ccw +)
+    out travel:    float[2: left, right]   mm each wheel's contact point actually moved
+    out commanded: float[2: left, right]   mm each wheel was driven (command x speed x dt)
+
+    Travel short of the command means the robot pushed against something: a plate the IR
+    sensors cannot see shows here.
     """
 
-    motion = Out(Vector(3))
+    motion = Out(Vector(fields=("forward", "lateral", "rotation")))
+    travel = Out(Vector(fields=("left", "right")))
+    commanded = Out(Vector(fields=("left", "right")))
+
+    def bind(self, env):
+        super().bind(env)
+        spec = env.spec
+        self.half_base = spec.wheels.base_mm / 2
+        self.per_command = spec.motors.mm_per_s_per_unit * env.dt
 
     def step(self):
-        return self.env.motion
+        motion = self.env.motion
+        forward, turn = float(motion[0]), float(motion[2]) * self.half_base
+        travel = np.array([forward - turn, forward + turn])
+        commanded = np.array([self.env.left, self.env.right]) * self.per_command
+        return motion, travel, commanded
 
 
 @block("khepera_danger")

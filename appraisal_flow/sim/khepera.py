@@ -142,7 +142,7 @@ class KheperaEnvironment:
             extent = max(world.size)
             self.client.resetDebugVisualizerCamera(extent, 0, -60, [0, 0, 0])
         self._prepare_sensors()
-        self.supervisor = Supervisor(world.forbidden_zones, self.solids)
+        self.supervisor = Supervisor(world.forbidden_zones, self.solids, world.size)
         self._body: int | None = None
         self.reset(np.random.default_rng(0))
 
@@ -210,10 +210,17 @@ class KheperaEnvironment:
         self.solids = world.border_walls() + world.solids  # what contact_element numbers
         self._solids = Solids(self.solids)
         self._floor_rgb = np.round(np.asarray(world.floor_color) * 255).astype(np.uint8)
-        self._zone_rgb = [
-            (zone, np.round(np.asarray(zone.color) * 255).astype(np.uint8))
-            for zone in world.floor_zones
-        ]
+        # floor zones as arrays, so a row's points are tested against the near ones at once
+        zones = world.floor_zones
+        self._zones = Solids(zones)  # for their gaps: which lie near the camera
+        yaw = [math.radians(zone.yaw_deg) for zone in zones]
+        self._zone_center = np.array([zone.center for zone in zones]).reshape(-1, 2)
+        self._zone_cos = np.array([math.cos(a) for a in yaw])[:, None]
+        self._zone_sin = np.array([math.sin(a) for a in yaw])[:, None]
+        self._zone_half = np.array([(z.size[0] / 2, z.size[1] / 2) for z in zones]).reshape(-1, 2)
+        self._zone_rgb = np.array(
+            [np.round(np.asarray(zone.color) * 255) for zone in zones], np.uint8
+        ).reshape(-1, 3)
 
     def _add_robot(self, x: float, y: float, theta: float) -> None:
         """A fresh robot body (no contact caches from a previous run), at rest at the pose."""
@@ -650,16 +657,30 @@ class KheperaEnvironment:
         floor = ~solid & (to_floor <= self._cam_range)
         row[solid] = self._solids.colors[index[solid]]
         landing = eye + dirs[floor] * to_floor[floor, None]
-        row[floor] = self._floor_colors(landing[:, 0], landing[:, 1])
+        row[floor] = self._floor_colors(landing[:, 0], landing[:, 1], eye, reach)
         self._row_cache = (self.steps, row)
         return row
 
-    def _floor_colors(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Floor colour at each point: the last zone in the file containing it, else the floor."""
+    def _floor_colors(
+        self, x: np.ndarray, y: np.ndarray, eye: np.ndarray, reach: float
+    ) -> np.ndarray:
+        """Floor colour at each point (all within ``reach`` of the eye): the last zone in the
+        file containing it, else the floor (``Element.contains`` for the near zones at once)."""
         colors = np.empty((len(x), 3), np.uint8)
         colors[:] = self._floor_rgb
-        for zone, rgb in self._zone_rgb:
-            colors[zone.contains(x, y)] = rgb
+        near = self._zones.near(eye, reach) if len(self._zone_rgb) else ()
+        if not len(near):
+            return colors
+        dx = x - self._zone_center[near, :1]
+        dy = y - self._zone_center[near, 1:]
+        cos, sin = self._zone_cos[near], self._zone_sin[near]
+        u = cos * dx + sin * dy
+        v = -sin * dx + cos * dy
+        half = self._zone_half[near]
+        inside = (np.abs(u) <= half[:, :1]) & (np.abs(v) <= half[:, 1:])
+        last = len(inside) - 1 - np.argmax(inside[::-1], axis=0)
+        zoned = inside.any(axis=0)
+        colors[zoned] = self._zone_rgb[near[last[zoned]]]
         return colors
 
     def camera_frame(self) -> np.ndarray:

@@ -13,6 +13,7 @@ import numpy as np
 from appraisal_flow.sim.world import Element
 
 TINY = 1e-12
+CELL = 0.02  # m: the grid that remembers which solids lie near each place
 
 
 def _safe_inverse(values: np.ndarray) -> np.ndarray:
@@ -35,13 +36,28 @@ class Solids:
         yaw = np.radians([e.yaw_deg for e in self.boxes])
         self.cos, self.sin = np.cos(yaw), np.sin(yaw)
         self.radius = np.array([e.radius for e in self.cylinders])
+        self._near: dict[tuple[int, int, float], np.ndarray] = {}
+
+    def near(self, origin: np.ndarray, reach: float) -> np.ndarray:
+        """Indices of the solids that may lie within ``reach`` (horizontally) of the origin:
+        a superset of those that do, remembered per 2 cm grid cell. A gap changes by at
+        most the distance moved, so a solid within reach of the origin is within reach plus
+        half a cell's diagonal of the cell's centre."""
+        key = (int(origin[0] // CELL), int(origin[1] // CELL), reach)
+        found = self._near.get(key)
+        if found is None:
+            centre = np.array([(key[0] + 0.5) * CELL, (key[1] + 0.5) * CELL, 0.0])
+            found = np.flatnonzero(self.gaps(centre) <= reach + CELL * 0.7072)
+            self._near[key] = found
+        return found
 
     def cast(
         self, origin: np.ndarray, dirs: np.ndarray, max_distance: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """First hit along each unit ray within max_distance: (distance, solid index);
-        (inf, -1) where a ray hits nothing."""
-        candidates = np.flatnonzero(self.gaps(origin) <= max_distance)
+        (inf, -1) where a ray hits nothing. Solids beyond reach are hit, if at all, beyond
+        it, so testing a few of them too (``near``) changes nothing."""
+        candidates = self.near(origin, max_distance)
         distance = np.full(len(dirs), np.inf)
         index = np.full(len(dirs), -1)
         if not len(candidates):

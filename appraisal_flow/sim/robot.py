@@ -157,11 +157,13 @@ class RobotSpec(Spec):
 
     def sensor_types(self) -> dict[str, PortType]:
         """Each sensor's readings as a port type: the IR vector (entries named after the
-        sensors), the camera's bottom row, the motion sensor, the danger signal."""
+        sensors), the camera's bottom row, the motion sensor, the wheel encoders (travel
+        commanded, mm per wheel), the danger signal."""
         return {
             "ir": Vector(len(self.ir.sensors), 0, self.ir_max, fields=self.sensor_names),
             "camera_row": Array(self.camera.width, 3, low=0, high=255, kind="int"),
-            "motion": Vector(3),
+            "motion": Vector(fields=("forward", "lateral", "rotation")),
+            "wheels": Vector(fields=("left", "right")),
             "danger": Event(),
         }
 

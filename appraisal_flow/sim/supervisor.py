@@ -19,7 +19,8 @@ from appraisal_flow.sim.world import SOLID_KINDS, Element
 
 SPIN_TURN = math.radians(2.0)  # rad per step; spinning in place at 10/-10 turns ~5.6 deg a step
 SPIN_DISTANCE = 0.0005  # m per step; driving forward at 10 covers 2.6 mm a step
-DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int16}  # how each kind is stored
+DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int32}  # how each kind is stored
+COVERAGE_CELL = 0.05  # m: the side of the grid cells that coverage counts
 
 # Metric columns every simulator run gets, in the graph's metrics format.
 DEFAULT_METRICS: dict[str, dict[str, Any]] = {
@@ -30,6 +31,7 @@ DEFAULT_METRICS: dict[str, dict[str, Any]] = {
     "danger_steps": {"of": "supervisor.danger", "agg": "sum"},
     "distance_m": {"of": "supervisor.distance", "agg": "sum"},
     "spin_steps": {"of": "supervisor.spinning", "agg": "sum"},
+    "cells_visited": {"of": "supervisor.cell", "agg": "distinct"},
 } | {
     f"contacts_{kind}": {
         "of": "supervisor.contact_kind",
@@ -72,6 +74,7 @@ def record_types(zones: list[Element], solids: list[Element]) -> dict[str, PortT
         "danger": Event(),  # the danger signal sent to the robot
         "distance": Scalar(0, None),  # m travelled by the centre this step
         "spinning": Event(),  # turned more than SPIN_TURN with the centre (almost) still
+        "cell": Integer(0, None),  # the COVERAGE_CELL grid cell the centre is in (coverage)
     }
 
 
@@ -128,10 +131,13 @@ class Supervisor:
         self,
         zones: list[Element],
         solids: list[Element],
+        size: tuple[float, float] = (1.0, 1.0),
         hysteresis: float = 0.01,
         stuck_ratio: float = 0.1,
     ):
         self.zones = zones
+        self.half_x, self.half_y = size[0] / 2, size[1] / 2
+        self.cells_x = math.ceil(size[0] / COVERAGE_CELL)
         self.columns = record_types(zones, solids)
         self.zone_names = list(self.columns["zone"].labels[1:])
         self.kind_of = [SOLID_KINDS.index(e.kind) for e in solids]  # element -> kind index
@@ -179,8 +185,11 @@ class Supervisor:
         turn = 0.0 if self.theta is None else abs(math.remainder(theta - self.theta, math.tau))
         spinning = turn > SPIN_TURN and distance < SPIN_DISTANCE
         self.zone, self.contact, self.theta = zone, contact, theta
+        cell = int((x + self.half_x) // COVERAGE_CELL) + self.cells_x * int(
+            (y + self.half_y) // COVERAGE_CELL
+        )
         row = (x, y, theta, contact, onset, element, kind, stuck, zone, entry, zone >= 0, distance)
-        self.records.append((*row, spinning))
+        self.records.append((*row, spinning, max(cell, 0)))
 
     def state(self) -> dict[str, np.ndarray]:
         """What carries over from one step to the next (not the records): the zone it is in

@@ -30,9 +30,10 @@ def test_records_declare_every_column_with_its_type_and_labels(env_for):
             assert values.min() >= t.low, name
         if t.high is not None:
             assert values.max() <= t.high, name
-        if t.kind == "int":
+        if t.kind == "int" and t.labels is not None:
             assert len(t.labels) == t.high - t.low + 1 and t.check_names() is None, name
     assert types["zone"].labels == ("none", "river", "east park", "square")
+    assert types["cell"].labels is None and 0 < len(set(truth["cell"])) <= 30 * 30  # 5 cm grid
     assert types["contact_kind"].labels == ("none", *SOLID_KINDS)
     elements = types["contact_element"].labels
     assert elements[:5] == ("none", "border north", "border south", "border east", "border west")

@@ -1,0 +1,119 @@
+name: exp2-no-schemes
+description: >-
+  The paper's second model without its scheme box: emotional processes over the IR
+  sensors, the camera's colour features, the danger signal and the robot's own movement
+  run Scherer's appraisal sequence; the body representation and the internal state store
+  its results; goal focus picks one of five goals and goal decision drives the wheels.
+  Colours carry no meaning here (their processes are neutral): this is the ablation the
+  scheme-learning graphs are measured against.
+# The paper's per-step algorithm, and where each step happens in this graph:
+#   do first appraisal sequence (-> check sensors)   processes -> appraisal (parts/sec.yaml:
+#                                                     novelty, pleasantness, significance,
+#                                                     coping)
+#   change body representation                        body
+#   change state                                      state
+#   do schematic process, change body and state      (not in this graph: exp2 adds them)
+#   do second appraisal sequence, change goal focus  (exp2 adds the second sequence)
+#   change goal focus                                 focus
+#   do learning rule                                  (exp2)
+#   do cognitive process                              decision -> motors
+# Delayed connections: the goal in focus is chosen after the appraisal within a step, so
+# goal significance reads the previous step's goal (focus.goal -> appraisal.goal, delay 1).
+# Everything else flows forward within the step; motion is what the last step's motor
+# commands did, as the robot's sensors report it.
+dt: 0.032
+world: city
+blocks:
+  ir:        {type: khepera_ir}
+  camera:    {type: khepera_camera_row, every: 2}
+  motion:    {type: khepera_motion}
+  danger:    {type: khepera_danger}
+  colour:    {type: colour_features, every: 2}
+  processes:
+    type: emotional_processes
+    params:
+      # tendency -1: an increase displeases (an obstacle closing in, the policeman's
+      # signal, wheels that turn without the robot moving); colours are neutral (0)
+      processes:
+        - {name: ir_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04}
+        - {name: ir_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04}
+        - {name: ir_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04}
+        - {name: ir_behind, source: ir, sensors: [rear_l, rear_r], side: behind, tendency: -1, threshold: 0.04}
+        - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1}
+        - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5}
+        - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3}
+  appraisal: {include: parts/sec.yaml, params: {coping: {threshold: 8}}}
+  body:      {type: body_representation, params: {gain: 0.4, decay: 0.03}}
+  state:     {type: internal_state, params: {smoothing: 0.1, displeasure: 0.5, normal: 0.2}}
+  focus:
+    type: goal_focus
+    params:
+      # each goal: the body representation it expects (front, left, right, behind) and
+      # the wheel speeds it drives with while the body is as expected
+      goals:
+        - {name: forward, expected: [0, 0, 0, 0], speed: [10, 10]}
+        - {name: turn_left, expected: [1, 0, 0.5, 0], speed: [-6, 6]}
+        - {name: turn_right, expected: [1, 0.5, 0, 0], speed: [6, -6]}
+        - {name: follow_left_wall, expected: [0, 0.5, 0, 0], speed: [9, 9]}
+        - {name: follow_right_wall, expected: [0, 0, 0.5, 0], speed: [9, 9]}
+      default: 0
+      min_dwell: 20
+      hysteresis: 0.1
+      coping: -0.3
+  decision:  {type: goal_decision}
+  motors:    {type: khepera_motors}
+  hits:      {type: hit_detector, params: {threshold: 900}}   # for the metrics only
+connections:
+  - camera.rgb -> colour.rgb
+  - ir.values -> processes.ir
+  - colour.density -> processes.density
+  - colour.position -> processes.position
+  - danger.danger -> processes.danger
+  - motion.travel -> processes.travel
+  - motion.commanded -> processes.commanded
+  - processes.stimulus -> appraisal.stimulus
+  - processes.threshold -> appraisal.threshold
+  - processes.tendency -> appraisal.tendency
+  - {from: focus.goal, to: appraisal.goal, delay: 1}
+  - appraisal.significance -> body.significance
+  - appraisal.pleasantness -> body.pleasantness
+  - processes.side -> body.side
+  - appraisal.novelty -> state.novelty
+  - appraisal.pleasantness -> state.pleasantness
+  - appraisal.significance -> state.significance
+  - appraisal.coping -> state.coping
+  - body.pattern -> focus.body
+  - state.state -> focus.state
+  - body.pattern -> decision.body
+  - focus.expected -> decision.expected
+  - focus.speed -> decision.speed
+  - decision.left -> motors.left
+  - decision.right -> motors.right
+  - ir.values -> hits.ir
+record: [state.state, body.pattern, focus.goal, state.strong_displeasure]
+metrics:
+  window: 10000
+  columns:
+    hit_onsets:        {of: hits.onset, agg: sum}
+    goal_switches:     {of: focus.switched, agg: sum}
+    forward_share:     {of: focus.goal, agg: share, value: forward}
+    turn_left_share:   {of: focus.goal, agg: share, value: turn_left}
+    turn_right_share:  {of: focus.goal, agg: share, value: turn_right}
+    left_wall_share:   {of: focus.goal, agg: share, value: follow_left_wall}
+    right_wall_share:  {of: focus.goal, agg: share, value: follow_right_wall}
+    displeasures:      {of: state.strong_displeasure, agg: sum}
+    state:             {of: state.state, agg: mean}
+  plots:
+    contacts:
+      columns: [hit_onsets, contacts_building, contacts_wall, contacts_plate, danger_entries]
+      title: What the robot ran into, per window
+      ylabel: onsets per window
+    goals:
+      columns: [forward_share, turn_left_share, turn_right_share, left_wall_share, right_wall_share]
+      title: Share of time per goal
+      ylabel: share of steps
+    exploration:
+      columns: [cells_visited, stuck_steps, danger_steps]
+      title: Exploration (5 cm cells visited), stuck and in-zone steps
+      ylabel: per window
+  summary: [hit_onsets, contacts_plate, danger_entries, cells_visited, goal_switches]
