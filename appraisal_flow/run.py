@@ -295,15 +295,19 @@ class _Run:
         """The steps since the last flush, from the runner and the supervisor, into a piece
         of the trace."""
         series = self.runner.take_trace()
+        records = self.env.take_records() if self.env is not None else {}
+        if self.runner.steps_done == self.flushed:
+            return  # nothing ran since the last piece
         columns: dict[str, np.ndarray] = {}
         for endpoint, values in series.items():
             t = self.graph.port_types[endpoint]
-            flat = values.reshape(len(values), -1) if t.shape else values[:, None]
+            flat = (
+                values.reshape(len(values), int(np.prod(t.shape))) if t.shape else values[:, None]
+            )
             for k, name in enumerate(t.column_names(endpoint)):
                 columns[name] = flat[:, k]
-        if self.env is not None:
-            for name, values in self.env.take_records().items():
-                columns[f"supervisor.{name}"] = values
+        for name, values in records.items():
+            columns[f"supervisor.{name}"] = values
         self.trace.append(columns, self.flushed)
         self.flushed = self.runner.steps_done
 

@@ -42,8 +42,8 @@ blocks:
         - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1}
         - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5}
         - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3}
-  appraisal: {include: parts/sec.yaml, params: {coping: {threshold: 8}}}
-  body:      {type: body_representation, params: {gain: 0.4, decay: 0.03}}
+  appraisal: {include: parts/sec.yaml, params: {novelty: {stride: 4}, coping: {threshold: 4}}}
+  body:      {type: body_representation, params: {gain: 0.3, decay: 0.03}}
   state:     {type: internal_state, params: {smoothing: 0.1, displeasure: 0.5, normal: 0.2}}
   focus:
     type: goal_focus
@@ -52,15 +52,18 @@ blocks:
       # the wheel speeds it drives with while the body is as expected
       goals:
         - {name: forward, expected: [0, 0, 0, 0], speed: [10, 10]}
-        - {name: turn_left, expected: [1, 0, 0.5, 0], speed: [-6, 6]}
-        - {name: turn_right, expected: [1, 0.5, 0, 0], speed: [6, -6]}
+        - {name: turn_left, expected: [1, 0, 0.25, 0], speed: [-8, 8]}
+        - {name: turn_right, expected: [1, 0.25, 0, 0], speed: [8, -8]}
         - {name: follow_left_wall, expected: [0, 0.5, 0, 0], speed: [9, 9]}
         - {name: follow_right_wall, expected: [0, 0, 0.5, 0], speed: [9, 9]}
       default: 0
       min_dwell: 20
-      hysteresis: 0.1
+      hysteresis: 0.05
       coping: -0.3
-  decision:  {type: goal_decision}
+  decision:
+    type: goal_decision
+    params:  # wheel speeds per unit of unexpected pressure: the front dominates, the rear nudges
+      gains: {front: [-14, -14], left: [12, -12], right: [-12, 12], behind: [2, 2]}
   motors:    {type: khepera_motors}
   hits:      {type: hit_detector, params: {threshold: 900}}   # for the metrics only
 connections:

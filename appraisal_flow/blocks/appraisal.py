@@ -214,12 +214,14 @@ class Novelty(Block):
 
     The paper: "Novelty compares the difference between a stimulus and a stack which
     contains previous stimuli (if difference > threshold, return novelty, else return 0)".
-    The stack holds the last ``depth`` stimuli; on the first step the stimulus is its own
-    reference (no novelty).
+    The stack holds ``depth`` stimuli, one of every ``stride`` steps, so it remembers
+    ``depth * stride`` steps: how long a lasting change stays novel (habituation). On the
+    first step the stimulus is its own reference (no novelty).
     """
 
     class Params(BlockParams):
         depth: int = Field(16, ge=1, le=10_000, description="stimuli kept on the stack")
+        stride: int = Field(1, ge=1, le=10_000, description="steps between stimuli kept")
 
     stimulus = In(Vector(None))
     threshold = In(Signal(), default=0.1)
@@ -228,6 +230,7 @@ class Novelty(Block):
     total = State(Signal(), doc="the sum of the stimuli on the stack")
     filled = State(Integer(0, None), doc="stimuli on the stack")
     head = State(Integer(0, None), doc="where the next stimulus goes")
+    since = State(Integer(0, None), doc="steps since a stimulus was last kept")
 
     def resolve_outputs(self, inputs):
         t = inputs["stimulus"]
@@ -254,14 +257,17 @@ class Novelty(Block):
                 novelty = np.clip(novelty, -1.0, 1.0)
         else:
             novelty = np.zeros(stimulus.shape)
-        depth = self.params.depth
-        if self.filled == depth:
-            self.total -= self.stack[self.head]
-        else:
-            self.filled += 1
-        self.total += stimulus
-        self.stack[self.head] = stimulus
-        self.head = (self.head + 1) % depth
+        self.since += 1
+        if self.since >= self.params.stride or not self.filled:
+            self.since = 0
+            depth = self.params.depth
+            if self.filled == depth:
+                self.total -= self.stack[self.head]
+            else:
+                self.filled += 1
+            self.total += stimulus
+            self.stack[self.head] = stimulus
+            self.head = (self.head + 1) % depth
         return novelty
 
 

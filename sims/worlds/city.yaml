@@ -22,4 +22,4 @@ elements:
 starts:
   - {x: 0.0, y: 0.25, theta_deg: 0}
   - {x: 0.15, y: -0.05, theta_deg: 180}
-start: 0
+start: random              # each seed starts somewhere else (clear of solids and zones)

@@ -22,4 +22,4 @@ elements:
 starts:
   - {x: -0.20, y: -0.25, theta_deg: 90}
   - {x: 0.40, y: 0.25, theta_deg: 180}
-start: 0
+start: random              # each seed starts somewhere else (clear of solids and zones)

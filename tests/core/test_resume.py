@@ -124,6 +124,15 @@ def test_exp1_killed_at_a_random_step_resumes_to_the_uninterrupted_run(tmp_path)
     same_run(whole, killed)
 
 
+def test_a_run_of_a_whole_number_of_trace_pieces_ends_cleanly(graph, tmp_path):
+    from appraisal_flow.run import FLUSH_EVERY
+
+    out = tmp_path / "run"
+    result = run(graph, "--steps", 2 * FLUSH_EVERY, "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert len(pd.read_parquet(out / "trace.parquet")) == 2 * FLUSH_EVERY
+
+
 def test_checkpoints_land_on_multiples_of_checkpoint_every(graph, tmp_path):
     out = tmp_path / "run"
     assert run(graph, "--steps", 2500, "--checkpoint-every", 1000, "--out", out).returncode == 0
