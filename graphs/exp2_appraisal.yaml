@@ -39,6 +39,10 @@ blocks:
         - {name: ir_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04}
         - {name: ir_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04}
         - {name: ir_behind, source: ir, sensors: [rear_l, rear_r], side: behind, tendency: -1, threshold: 0.04}
+        # near contact: the same sensors, only their nearest 60 % (about 30 mm): felt like pain
+        - {name: near_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04, band: [0.4, 1]}
+        - {name: near_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04, band: [0.4, 1]}
+        - {name: near_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04, band: [0.4, 1]}
         - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1}
         - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5}
         - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3}
@@ -54,8 +58,8 @@ blocks:
         - {name: forward, expected: [0, 0, 0, 0], speed: [10, 10]}
         - {name: turn_left, expected: [1, 0, 0.25, 0], speed: [-8, 8]}
         - {name: turn_right, expected: [1, 0.25, 0, 0], speed: [8, -8]}
-        - {name: follow_left_wall, expected: [0, 0.5, 0, 0], speed: [9, 9]}
-        - {name: follow_right_wall, expected: [0, 0, 0.5, 0], speed: [9, 9]}
+        - {name: follow_left_wall, expected: [0, 0.25, 0, 0], speed: [9, 9]}
+        - {name: follow_right_wall, expected: [0, 0, 0.25, 0], speed: [9, 9]}
       default: 0
       min_dwell: 20
       hysteresis: 0.05

@@ -17,7 +17,7 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
 from appraisal_flow.core.ports import Event, Integer, PortType, Signal, Vector
@@ -25,6 +25,7 @@ from appraisal_flow.core.state import ResolvedState, State
 
 SIDES = ("front", "left", "right", "behind")  # the paper's four body representations
 Valence = Annotated[float, Field(ge=-1, le=1)]
+Unit = Annotated[float, Field(ge=0, le=1)]
 
 
 class Process(BaseModel):
@@ -51,6 +52,17 @@ class Process(BaseModel):
         description="internal tendency: -1 an increase displeases, +1 it pleases, 0 neutral",
     )
     threshold: float = Field(0.1, ge=0, le=1, description="smallest novelty that counts")
+    band: tuple[Unit, Unit] = Field(
+        (0.0, 1.0),
+        description="the part of the source's range felt: [low, high] rescaled to [0, 1] "
+        "(ir with band [0.6, 1]: only what is near)",
+    )
+
+    @model_validator(mode="after")
+    def _band(self):
+        if self.band[0] >= self.band[1]:
+            raise ValueError(f"band [{self.band[0]}, {self.band[1]}] is empty")
+        return self
 
 
 @block("emotional_processes")
@@ -169,6 +181,8 @@ class EmotionalProcesses(Block):
         ]
         self.tendencies = np.array([p.tendency for p, _ in expanded])
         self.thresholds = np.array([p.threshold for p, _ in expanded])
+        self.bands = [(p.band[0], 1.0 / (p.band[1] - p.band[0])) for p, _ in expanded]
+        self.banded = any(p.band != (0.0, 1.0) for p, _ in expanded)
         self.front = self.params.position_front
 
     def step(self, ir, density, position, danger, travel, commanded):
@@ -187,6 +201,11 @@ class EmotionalProcesses(Block):
                 stimulus.append(densities[what])
             else:
                 stimulus.append(felt if kind == 2 else stuck)
+        if self.banded:
+            stimulus = [
+                min(max((x - low) * scale, 0.0), 1.0)
+                for x, (low, scale) in zip(stimulus, self.bands)
+            ]
         side = self.fixed_side
         if self.by_position:
             side = self.fixed_side.copy()

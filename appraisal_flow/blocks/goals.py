@@ -45,14 +45,17 @@ class GoalFocus(Block):
     in  body:    float[4: front, left, right, behind] in [0, 1]
     in  state:   float[4: novelty, pleasantness, significance, coping]   the internal state
     in  suggest: int in [-1, goals-1]   a goal proposed from elsewhere (-1: none)
+    in  conceptual: float[k] in [-1, 1]  coping of the second appraisal sequence (over
+                                         changes of the internal state; default: none)
     out goal:     int in [0, goals-1]   the goal in focus, named by the goal table
     out expected: float[4: front, left, right, behind]   its expected body representation
     out speed:    float[2: left, right]   its wheel speeds
     out switched: bool                   the goal changed on this step
 
     A goal is kept at least ``min_dwell`` steps. Then it changes when the internal state's
-    coping falls to ``coping`` (the robot cannot cope: any other goal is better than this
-    one), when a suggestion comes, or when another goal's expectation fits the body better
+    coping falls to ``coping`` or the second appraisal cannot cope with how the internal
+    state changes (any negative entry: the robot cannot cope, any other goal is better
+    than this one), when a suggestion comes, or when another goal's expectation fits the body better
     by more than ``hysteresis`` (a body that contradicts the goal). Fit is the mean
     absolute difference between the body and the expected representation. The paper warns
     that such a system "either always remains on the same goal or it always changes its
@@ -90,6 +93,7 @@ class GoalFocus(Block):
     body = In(Vector(fields=SIDES, low=0, high=1))
     state = In(Vector(fields=CHECKS, low=-1, high=1))
     suggest = In(Integer(-1, "last"), default=-1)
+    conceptual = In(Vector(None, -1, 1), default=np.zeros(0))
     goal = Out(Integer(0, "last", labels="names"))
     expected = Out(Vector(fields=SIDES, low=0, high=1))
     speed = Out(Vector(fields=("left", "right")))
@@ -104,22 +108,23 @@ class GoalFocus(Block):
         self.expected_rows = [np.array(g.expected, dtype=np.float64) for g in p.goals]
         self.hysteresis, self.min_dwell, self.coping = p.hysteresis, p.min_dwell, p.coping
 
-    def step(self, body, state, suggest):
+    def step(self, body, state, suggest, conceptual):
         self.dwell += 1
         switched = False
         if self.dwell >= self.min_dwell:
-            choice = self._choose(body, state[3], suggest)
+            cannot = state[3] <= self.coping or (conceptual.size and conceptual.min() < 0)
+            choice = self._choose(body, cannot, suggest)
             if choice != self.current:
                 self.current, self.dwell, switched = choice, 0, True
         goal = self.current
         return goal, self.expected_rows[goal], self.speeds[goal], switched
 
-    def _choose(self, body, coping, suggest) -> int:
+    def _choose(self, body, cannot_cope: bool, suggest: int) -> int:
         if suggest >= 0:
             return suggest
         felt = body.tolist()
         fit = [sum(abs(e - b) for e, b in zip(row, felt)) / len(felt) for row in self.expectations]
-        if coping <= self.coping:  # cannot cope with this goal: the best of the others
+        if cannot_cope:  # with this goal: the best of the others
             fit[self.current] = float("inf")
             return fit.index(min(fit))
         best = fit.index(min(fit))

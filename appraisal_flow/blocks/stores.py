@@ -114,20 +114,23 @@ class BodyRepresentation(Block):
     following four body representations (right and left side; front and behind)." Each step
     a side gains ``gain`` times the significance times displeasure of the processes on it
     (pleasure counts as negative displeasure: an obstacle moving away relieves) and loses
-    ``decay`` of what it holds; the pattern is that pressure, or a scheme's pattern where it
-    is higher (the schematic level's "illusion of the object").
+    ``decay`` of what it holds. A side holds up to ``capacity``, more than the pattern shows
+    (at most 1), so a long approach is not forgotten by the first steps of relief. The
+    pattern is that pressure, or a scheme's pattern where it is higher (the schematic
+    level's "illusion of the object").
     """
 
     class Params(BlockParams):
         gain: float = Field(0.3, ge=0, le=10, description="pressure per unit of displeasure")
         decay: float = Field(0.02, ge=0, le=1, description="share of the pressure lost per step")
+        capacity: float = Field(1.0, ge=1, le=100, description="most pressure a side holds")
 
     significance = In(Vector(None, 0, 1))
     pleasantness = In(Vector(None, -1, 1))
     side = In(Vector(None, 0, 3, kind="int"))
     schemes = In(Vector(fields=SIDES, low=0, high=1), default=np.zeros(len(SIDES)))
     pattern = Out(Vector(fields=SIDES, low=0, high=1))
-    pressure = State(Vector(fields=SIDES, low=0, high=1), doc="the integrated pressure")
+    pressure = State(Vector(fields=SIDES, low=0, high="capacity"), doc="the pressure held")
 
     def check_inputs(self, inputs):
         shapes = {inputs[k].shape for k in ("significance", "pleasantness", "side")}
@@ -137,16 +140,16 @@ class BodyRepresentation(Block):
 
     def reset(self, rng):
         self.gain, self.keep = self.params.gain, 1.0 - self.params.decay
+        self.capacity = self.params.capacity
 
     def step(self, significance, pleasantness, side, schemes):
         drive = [0.0] * len(SIDES)
         for s, p, k in zip(significance.tolist(), pleasantness.tolist(), side.tolist()):
             if s and p:
                 drive[k] -= s * p
-        keep, gain = self.keep, self.gain
+        keep, gain, top = self.keep, self.gain, self.capacity
         pressure = [
-            min(max(v * keep + gain * d, 0.0), 1.0)
-            for v, d in zip(self.pressure.tolist(), drive)
+            min(max(v * keep + gain * d, 0.0), top) for v, d in zip(self.pressure.tolist(), drive)
         ]
         self.pressure = np.array(pressure)
-        return np.array([max(v, w) for v, w in zip(pressure, schemes.tolist())])
+        return np.array([max(min(v, 1.0), w) for v, w in zip(pressure, schemes.tolist())])

@@ -312,7 +312,17 @@ def _read_settings(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
         if not isinstance(data["metrics"], YamlMap):
             problems.add(data.value_at("metrics"), "metrics must be a mapping")
         else:
-            spec.metrics = merged(spec.metrics, data["metrics"])
+            spec.metrics = _merged_metrics(spec.metrics, data["metrics"])
+
+
+def _merged_metrics(base: dict, override: YamlMap) -> YamlMap:
+    """A derived graph's metrics over its base's: columns and plots merge by name (a
+    derived graph adds to them), the other keys replace."""
+    out = merged(base, override)
+    for key in ("columns", "plots"):
+        if isinstance(base.get(key), dict) and isinstance(override.get(key), YamlMap):
+            out[key] = merged(base[key], override[key])
+    return out
 
 
 def _read_blocks(data, spec, path, problems, stack) -> None:

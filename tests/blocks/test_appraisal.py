@@ -330,23 +330,23 @@ def focus(**params):
 def test_the_goal_whose_expectation_fits_the_body_takes_over_after_the_dwell():
     block = focus(min_dwell=3, hysteresis=0.1)
     body, calm = np.array([1.0, 0.0, 0.6, 0.0]), np.zeros(4)
-    goals = [block.step(body, calm, -1)[0] for _ in range(4)]
+    goals = [block.step(body, calm, -1, np.zeros(0))[0] for _ in range(4)]
     assert goals == [0, 0, 1, 1]
-    goal, expected, speed, switched = block.step(np.zeros(4), calm, -1)
+    goal, expected, speed, switched = block.step(np.zeros(4), calm, -1, np.zeros(0))
     assert goal == 1 and not switched  # the dwell starts again after a switch
 
 
 def test_a_goal_that_cannot_cope_gives_way_to_the_best_other():
     block = focus(min_dwell=1, coping=-0.3)
     cannot = np.array([0.0, -0.5, 0.5, -0.4])
-    goal, expected, speed, switched = block.step(np.array([0.2, 0.3, 0.0, 0.0]), cannot, -1)
+    goal, expected, speed, switched = block.step(np.array([0.2, 0.3, 0.0, 0.0]), cannot, -1, np.zeros(0))
     assert (goal, switched) == (2, True)
     assert expected.tolist() == [1, 0.5, 0, 0] and speed.tolist() == [6, -6]
 
 
 def test_a_suggested_goal_is_taken():
     block = focus(min_dwell=1)
-    assert block.step(np.zeros(4), np.zeros(4), 2)[0] == 2
+    assert block.step(np.zeros(4), np.zeros(4), 2, np.zeros(0))[0] == 2
 
 
 def test_the_goal_port_names_the_goals():

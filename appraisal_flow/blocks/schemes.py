@@ -1,0 +1,245 @@
+"""The schematic level of the second model: schemes learned from displeasure, matched every step.
+
+The paper: "learning occurs each time the mean state contains a strong displeasure value.
+This produces a new scheme containing the newer stimulus as a sensory input. The process
+then waits to observe which goal is associated to this stimulus and check whether this goal
+allows to come back to a normal state. If this normal state is reached within a small
+amount of time, the representation is associated to the scheme, otherwise, the scheme is
+destroyed." And: "we used schemes relying on a body representation rather than control.
+This way, when a robot faces an obstacle, it associates the presence of an object to the
+creation of a pattern representing its body, that is, it creates a illusion of the object
+in front of its sensors, so that it can always avoid the obstacle".
+
+One block holds the store (a record list in its declared state) and does both: matching
+every kept scheme against the colour features, and the learning rule. A scheme's sensory
+pattern is what became visible (the positive novelty of the colour features) just before
+the displeasure; built from the raw features instead (``source: raw``), a scheme also
+learns the street's grey, the first trap DESIGN.md describes.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import Field
+
+from appraisal_flow.blocks.appraisal import SIDES
+from appraisal_flow.core.block import Block, BlockParams, In, Out, block
+from appraisal_flow.core.ports import Event, Integer, PortType, Vector
+from appraisal_flow.core.state import Records, ResolvedState, State, StateType
+
+
+@block("schemes")
+class Schemes(Block):
+    """Learns schemes (a sensory pattern with a body pattern and a goal) and matches them.
+
+    in  features:    float[c] in [0, 1]    the colour features now (density per class)
+    in  novelty:     float[c] in [-1, 1]   their novelty (what changed)
+    in  body:        float[4: front, left, right, behind]   the body representation
+    in  goal:        int in [0, goals-1]   the goal in focus
+    in  displeasure: bool                  the internal state turned strongly displeased
+    in  normal:      bool                  the internal state is normal again
+    out pattern:     float[4: front, left, right, behind]   the illusion: the body pattern
+                                           of the schemes that match now (acts_on: body)
+    out suggest:     int in [-1, goals-1]  the goal of the best match (acts_on: goal), or -1
+    out matched, created, kept, destroyed, extinct: bool   what happened this step
+    out count:       int in [0, capacity]  schemes kept
+
+    Matching: a scheme matches when the features now cover at least ``match`` of its
+    pattern (the sum of min(feature, pattern) over the sum of the pattern), so colours that
+    were not part of the pattern (the street) do not matter. Learning: on strong displeasure
+    a tentative scheme takes the newest novel stimulus (seen within ``recent`` steps) and the
+    body representation; if normal comes back within ``window`` steps it is kept with the
+    goal in focus then (merged into a kept one whose pattern is as similar as ``merge``),
+    otherwise destroyed. Extinction: each step a kept scheme matches without displeasure it
+    loses ``fade`` of its strength, displeasure while it matches gives back ``reinforce``; at
+    ``extinct_below`` it is dropped, as is the weakest when a new one finds the store full.
+    """
+
+    class Params(BlockParams):
+        source: Literal["novelty", "raw"] = Field(
+            "novelty", description="a pattern is what became visible (novelty) or all of it (raw)"
+        )
+        acts_on: Literal["body", "goal"] = Field(
+            "body", description="a match writes the body representation, or suggests its goal"
+        )
+        match: float = Field(0.6, gt=0, le=1, description="share of a pattern that must be seen")
+        window: int = Field(150, ge=1, le=10_000_000, description="steps for normal to return")
+        recent: int = Field(100, ge=1, le=10_000_000, description="how old a novel stimulus may be")
+        least: float = Field(0.05, gt=0, le=100, description="smallest pattern (sum) learned")
+        capacity: int = Field(50, ge=1, le=10_000, description="most schemes kept")
+        merge: float = Field(0.9, gt=0, le=1, description="cosine similarity that merges schemes")
+        fade: float = Field(
+            0.002, ge=0, le=1, description="strength lost per match without displeasure"
+        )
+        reinforce: float = Field(
+            0.5, ge=0, le=1, description="strength regained by displeasure while matching"
+        )
+        extinct_below: float = Field(0.1, ge=0, lt=1, description="strength at which a scheme goes")
+        goals: int = Field(5, ge=1, le=64, description="number of goals")
+
+        @property
+        def last_goal(self) -> int:
+            return self.goals - 1
+
+    features = In(Vector(None, 0, 1))
+    novelty = In(Vector(None, -1, 1))
+    body = In(Vector(fields=SIDES, low=0, high=1))
+    goal = In(Integer(0, "last_goal"))
+    displeasure = In(Event())
+    normal = In(Event())
+    pattern = Out(Vector(fields=SIDES, low=0, high=1))
+    suggest = Out(Integer(-1, "last_goal"))
+    matched = Out(Event())
+    created = Out(Event())
+    kept = Out(Event())
+    destroyed = Out(Event())
+    extinct = Out(Event())
+    count = Out(Integer(0, "capacity"))
+
+    store = State(Records(), doc="the kept schemes")
+    pending = State(Event(), doc="a tentative scheme waits for normal")
+    tentative_pattern = State(Vector(None), doc="its sensory pattern")
+    tentative_body = State(Vector(fields=SIDES, low=0, high=1), doc="its body pattern so far")
+    tentative_created = State(Integer(0, None), doc="when it was made")
+    newest = State(Vector(None), doc="the newest novel stimulus")
+    newest_at = State(Integer(-1, None), initial=-1, doc="when it was seen")
+    t = State(Integer(0, None), doc="steps taken")
+
+    places: ClassVar[tuple[str, ...]] = ("created",)  # steps a run annotates in schemes.json
+
+    def check_inputs(self, inputs):
+        if inputs["features"].shape != inputs["novelty"].shape:
+            return "features and novelty must cover the same classes"
+        return None
+
+    def resolve_state(self, inputs):
+        c = inputs["features"].shape
+        state = super().resolve_state(inputs)
+        state["store"] = ResolvedState(self.record_type(c))
+        for key in ("tentative_pattern", "newest"):
+            state[key] = ResolvedState(PortType("float", c, 0, 1))
+        return state
+
+    def record_type(self, c: tuple[int, ...]) -> StateType:
+        return Records(
+            pattern=PortType("float", c, 0, 1),
+            body=Vector(len(SIDES), 0, 1),
+            goal=Integer(0, self.params.last_goal),
+            created=Integer(0, None),
+            matches=Integer(0, None),
+            strength=PortType("float", (), 0, 1),
+        )
+
+    def reset(self, rng):
+        self.zero_pattern = np.zeros(len(SIDES))
+
+    def step(self, features, novelty, body, goal, displeasure, normal):
+        p, t = self.params, self.t
+        self.t = t + 1
+        # the newest novel stimulus: what became visible, or (raw) everything seen
+        seen = np.maximum(novelty, 0.0) if p.source == "novelty" else features
+        if (novelty > 0).any() and seen.sum() >= p.least:
+            self.newest, self.newest_at = seen.copy(), t
+
+        matched, illusion, suggest, extinct = self._match(features, displeasure)
+
+        created = kept = destroyed = False
+        if self.pending:
+            self.tentative_body = np.maximum(self.tentative_body, body)
+            if normal:
+                self._keep(goal)
+                self.pending, kept = False, True
+            elif t - self.tentative_created >= p.window:
+                self.pending, destroyed = False, True
+        elif displeasure and 0 <= self.newest_at and t - self.newest_at <= p.recent:
+            self.pending, created = True, True
+            self.tentative_pattern = self.newest.copy()
+            self.tentative_body = np.array(body, dtype=np.float64)
+            self.tentative_created = t
+        if len(self.store) > p.capacity:  # full: the weakest makes room
+            self.store.remove(int(np.argmin(self.store["strength"])))
+            extinct = True
+        return illusion, suggest, matched, created, kept, destroyed, extinct, len(self.store)
+
+    def _match(self, features, displeasure):
+        """(any matched, the illusion, the suggested goal, whether one went extinct)."""
+        p, store = self.params, self.store
+        if not len(store):
+            return False, self.zero_pattern, -1, False
+        patterns = store["pattern"]
+        cover = np.minimum(patterns, features).sum(axis=1) / patterns.sum(axis=1)
+        hits = cover >= p.match
+        if not hits.any():
+            return False, self.zero_pattern, -1, False
+        strength = store["strength"].copy()
+        if displeasure:
+            strength[hits] = np.minimum(strength[hits] + p.reinforce, 1.0)
+        else:
+            strength[hits] = strength[hits] - p.fade
+        matches = store["matches"] + hits
+        best = int(np.argmax(np.where(hits, cover, -1.0)))
+        illusion, suggest = self.zero_pattern, -1
+        if p.acts_on == "body":
+            illusion = store["body"][hits].max(axis=0)
+        else:
+            suggest = int(store["goal"][best])
+        for i in np.flatnonzero(hits):
+            store.set(int(i), strength=float(strength[i]), matches=int(matches[i]))
+        alive = strength > p.extinct_below
+        extinct = not alive.all()
+        if extinct:
+            store.keep(alive)
+        return True, illusion, suggest, extinct
+
+    def _keep(self, goal: int) -> None:
+        """The tentative scheme is kept with ``goal``, or merged into one just like it."""
+        p, store = self.params, self.store
+        pattern = self.tentative_pattern
+        if len(store):
+            kept = store["pattern"]
+            similarity = (
+                kept @ pattern / (np.linalg.norm(kept, axis=1) * np.linalg.norm(pattern) + 1e-12)
+            )
+            twin = int(np.argmax(similarity))
+            if similarity[twin] >= p.merge:
+                store.set(
+                    twin,
+                    pattern=(kept[twin] + pattern) / 2,
+                    body=np.maximum(store["body"][twin], self.tentative_body),
+                    goal=goal,
+                    strength=1.0,
+                )
+                return
+        store.append(
+            pattern=pattern,
+            body=self.tentative_body,
+            goal=goal,
+            created=self.tentative_created,
+            matches=0,
+            strength=1.0,
+        )
+
+    def export(self) -> list[dict[str, Any]]:
+        """The kept schemes, readably: for a run's ``schemes.json``."""
+        classes = self.inputs["features"].fields or [
+            str(k) for k in range(self.inputs["features"].shape[0])
+        ]
+        goals = self.inputs["goal"].labels or [str(k) for k in range(self.params.goals)]
+        out = []
+        for i in range(len(self.store)):
+            r = self.store.record(i)
+            out.append(
+                {
+                    "pattern": {
+                        c: round(float(v), 3) for c, v in zip(classes, r["pattern"]) if v > 0
+                    },
+                    "body": {s: round(float(v), 3) for s, v in zip(SIDES, r["body"])},
+                    "goal": goals[r["goal"]],
+                    "created": r["created"],
+                    "matches": r["matches"],
+                    "strength": round(r["strength"], 3),
+                }
+            )
+        return out

@@ -1,0 +1,11 @@
+name: exp2-control-schemes
+description: >-
+  The paper's first attempt at the schematic level: a matching scheme changes the goal
+  directly (suggests its goal to goal focus) instead of writing the body representation.
+  The paper found it unstable: "the robot unable to come back to its initial goal or to
+  continue the obstacle avoidance behavior".
+extends: exp2_schemes.yaml
+blocks:
+  schemes: {params: {acts_on: goal}}
+connections:
+  - schemes.suggest -> focus.suggest

@@ -1,0 +1,59 @@
+name: exp2
+description: >-
+  The paper's second model whole: exp2-no-schemes plus the schematic level, where schemes
+  learned from strong displeasure (the colours that had just become visible, paired with
+  the body representation at the time and the goal that brought the state back to
+  normal) write an "illusion" into the body representation whenever those colours are
+  seen again, so the robot turns away from a river, a park or a plate before it gets
+  there; and the conceptual level, the same appraisal sequence run a second time over
+  changes of the internal state, whose coping feeds goal focus.
+# The paper's per-step algorithm, completed (the first lines are in exp2-no-schemes):
+#   do first appraisal sequence, change body, change state   processes -> appraisal -> body, state
+#   do schematic process (check each scheme's existence)       schemes (matching)
+#   change body representation                                  schemes.pattern -> body.schemes
+#   change state                                                state
+#   do second appraisal sequence (check changes in state)      conceptual (parts/sec.yaml again)
+#   change goal focus                                           conceptual.coping -> focus
+#   do learning rule                                            schemes (learning)
+#   do cognitive process                                        decision -> motors
+# Delays: matching must come before the body representation in a step, learning after the
+# internal state and the goal; one block does both, so its learning reads the previous
+# step's body, goal and state events (delay 1): the learning rule runs one step late.
+extends: exp2_appraisal.yaml
+blocks:
+  colour_novelty: {type: novelty, params: {depth: 16, stride: 4}}   # what changed in the colours
+  schemes:
+    type: schemes
+    params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50}
+  conceptual: {include: parts/sec.yaml}
+  # the conceptual level's tendencies per internal-state field (novelty, pleasantness,
+  # significance, coping): pleasantness and coping rising please, the others are neutral
+  conceptual_tendency: {type: constant, params: {value: [0, 1, 0, 1]}}
+connections:
+  - colour.density -> colour_novelty.stimulus
+  - colour.density -> schemes.features
+  - colour_novelty.novelty -> schemes.novelty
+  - {from: body.pattern, to: schemes.body, delay: 1}
+  - {from: focus.goal, to: schemes.goal, delay: 1}
+  - {from: state.strong_displeasure, to: schemes.displeasure, delay: 1}
+  - {from: state.normal, to: schemes.normal, delay: 1}
+  - schemes.pattern -> body.schemes
+  - state.state -> conceptual.stimulus
+  - conceptual_tendency.out -> conceptual.tendency
+  - {from: focus.goal, to: conceptual.goal, delay: 1}
+  - conceptual.coping -> focus.conceptual
+record: [schemes.pattern, schemes.matched, schemes.created, schemes.kept, schemes.destroyed]
+metrics:
+  columns:
+    schemes_created:   {of: schemes.created, agg: sum}
+    schemes_kept:      {of: schemes.kept, agg: sum}
+    schemes_destroyed: {of: schemes.destroyed, agg: sum}
+    schemes_extinct:   {of: schemes.extinct, agg: sum}
+    schemes:           {of: schemes.count, agg: last}
+    illusion_steps:    {of: schemes.matched, agg: sum}
+  plots:
+    schemes:
+      columns: [schemes_created, schemes_kept, schemes_destroyed, schemes_extinct, schemes]
+      title: Schemes created, kept, destroyed, extinct, and held
+      ylabel: "per window (held: at its end)"
+  summary: [hit_onsets, contacts_plate, danger_entries, cells_visited, goal_switches, schemes]

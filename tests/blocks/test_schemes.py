@@ -1,0 +1,196 @@
+"""The schematic level: the learning rule against hand-made displeasure sequences, matching,
+extinction, capacity, and the store surviving a checkpoint."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from appraisal_flow import rundir
+from appraisal_flow.blocks.schemes import Schemes
+from appraisal_flow.core.block import Block, Out
+from appraisal_flow.core.ports import Event, Integer, Vector
+from appraisal_flow.core.runner import Runner
+from appraisal_flow.core.spec import GraphSpec
+from appraisal_flow.core.state import State
+from appraisal_flow.core.validate import validate
+from appraisal_flow.testing import build_block, check_block
+
+CLASSES = ("blue", "grey", "light")
+TYPES = {
+    "features": Vector(3, 0, 1, fields=CLASSES),
+    "novelty": Vector(3, -1, 1, fields=CLASSES),
+}
+NONE = np.zeros(3)
+BODY = np.array([0.8, 0.0, 0.1, 0.0])
+CLEAR = np.zeros(4)
+
+
+def schemes(**params):
+    block = build_block(Schemes, {"window": 10, "recent": 20, **params}, TYPES)
+    block.reset(np.random.default_rng(0))
+    return block
+
+
+def step(block, features=NONE, novelty=NONE, body=CLEAR, goal=0, displeasure=False, normal=False):
+    names = ("pattern", "suggest", "matched", "created", "kept", "destroyed", "extinct", "count")
+    out = block.step(np.asarray(features, float), np.asarray(novelty, float), body, goal,
+                     displeasure, normal)  # fmt: skip
+    return dict(zip(names, out))
+
+
+def episode(block, blue=0.5, normal_after=5, goal=2):
+    """Blue appears (the river ahead), the state turns strongly displeased two steps later,
+    and normal comes back ``normal_after`` steps after that (None: never)."""
+    seen = [blue, 0.5, 0.0]
+    events = [step(block, seen, [blue, -0.3, 0.0])]  # blue became visible, grey receded
+    events.append(step(block, seen))
+    events.append(step(block, seen, body=BODY, displeasure=True))
+    for k in range(1, 12):
+        events.append(step(block, NONE, goal=goal, normal=normal_after == k))
+    return events
+
+
+def test_a_scheme_is_kept_when_normal_returns_within_the_window():
+    block = schemes()
+    events = episode(block, normal_after=5)
+    assert [e["created"] for e in events].index(True) == 2
+    assert [e["kept"] for e in events].index(True) == 7
+    assert not any(e["destroyed"] for e in events)
+    (kept,) = block.export()
+    assert kept["pattern"] == {"blue": 0.5}  # what became visible: not the grey that receded
+    assert kept["goal"] == "2" and kept["created"] == 2
+    assert kept["body"]["front"] == 0.8
+
+
+def test_a_scheme_is_destroyed_when_normal_does_not_return_in_time():
+    block = schemes()
+    events = episode(block, normal_after=None)
+    assert [e["destroyed"] for e in events].index(True) == 12  # created at 2, window 10
+    assert len(block.store) == 0 and not any(e["kept"] for e in events)
+
+
+def test_raw_schemes_also_learn_what_did_not_change():
+    block = schemes(source="raw")
+    episode(block)
+    assert block.export()[0]["pattern"] == {"blue": 0.5, "grey": 0.5}  # the street's grey too
+
+
+def test_no_scheme_without_a_recent_novel_stimulus():
+    block = schemes(recent=3)
+    step(block, [0.5, 0.5, 0], [0.5, 0, 0])
+    for _ in range(5):
+        step(block)
+    assert not step(block, body=BODY, displeasure=True)["created"]
+
+
+def test_a_similar_scheme_merges_into_the_kept_one():
+    block = schemes(merge=0.9)
+    episode(block, blue=0.5)
+    episode(block, blue=0.7)
+    assert len(block.store) == 1
+    assert block.export()[0]["pattern"] == {"blue": 0.6}
+
+
+def test_a_matching_scheme_writes_its_body_pattern_and_only_then():
+    block = schemes(match=0.6)
+    episode(block, blue=0.5)
+    seen = step(block, [0.4, 0.6, 0.0])  # 0.4 of the 0.5 blue: 80 % of the pattern
+    assert seen["matched"] and seen["pattern"].tolist() == BODY.tolist()
+    unseen = step(block, [0.1, 0.9, 0.0])  # 20 %: no match, whatever the grey
+    assert not unseen["matched"] and unseen["pattern"].tolist() == [0, 0, 0, 0]
+
+
+def test_a_control_scheme_suggests_its_goal_instead():
+    block = schemes(acts_on="goal")
+    episode(block, goal=3)
+    seen = step(block, [0.5, 0.5, 0.0])
+    assert seen["suggest"] == 3 and seen["pattern"].tolist() == [0, 0, 0, 0]
+
+
+def test_a_scheme_that_keeps_matching_without_displeasure_goes_extinct():
+    block = schemes(fade=0.3, extinct_below=0.1)
+    episode(block)
+    results = [step(block, [0.5, 0.5, 0.0]) for _ in range(4)]  # strength 0.7, 0.4, 0.1
+    assert [r["extinct"] for r in results] == [False, False, True, False]
+    assert results[-1]["count"] == 0
+
+
+def test_displeasure_while_a_scheme_matches_keeps_it_alive():
+    block = schemes(fade=0.3, reinforce=0.5)
+    episode(block)
+    step(block, [0.5, 0.5, 0.0])
+    step(block, [0.5, 0.5, 0.0])  # strength 0.4
+    step(block, [0.5, 0.5, 0.0], displeasure=True)
+    assert block.store.record(0)["strength"] == pytest.approx(0.9)
+
+
+def test_a_full_store_drops_its_weakest_scheme():
+    block = schemes(capacity=1, merge=0.99)
+    episode(block, blue=0.5)
+    step(block, [0.5, 0.5, 0.0])  # the blue scheme matches once: it weakens
+    events = [step(block, [0, 0.5, 0.4], [0, 0, 0.4])]  # a light plate appears
+    events.append(step(block, [0, 0.5, 0.4], body=BODY, displeasure=True))
+    events += [step(block, normal=k == 3) for k in range(1, 5)]
+    assert any(e["extinct"] for e in events)
+    assert [s["pattern"] for s in block.export()] == [{"light": 0.4}]
+
+
+@pytest.mark.parametrize("bad", [{"capacity": 0}, {"match": 0}, {"window": 0}])
+def test_bad_learning_params_are_refused(bad):
+    with pytest.raises(ValidationError):
+        Schemes.Params(**bad)
+
+
+def test_schemes_keep_the_contract():
+    check_block(Schemes, input_types=TYPES, steps=30, max_examples=20)
+
+
+class Stimulus(Block):
+    """A camera that sees blue now and then, and a state that turns displeased after it."""
+
+    features = Out(Vector(fields=CLASSES, low=0, high=1))
+    novelty = Out(Vector(fields=CLASSES, low=-1, high=1))
+    displeasure = Out(Event())
+    normal = Out(Event())
+    t = State(Integer(0, None))
+
+    def step(self):
+        phase, self.t = self.t % 40, self.t + 1
+        blue = 0.5 if phase < 10 else 0.0
+        novelty = np.array([0.5 if phase == 0 else 0.0, 0.0, 0.0])
+        return np.array([blue, 0.5, 0.0]), novelty, phase == 3, phase == 9
+
+
+class Goal(Block):
+    """Always the same goal."""
+
+    goal = Out(Integer(0, 4))
+
+    def step(self):
+        return 2
+
+
+def test_the_scheme_store_round_trips_through_a_checkpoint(tmp_path):
+    spec = GraphSpec(name="learn").add("world", f"{__name__}:Stimulus").add("schemes", "schemes")
+    for port in ("features", "novelty", "displeasure", "normal"):
+        spec.connect(f"world.{port}", f"schemes.{port}")
+    spec.add("body", "constant", value=[0.8, 0.0, 0.0, 0.0])
+    spec.connect("body.out", "schemes.body")
+    spec.add("focus", f"{__name__}:Goal")
+    spec.connect("focus.goal", "schemes.goal")
+    spec.record = ["schemes.count", "schemes.matched"]
+    graph = validate(spec)
+    whole = Runner(graph)
+    whole.run(500)
+    first = Runner(graph)
+    first.run(230)
+    path = tmp_path / "checkpoint.npz"
+    rundir.write_arrays(path, *first.checkpoint())
+    second = Runner(graph)
+    second.restore(*rundir.read_arrays(path))
+    second.run(270)
+    assert len(first.blocks["schemes"].store) >= 1
+    assert second.blocks["schemes"].export() == whole.blocks["schemes"].export()
+    assert np.array_equal(second.trace()["schemes.matched"], whole.trace()["schemes.matched"][230:])
