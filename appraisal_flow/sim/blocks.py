@@ -13,7 +13,6 @@ from functools import cache
 from typing import ClassVar
 
 import numpy as np
-
 from pydantic import Field, model_validator
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
