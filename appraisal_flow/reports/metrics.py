@@ -234,7 +234,9 @@ def window_metrics(
             values = values != 0
             agg = "sum"
         elif agg == "changes":
-            values = np.concatenate([np.zeros((1, *values.shape[1:]), bool), values[1:] != values[:-1]])
+            values = np.concatenate(
+                [np.zeros((1, *values.shape[1:]), bool), values[1:] != values[:-1]]
+            )
             agg = "sum"
         if "when" in column:
             mask = np.asarray(series[column["when"]])[:steps].astype(bool)

@@ -339,7 +339,9 @@ def test_the_goal_whose_expectation_fits_the_body_takes_over_after_the_dwell():
 def test_a_goal_that_cannot_cope_gives_way_to_the_best_other():
     block = focus(min_dwell=1, coping=-0.3)
     cannot = np.array([0.0, -0.5, 0.5, -0.4])
-    goal, expected, speed, switched = block.step(np.array([0.2, 0.3, 0.0, 0.0]), cannot, -1, np.zeros(0))
+    goal, expected, speed, switched = block.step(
+        np.array([0.2, 0.3, 0.0, 0.0]), cannot, -1, np.zeros(0)
+    )
     assert (goal, switched) == (2, True)
     assert expected.tolist() == [1, 0.5, 0, 0] and speed.tolist() == [6, -6]
 
