@@ -375,6 +375,7 @@ class _Run:
         table.to_csv(tmp, index=False)
         tmp.replace(self.out / "metrics.csv")
         _plots(self.out, table, self.metrics, self.spec, self.env, series, steps)
+        self._exports(series)
         total = self.wall_before + wall
         self.info.update(
             status=status,
@@ -387,6 +388,20 @@ class _Run:
             self.info["error"] = error
         rundir.write_json(self.out / "run.json", self.info)
         return table
+
+    def _exports(self, series: dict[str, np.ndarray]) -> None:
+        """What blocks leave (``Block.export``) as ``<block>.json``, each step field named in
+        the block's ``places`` annotated with the supervisor's ground truth at that step."""
+        for name, block in self.runner.blocks.items():
+            records = block.export()
+            if records is None:
+                continue
+            for record in records:
+                for key in block.places:
+                    step = record.get(key)
+                    if self.env is not None and isinstance(step, int):
+                        record[f"{key}_place"] = _place(self.env, series, step)
+            rundir.write_json(self.out / f"{name}.json", {"block": name, "records": records})
 
     def _series(self) -> dict[str, np.ndarray]:
         """The metric sources (and the supervisor's columns), whole, from the merged trace."""
@@ -472,6 +487,15 @@ class _Progress:
     def __exit__(self, *exc) -> None:
         if self.show:
             self.bar.__exit__(*exc)
+
+
+def _place(env, series: dict[str, np.ndarray], step: int) -> dict[str, Any] | None:
+    """Where the robot was at ``step`` (from the supervisor's records), and what was there."""
+    x, y, theta = (series.get(f"supervisor.{k}") for k in ("x", "y", "theta"))
+    if x is None or not 0 <= step < len(x):
+        return None
+    pose = (float(x[step]), float(y[step]), float(theta[step]))
+    return {"x": round(pose[0], 3), "y": round(pose[1], 3), **env.place(*pose)}
 
 
 def _plots(out, table, metrics, spec, env, series, steps) -> None:

@@ -66,8 +66,9 @@ blocks:
       coping: -0.3
   decision:
     type: goal_decision
-    params:  # wheel speeds per unit of unexpected pressure: the front dominates, the rear nudges
-      gains: {front: [-14, -14], left: [12, -12], right: [-12, 12], behind: [2, 2]}
+    params:  # wheel speeds per unit of unexpected pressure: the front dominates, a side turns
+      # away mostly by slowing the far wheel (less forward motion while turning), the rear nudges
+      gains: {front: [-14, -14], left: [8, -16], right: [-16, 8], behind: [2, 2]}
   motors:    {type: khepera_motors}
   hits:      {type: hit_detector, params: {threshold: 900}}   # for the metrics only
 connections:

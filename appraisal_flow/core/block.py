@@ -139,6 +139,15 @@ class Block:
     def loaded(self) -> None:
         """Rebuild what ``reset`` derived from the declared state, after a load (caches)."""
 
+    # what a block leaves at the end of a run: ``<block name>.json`` in the run directory
+    places: ClassVar[tuple[str, ...]] = ()  # record fields holding a step, to annotate
+
+    def export(self) -> list[dict[str, Any]] | None:
+        """Records to write at the end of a run (a learned store, readably), or None. The
+        run adds, for each field named in ``places``, where the robot was at that step
+        (``<field>_place``: the zone it was in and what was ahead, from the supervisor)."""
+        return None
+
     # -- declared state: allocated, saved and restored by the engine -------------------------
 
     def fresh_state(self) -> None:

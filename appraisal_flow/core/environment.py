@@ -61,6 +61,11 @@ class Environment(Protocol):
     def pose(self) -> tuple[float, float, float]:
         """The robot's pose now: x m, y m, heading rad."""
 
+    def place(self, x: float, y: float, theta: float) -> dict[str, Any]:
+        """Ground truth about a pose, for reports: the zone it is in and the nearest thing
+        straight ahead within reach (``inside``, ``inside_kind``, ``ahead``, ``ahead_kind``,
+        ``ahead_m``; None where there is nothing)."""
+
     # -- checkpoints -------------------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:
         """Everything that changes while running (physics, pose, velocities, supervisor

@@ -487,6 +487,8 @@ def _known_inputs(name, blocks, feeds, outputs_pending) -> dict[str, PortType]:
         c = feeds.get((name, port))
         if t.resolved:
             known[port] = t
+            if c is not None and c.src in blocks and c.src not in outputs_pending:
+                known[port] = _names_from(t, blocks[c.src].outputs[c.src_port])
         elif c is None:
             known[port] = _type_of_default(t, declared.default)
         elif c.src in outputs_pending or c.src not in blocks:
@@ -494,6 +496,17 @@ def _known_inputs(name, blocks, feeds, outputs_pending) -> dict[str, PortType]:
         else:
             known[port] = _infer(t, blocks[c.src].outputs[c.src_port])
     return known
+
+
+def _names_from(consumer: PortType, producer: PortType) -> PortType:
+    """A resolved input type, with the producer's entry and value names where it has none."""
+    fields = consumer.fields
+    if fields is None and producer.fields is not None and producer.shape == consumer.shape:
+        fields = producer.fields
+    labels = consumer.labels if consumer.labels is not None else producer.labels
+    if labels is not None and producer.low != consumer.low:
+        labels = consumer.labels  # numbered from another low: the names would shift
+    return replace(consumer, fields=fields, labels=labels)
 
 
 def _infer(consumer: PortType, producer: PortType) -> PortType:

@@ -67,6 +67,7 @@ RAY_BACKOFF = 0.002  # m: rays start this far behind each sensor, inside the hul
 JOINTS = [0, 1, 2]  # the planar chain: x slide, y slide, z turn
 VELOCITY = p.VELOCITY_CONTROL
 ROBOT_COLOR = (0.15, 0.15, 0.15, 1.0)
+AHEAD = 0.15  # m: how far ahead place() looks (the camera's bottom row sees ~8 cm ahead)
 
 
 _KIND_NAMES = {"u": "uint8", "f": "float", "iu": "int", "b": "bool"}
@@ -74,6 +75,10 @@ _KIND_NAMES = {"u": "uint8", "f": "float", "iu": "int", "b": "bool"}
 
 def _digest(blob: np.ndarray) -> np.ndarray:
     return np.frombuffer(hashlib.sha256(blob.tobytes()).digest(), np.uint8).copy()
+
+
+def _name(element: Element | None) -> str | None:
+    return None if element is None else element.name or element.kind
 
 
 def _rgba(color: tuple[float, float, float]) -> list[float]:
@@ -209,6 +214,7 @@ class KheperaEnvironment:
                 self._element_of[body] = len(self._element_of)
         self.solids = world.border_walls() + world.solids  # what contact_element numbers
         self._solids = Solids(self.solids)
+        self._solid_elements = self._solids.boxes + self._solids.cylinders  # cast's order
         self._floor_rgb = np.round(np.asarray(world.floor_color) * 255).astype(np.uint8)
         # floor zones as arrays, so a row's points are tested against the near ones at once
         zones = world.floor_zones
@@ -592,6 +598,35 @@ class KheperaEnvironment:
             ) from None
         finally:
             self.client.removeState(undo)
+
+    def place(self, x: float, y: float, theta: float) -> dict[str, Any]:
+        """The floor zone (x, y) is in, and the nearest solid or floor zone straight ahead
+        within ``AHEAD`` m (a ray 5 mm above the floor, so plates count)."""
+        zones = self.world.floor_zones
+        inside = next((z for z in reversed(zones) if z.contains_point(x, y)), None)
+        c, s = math.cos(theta), math.sin(theta)
+        origin = np.array([x, y, 0.005])
+        distance, index = self._solids.cast(origin, np.array([[c, s, 0.0]]), AHEAD)
+        ahead, ahead_m = None, None
+        if index[0] >= 0 and distance[0] <= AHEAD:
+            ahead, ahead_m = self._solid_elements[index[0]], float(distance[0])
+        for k in range(1, int(AHEAD / 0.005) + 1):  # the floor ahead, every 5 mm
+            d = 0.005 * k
+            if ahead_m is not None and d >= ahead_m:
+                break
+            zone = next(
+                (z for z in reversed(zones) if z.contains_point(x + c * d, y + s * d)), None
+            )
+            if zone is not None and zone is not inside:
+                ahead, ahead_m = zone, d
+                break
+        return {
+            "inside": _name(inside),
+            "inside_kind": inside.kind if inside else None,
+            "ahead": _name(ahead),
+            "ahead_kind": ahead.kind if ahead else None,
+            "ahead_m": None if ahead_m is None else round(ahead_m, 3),
+        }
 
     def identity(self) -> dict[str, str]:
         """Content hashes of the world and robot descriptions this environment was built

@@ -1,0 +1,92 @@
+"""The second model on the real simulator: it runs, it uses its goals, its run directory is
+whole, and placed facing a river it learns a scheme of the river's colour after entering."""
+
+from __future__ import annotations
+
+import colorsys
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from appraisal_flow.blocks.colour import default_classes
+from appraisal_flow.cli import graph_path
+from appraisal_flow.core.runner import Runner
+from appraisal_flow.core.spec import load_graph
+from appraisal_flow.core.validate import validate
+from appraisal_flow.run import RunSettings, run_graph
+from appraisal_flow.sim.khepera import KheperaEnvironment
+from appraisal_flow.sim.robot import load_robot
+from appraisal_flow.sim.world import World
+
+RIVER = "#1f4fd1"
+
+
+def colour_class(hex_colour: str) -> str:
+    rgb = [int(hex_colour[i : i + 2], 16) / 255 for i in (1, 3, 5)]
+    h, s, v = colorsys.rgb_to_hsv(*rgb)
+    return next(c.name for c in default_classes() if c.contains(h * 360, s, v))
+
+
+def test_exp2_no_schemes_leaves_a_whole_run_directory(tmp_path):
+    out = tmp_path / "run"
+    spec = load_graph(graph_path("exp2-no-schemes"))
+    result = run_graph(spec, validate(spec), RunSettings(steps=600, out=out, progress=False))
+    assert result.status == "completed"
+    for name in ("run.json", "graph.yaml", "metrics.csv", "trace.parquet", "checkpoint.npz"):
+        assert (out / name).is_file(), name
+    trace = pd.read_parquet(out / "trace.parquet")
+    assert {"state.state.pleasantness", "body.pattern.front", "focus.goal"} <= set(trace)
+    metrics = pd.read_csv(out / "metrics.csv")
+    shares = [c for c in metrics if c.endswith("_share")]
+    assert metrics[shares].sum(axis=1).round(6).tolist() == [1.0]  # one goal at a time
+    assert trace["focus.goal"].nunique() >= 2  # goals are used
+    assert trace["supervisor.cell"].nunique() > 20  # it moves
+
+
+def facing_a_river() -> World:
+    """A river across the whole floor 0.25 m ahead: the robot cannot help entering it."""
+    return World.model_validate(
+        {
+            "name": "river ahead",
+            "size": [1.0, 1.0],
+            "floor_color": "#808080",
+            "elements": [
+                {"kind": "river", "center": [0.3, 0.0], "size": [0.1, 1.0], "color": RIVER}
+            ],
+            "starts": [{"x": 0.0, "y": 0.0, "theta_deg": 0}],
+        }
+    )
+
+
+def test_facing_a_river_the_robot_learns_a_scheme_of_its_colour_after_entering():
+    spec = load_graph(graph_path("exp2"))
+    graph = validate(spec)
+    env = KheperaEnvironment(facing_a_river(), load_robot(), dt=spec.dt)
+    try:
+        runner = Runner(graph, env, record=["schemes.created", "schemes.kept"])
+        runner.reset(0)
+        runner.run(600)
+        trace, truth = runner.trace(), env.ground_truth()
+        learner = runner.blocks["schemes"]
+    finally:
+        env.close()
+    entries = np.flatnonzero(truth["zone_entry"])
+    created = np.flatnonzero(trace["schemes.created"])
+    assert len(entries) and len(created), (entries, created)
+    assert entries[0] <= created[0] <= entries[0] + 150  # displeasure after the first entry
+    patterns = [learner.tentative_pattern, *learner.store["pattern"]]
+    fields = graph.blocks["schemes"].inputs["features"].fields
+    river = fields.index(colour_class(RIVER))
+    assert any(int(np.argmax(p)) == river for p in patterns)  # the river's colour, not grey
+
+
+@pytest.mark.parametrize("name", ["exp2", "exp2-control-schemes", "exp2-raw-schemes"])
+def test_each_scheme_variant_runs_on_the_city(tmp_path, name):
+    out = tmp_path / name
+    spec = load_graph(graph_path(name))
+    result = run_graph(spec, validate(spec), RunSettings(steps=300, out=out, progress=False))
+    assert result.status == "completed"
+    exported = json.loads((out / "schemes.json").read_text())
+    assert exported["block"] == "schemes" and isinstance(exported["records"], list)
