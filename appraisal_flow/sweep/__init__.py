@@ -57,6 +57,7 @@ def run_sweep(
     out = sweep.out or Path("sweeps") / name
     expected = _expected(sweep)
     members = sweep.members()
+    graphs = {v.label: sweep.graph_of(v) for v in sweep.variants}
     out.mkdir(parents=True, exist_ok=True)
     rundir.write_json(out / "sweep.json", sweep.to_dict())
     tasks = []
@@ -69,7 +70,7 @@ def run_sweep(
             tasks.append(
                 Task(
                     member.id,
-                    str(sweep.graph.resolve()),
+                    str(graphs[member.variant].resolve()),
                     member.overrides,
                     member.seed,
                     sweep.steps,
@@ -123,7 +124,7 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
     expected = {}
     for variant in sweep.variants:
         try:
-            spec, graph = build_graph(sweep.graph, variant)
+            spec, graph = build_graph(sweep.graph_of(variant), variant)
         except UserError as exc:
             problems += [p for p in exc.problems if p not in problems]
             continue
@@ -132,7 +133,7 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
             problems.append(
                 Problem(
                     HERE,
-                    f"{sweep.graph}: the graph uses simulator blocks but "
+                    f"{sweep.graph_of(variant)}: the graph uses simulator blocks but "
                     "names no world: add 'world:' or pass --world",
                 )
             )

@@ -50,6 +50,9 @@ class VariantModel(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     name: str = Field(min_length=1, description="the variant's label in tables and plots")
+    graph: str | None = Field(
+        None, description="its own graph (bundled name or path), else the sweep's graph"
+    )
     set: dict[str, Any] = Field(default_factory=dict, description="block.param -> value")
 
 
@@ -92,6 +95,7 @@ class Variant:
     label: str
     overrides: dict[str, Any]
     where: dict[str, Location] = field(default_factory=dict)
+    graph: Path | None = None  # the variant's own graph, else the sweep's
 
 
 @dataclass(frozen=True)
@@ -132,6 +136,10 @@ class Sweep:
             )
         return members
 
+    def graph_of(self, variant: Variant) -> Path:
+        """The graph a variant's members run."""
+        return variant.graph or self.graph
+
     def to_dict(self) -> dict[str, Any]:
         """What ``sweep.json`` records: the definition and its members."""
         return {
@@ -141,7 +149,10 @@ class Sweep:
             "checkpoint_every": self.checkpoint_every,
             "seeds": self.seeds,
             "source": self.source,
-            "variants": [{"label": v.label, "overrides": v.overrides} for v in self.variants],
+            "variants": [
+                {"label": v.label, "graph": str(self.graph_of(v)), "overrides": v.overrides}
+                for v in self.variants
+            ],
             "members": [
                 {"id": m.id, "variant": m.variant, "overrides": m.overrides, "seed": m.seed}
                 for m in self.members()
@@ -286,7 +297,14 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
         raise UserError([_problem(data, error, file) for error in exc.errors()]) from None
     graph = _graph_file(path, model.graph, data.value_at("graph"))
     named = [
-        Variant(v.name, dict(v.set), _locations(data["variants"][i].get("set")))
+        Variant(
+            v.name,
+            dict(v.set),
+            _locations(data["variants"][i].get("set")),
+            None
+            if v.graph is None
+            else _graph_file(path, v.graph, data["variants"][i].value_at("graph")),
+        )
         for i, v in enumerate(model.variants)
     ]
     grid = {**model.grid, **(cli_grid or {})}
@@ -323,6 +341,7 @@ def combine(
                     ",".join(parts) or "base",
                     {**base.overrides, **values},
                     {**base.where, **{k: where.get(k, HERE) for k in values}},
+                    base.graph,
                 )
             )
     return variants
