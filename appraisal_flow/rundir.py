@@ -1,6 +1,7 @@
 """The run directory: everything a run leaves behind, valid even when interrupted.
 
-run.json        what ran (graph name and hash, world, seed, overrides, steps, dt, versions,
+run.json        what ran (graph name and hash, world, seed, overrides, steps, dt, versions
+                and the git commit of the code,
                 wall time, pid and heartbeat) and how it ended: completed | interrupted |
                 failed (with the error); "running" while it runs
 graph.yaml      the resolved graph (extends and includes flattened, --set applied)
@@ -23,6 +24,7 @@ import json
 import os
 import platform
 import shutil
+import subprocess
 import time
 import zipfile
 import zlib
@@ -60,13 +62,41 @@ def graph_hash(spec: GraphSpec) -> str:
 
 
 def versions() -> dict[str, str]:
+    """Python's and the main packages' versions, and the git commit of the checkout the
+    package runs from (``commit``), so a result can name the code it came from."""
     found = {"python": platform.python_version()}
     for name in PACKAGES:
         try:
             found[name] = version(name)
         except PackageNotFoundError:
             pass
+    commit = source_commit()
+    if commit:
+        found["commit"] = commit
     return found
+
+
+def source_commit() -> str | None:
+    """The commit of the git checkout this package runs from, with ``+dirty`` when the
+    package, graphs or sims have uncommitted changes; None outside a checkout (a wheel)."""
+    root = Path(__file__).resolve().parents[1]
+    if not (root / ".git").exists():
+        return None
+
+    def git(*args: str) -> str | None:
+        try:
+            done = subprocess.run(
+                ["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10
+            )
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return done.stdout.strip() if done.returncode == 0 else None
+
+    head = git("rev-parse", "--short=12", "HEAD")
+    if not head:
+        return None
+    changes = git("status", "--porcelain", "--", "appraisal_flow", "graphs", "sims")
+    return f"{head}+dirty" if changes else head
 
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
