@@ -1,9 +1,9 @@
 """The run directory: everything a run leaves behind, valid even when interrupted.
 
-run.json        what ran (graph name and hash, world, seed, overrides, steps, dt, versions
-                and the git commit of the code,
-                wall time, pid and heartbeat) and how it ended: completed | interrupted |
-                failed (with the error); "running" while it runs
+run.json        what ran (graph name and hash, world, seed, overrides, steps, dt, package
+                versions and the git commit, wall time, pid and heartbeat) and how it
+                ended: completed | interrupted | failed (with the error); "running" while
+                it runs
 graph.yaml      the resolved graph (extends and includes flattened, --set applied)
 metrics.csv     one row per window of steps (see appraisal_flow.reports.metrics)
 trace.parquet   recorded ports and supervisor columns, one row per step
