@@ -236,6 +236,7 @@ def cmd_run(args) -> int:
             debug=args.debug,
             progress=not args.quiet,
             checkpoint_every=args.checkpoint_every,
+            report=not args.no_report,
         )
         result = resume_run(args.resume, settings)
     else:
@@ -254,6 +255,7 @@ def cmd_run(args) -> int:
             initial_state=args.load_state,
             checkpoint_every=args.checkpoint_every,
             overrides=dict(parse_set(args.set)),
+            report=not args.no_report,
         )
         result = run_graph(spec, graph, settings)
     print(result.summary)
@@ -261,6 +263,30 @@ def cmd_run(args) -> int:
 
 
 DEFAULT_STEPS = 1000
+
+
+def cmd_report(args) -> int:
+    """report.html for a run directory: the run explorer (see appraisal_flow.reports.explorer)."""
+    from appraisal_flow.reports.explorer import run_environment, write_run_report
+    from appraisal_flow.run import run_is_live
+    from appraisal_flow.rundir import read_json
+
+    where = Location(str(args.directory))
+    if not args.directory.is_dir():
+        raise UserError(Problem(where, "no such folder"))
+    info = read_json(args.directory / "run.json")
+    if run_is_live(info):
+        raise UserError(Problem(where, f"the run is still running (pid {info.get('pid')})"))
+    env, note = run_environment(args.directory, info)
+    try:
+        path = write_run_report(args.directory, env, args.start, args.stop, args.output, note)
+    finally:
+        if env is not None:
+            env.close()
+    if note:
+        print(f"note: {note}", file=sys.stderr)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
+    return EXIT_OK
 
 
 def cmd_world_show(args) -> int:
@@ -334,7 +360,24 @@ def _parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="continue an interrupted or shorter run in DIR from its checkpoint, to --steps",
     )
+    p.add_argument("--no-report", action="store_true", help="do not write report.html")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("report", help="write report.html, the run explorer, for a run directory")
+    p.add_argument("directory", type=Path, metavar="RUN_DIR")
+    p.add_argument(
+        "--from", dest="start", type=int, metavar="STEP", help="first step of the trace shown"
+    )
+    p.add_argument(
+        "--to",
+        dest="stop",
+        type=int,
+        metavar="STEP",
+        help="step after the last one shown (default: the run's end; the range defaults to "
+        "the last 10,000 steps)",
+    )
+    p.add_argument("-o", "--output", type=Path, metavar="FILE", help="default RUN_DIR/report.html")
+    p.set_defaults(func=cmd_report)
 
     p = sub.add_parser("world", help="worlds: show a top-down map")
     world_sub = p.add_subparsers(dest="world_command", required=True)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import signal
 import socket
+import sys
 import threading
 import time
 import traceback
@@ -28,7 +29,13 @@ from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
-from appraisal_flow.reports.metrics import check_metrics, metric_sources, window_metrics
+from appraisal_flow.reports.metrics import (
+    check_metrics,
+    column_info,
+    metric_sources,
+    value_labels,
+    window_metrics,
+)
 
 FLUSH_EVERY = 10_000  # steps between pieces of the trace (memory stays flat on long runs)
 STALE_AFTER_S = 120.0  # a "running" run whose heartbeat is older than this is not running
@@ -47,6 +54,7 @@ class RunSettings:
     initial_state: Path | None = None  # a state.npz to start the blocks from
     checkpoint_every: int | None = None  # steps between checkpoints (None: at the end only)
     overrides: dict[str, Any] = field(default_factory=dict)  # --set, kept in run.json
+    report: bool = True  # write report.html, the run explorer, at the end (--no-report: not)
 
 
 @dataclass
@@ -93,6 +101,7 @@ def resume_run(directory: Path, settings: RunSettings) -> RunResult:
         progress=settings.progress,
         checkpoint_every=settings.checkpoint_every or info.get("checkpoint_every"),
         overrides=dict(info.get("overrides") or {}),
+        report=settings.report,
     )
     checkpoint = directory / "checkpoint.npz"
     arrays, meta = rundir.read_arrays(checkpoint)
@@ -150,12 +159,18 @@ def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool
 
 def check_run_metrics(spec: GraphSpec, graph: Graph, env: Environment | None) -> dict[str, Any]:
     """The graph's metrics, checked and resolved, with the backend's own added."""
+    defaults = env.default_metrics() if env is not None else {}
+    return check_metrics(
+        spec.metrics, series_types(graph, env), spec.source, graph.endpoint, defaults
+    )
+
+
+def series_types(graph: Graph, env: Environment | None) -> dict[str, Any]:
+    """Every series a run can record: the graph's output ports and the supervisor's columns."""
     types = dict(graph.port_types)
-    defaults = {}
     if env is not None:
         types.update({f"supervisor.{k}": t for k, t in env.records().items()})
-        defaults = env.default_metrics()
-    return check_metrics(spec.metrics, types, spec.source, graph.endpoint, defaults)
+    return types
 
 
 def graph_of_run(directory: Path, info: dict[str, Any]) -> tuple[GraphSpec, Graph]:
@@ -281,6 +296,10 @@ class _Run:
         if self.env is not None:
             info["identity"] = self.env.identity()
         info.update(status="running", pid=os.getpid(), host=socket.gethostname())
+        # what the reports need to read the run without its graph: columns, plots, labels
+        labels = value_labels(series_types(self.graph, self.env))
+        ports = {p: self.graph.port_types[p].column_names(p) for p in self.runner.record}
+        info.update(metrics=column_info(self.metrics), labels=labels, trace_ports=ports)
         info.pop("error", None)
         self.info = info
         self._heartbeat()
@@ -336,6 +355,8 @@ class _Run:
             signals.defer()  # from now on a signal waits until every file is written
             wall = time.perf_counter() - start
             table = self._finish(status, error, whole, wall)
+        if self.settings.report:
+            self._report()
         steps = self.runner.steps_done
         summary = _summary(self.spec, status, steps, wall, table, self.out, error, self.metrics)
         return RunResult(self.out, status, steps, wall, table, summary)
@@ -387,6 +408,15 @@ class _Run:
             self.info["error"] = error
         rundir.write_json(self.out / "run.json", self.info)
         return table
+
+    def _report(self) -> None:
+        """report.html, the run explorer; a run never fails for its report."""
+        from appraisal_flow.reports.explorer import write_run_report
+
+        try:
+            write_run_report(self.out, self.env)
+        except (Exception, KeyboardInterrupt) as exc:
+            print(f"{self.out}: report.html not written: {exc}", file=sys.stderr)
 
     def _series(self) -> dict[str, np.ndarray]:
         """The metric sources (and the supervisor's columns), whole, from the merged trace."""
@@ -475,16 +505,9 @@ class _Progress:
 
 
 def _plots(out, table, metrics, spec, env, series, steps) -> None:
-    from appraisal_flow.reports.plots import save_metric_plots
+    from appraisal_flow.reports.plots import save_plots
 
-    save_metric_plots(table, metrics, out / "plots", spec.dt)
-    if env is not None and steps:
-        records = {
-            k.removeprefix("supervisor."): v
-            for k, v in series.items()
-            if k.startswith("supervisor.")
-        }
-        env.save_trajectory(records, out / "plots" / "trajectory.png")
+    save_plots(table, metrics, series, out / "plots", spec.dt, env if steps else None)
 
 
 def _summary(spec, status, steps, wall, table, out, error, metrics) -> str:

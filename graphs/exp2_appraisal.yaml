@@ -119,4 +119,22 @@ metrics:
       columns: [cells_visited, stuck_steps, danger_steps]
       title: Exploration (5 cm cells visited), stuck and in-zone steps
       ylabel: per window
+    inner:    # what each check said, and the goal it led to, before the run's end
+      kind: timeline
+      series: [state.state, body.pattern, focus.goal]
+      events:
+        - {of: supervisor.contact_onset, label: contact}
+        - {of: supervisor.zone_entry, label: zone entry}
+        - {of: state.strong_displeasure, label: strong displeasure}
+      last: 3000
+      title: "The last 3,000 steps: internal state, body representation, goal in focus"
+    goal_path:
+      kind: trajectory
+      color: focus.goal
+      events:
+        - {of: supervisor.contact_onset, label: contact}
+        - {of: supervisor.zone_entry, label: zone entry}
+        - {of: state.strong_displeasure, label: strong displeasure}
+      last: 20000
+      title: The path by the goal in focus
   summary: [hit_onsets, contacts_plate, danger_entries, cells_visited, goal_switches]

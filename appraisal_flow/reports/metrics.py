@@ -7,8 +7,11 @@ A graph's ``metrics`` section names the window and the columns::
       columns:
         hit_onsets: {of: hits.onset, agg: sum}
         reflex_share: {of: selector.source, agg: share, value: 0}
+        distance: {of: supervisor.distance, agg: sum, label: distance travelled, unit: m}
       plots:
         hits: {columns: [hit_onsets], title: Hits per window}
+        inner: {kind: timeline, series: [state.state, focus.goal], events: [hits.onset]}
+        path: {kind: trajectory, color: focus.goal, events: [supervisor.contact_onset]}
 
 ``of`` names an output port (``block.port``, a subgraph's exposed output, or one named
 entry ``body.pattern.front``) or a supervisor column (``supervisor.contact_onset``); a
@@ -18,8 +21,14 @@ by field name: ``index: front``). ``count`` counts the steps where ``of`` equals
 keeps only the steps where it is true, e.g. hits by side: ``{of: hits.side, agg: count,
 value: 1, when: hits.onset}``.
 
+``label`` and ``unit`` say what a column is in legends and axes. A plot's ``kind`` is
+``window`` (the default: columns per window), ``timeline`` (recorded series over the last
+steps of a run, with events as ticks) or ``trajectory`` (the path on the world map, coloured
+by time or by an int series, with events as markers); see docs/graphs.md.
+
 ``check_metrics`` checks a section against the graph's port types and returns it resolved
 (ports, integer indexes, numeric values), which is what ``window_metrics`` computes from.
+Every series a column or a plot reads is recorded by the run (``metric_sources``).
 """
 
 from __future__ import annotations
@@ -39,21 +48,86 @@ AGGREGATES = (
     "sum", "mean", "max", "min", "last", "onsets", "share", "count", "count_nonzero",
     "changes", "distinct",
 )  # fmt: skip
-COLUMN_KEYS = ("of", "agg", "value", "index", "when")
+COLUMN_KEYS = ("of", "agg", "value", "index", "when", "label", "unit")
+WINDOW_COLUMNS = ("window", "step_start", "step_end", "steps")  # metrics.csv's own columns
+# aggregates that grow with the steps a window holds: a partial window is scaled up to a
+# full one when drawn (the others are already per step, or not a rate at all: distinct)
+EXTENSIVE = ("sum", "onsets", "count", "count_nonzero", "changes")
+PLOT_KEYS = {
+    "window": ("kind", "columns", "title", "ylabel"),
+    "timeline": ("kind", "series", "events", "last", "title"),
+    "trajectory": ("kind", "color", "events", "last", "title"),
+}
+DEFAULT_LAST = 2000  # steps a timeline shows unless it says ``last``
+POSE = ("supervisor.x", "supervisor.y")  # what a trajectory needs from the backend
 DEFAULT_WINDOW = 1000
 Resolver = Callable[[str], "tuple[str, int | None] | None"]
 
 
 def metric_sources(metrics: dict[str, Any]) -> list[str]:
-    """The series the (resolved) metrics read, so the runner records them."""
+    """The series the (resolved) metrics and plots read, so the runner records them."""
     columns = metrics.get("columns") or {}
-    return [
+    found = [
         series
         for c in columns.values()
         if isinstance(c, dict)
         for series in (c.get("of"), c.get("when"))
         if isinstance(series, str)
     ]
+    for plot in (metrics.get("plots") or {}).values():
+        if isinstance(plot, dict):
+            entries = [*plot.get("series", []), *plot.get("events", [])]
+            if isinstance(plot.get("color"), dict):
+                entries.append(plot["color"])
+            found += [e["of"] for e in entries if isinstance(e, dict) and "of" in e]
+    return list(dict.fromkeys(found))
+
+
+def column_info(metrics: dict[str, Any]) -> dict[str, Any]:
+    """What a run keeps of its resolved metrics in ``run.json``: the window, each column's
+    source, aggregate, label and unit, and the plots, so its reports need no graph."""
+    keep = ("of", "agg", "label", "unit", "names")
+    return {
+        "window": metrics.get("window", DEFAULT_WINDOW),
+        "columns": {
+            name: {k: c[k] for k in keep if k in c}
+            for name, c in (metrics.get("columns") or {}).items()
+        },
+        "plots": metrics.get("plots") or {},
+        "summary": metrics.get("summary") or [],
+    }
+
+
+def label_of(name: str, info: dict[str, Any]) -> str:
+    """A metrics column as a reader names it: its ``label``, else its name in words
+    (``hit_onsets`` -> ``hit onsets``); an entry of a vector column keeps its field."""
+    columns = info.get("columns") or {}
+    if name in columns and columns[name].get("label"):
+        return columns[name]["label"]
+    for base, column in columns.items():
+        if name in (column.get("names") or []) and column.get("label"):
+            return column["label"] + name[len(base) :].replace(".", " ")
+    return name.replace("_", " ")
+
+
+def rates(table: pd.DataFrame, info: dict[str, Any]) -> tuple[pd.DataFrame, pd.Series]:
+    """The windows as drawn: a partial window (fewer steps than ``window``, the last one of
+    an interrupted run or of a run that is not a whole number of windows) scaled up to a
+    full window for the extensive aggregates (sum, onsets, count, ...). Returns the table
+    and a boolean Series marking the partial windows."""
+    window = int(info.get("window") or DEFAULT_WINDOW)
+    steps = table["steps"] if "steps" in table else table["step_end"] - table["step_start"]
+    partial = steps < window
+    if not partial.any():
+        return table, partial
+    scaled = table.copy()
+    factor = window / steps.where(steps > 0, window)
+    for name, column in (info.get("columns") or {}).items():
+        if column.get("agg", "sum") in EXTENSIVE:
+            for c in column.get("names") or [name]:
+                if c in scaled:
+                    scaled.loc[partial, c] = scaled.loc[partial, c] * factor[partial]
+    return scaled, partial
 
 
 def check_metrics(
@@ -96,6 +170,9 @@ def check_metrics(
         if not isinstance(name, str) or not NAME.match(name) or "." in name:
             problems.add(where, f"metrics column name {name!r} must be an identifier")
             continue
+        if name in WINDOW_COLUMNS:
+            problems.add(where, f"metrics column name {name!r} is taken by metrics.csv itself")
+            continue
         column = _column(name, column, types, resolve, where, problems)
         if column is not None:
             resolved[name] = column
@@ -104,26 +181,137 @@ def check_metrics(
     if not isinstance(plots, dict):
         problems.add(_at(metrics, "plots", top), "metrics.plots must map a file name to {columns}")
         plots = {}
+    resolved_plots = {}
     for name, plot in plots.items():
         where = _at(plots, name, top)
         if not isinstance(name, str) or not NAME.match(name) or "." in name:
             problems.add(where, f"plot name {name!r} must be an identifier (it names a file)")
-        cols = plot.get("columns") if isinstance(plot, dict) else None
-        if not isinstance(cols, list) or not cols or any(c not in known for c in cols):
-            problems.add(where, f"plot {name!r}: columns must list metrics columns")
-        elif isinstance(plot, dict):
-            for key, value in plot.items():
-                if key not in ("columns", "title", "ylabel"):
-                    problems.add(where, f"plot {name!r}: unknown key {key!r}")
-                elif key != "columns" and not isinstance(value, str):
-                    problems.add(where, f"plot {name!r}: {key} must be text")
+            continue
+        plot = _plot(name, plot, known, types, resolve, where, problems)
+        if plot is not None:
+            resolved_plots[name] = plot
     summary = metrics.get("summary", [])
     if not isinstance(summary, list) or any(
         not isinstance(c, str) or c not in known for c in summary
     ):
         problems.add(_at(metrics, "summary", top), "metrics.summary must list metrics columns")
     problems.raise_if_any(GraphError)
-    return {**metrics, "window": window, "columns": resolved}
+    return {**metrics, "window": window, "columns": resolved, "plots": resolved_plots}
+
+
+def _plot(name, plot, known, types, resolve, where, problems) -> dict[str, Any] | None:
+    """One plot checked and resolved: its kind's keys, columns or series that exist."""
+    if not isinstance(plot, dict):
+        problems.add(where, f"plot {name!r} must be a mapping (columns, or kind: ...)")
+        return None
+    kind = plot.get("kind", "window")
+    if kind not in PLOT_KEYS:
+        problems.add(where, f"plot {name!r}: kind must be one of {', '.join(PLOT_KEYS)}")
+        return None
+    ok = True
+    for key, value in plot.items():
+        if key not in PLOT_KEYS[kind]:
+            problems.add(where, f"plot {name!r}: unknown key {key!r} for kind {kind}")
+            ok = False
+        elif key in ("title", "ylabel") and not isinstance(value, str):
+            problems.add(where, f"plot {name!r}: {key} must be text")
+            ok = False
+    last = plot.get("last", DEFAULT_LAST if kind == "timeline" else None)
+    if last is not None and (isinstance(last, bool) or not isinstance(last, int) or last < 1):
+        problems.add(where, f"plot {name!r}: last must be a whole number of steps >= 1")
+        ok = False
+    out: dict[str, Any] = {"kind": kind, **{k: plot[k] for k in ("title", "ylabel") if k in plot}}
+    if kind == "window":
+        cols = plot.get("columns")
+        if not isinstance(cols, list) or not cols or any(c not in known for c in cols):
+            problems.add(where, f"plot {name!r}: columns must list metrics columns")
+            return None
+        out["columns"] = cols
+        return out if ok else None
+    out["last"] = last
+    if kind == "trajectory" and not all(p in types for p in POSE):
+        problems.add(where, f"plot {name!r}: a trajectory needs a simulator's pose (supervisor.x)")
+        return None
+    if kind == "timeline":
+        series = plot.get("series", [])
+        if not isinstance(series, list) or not (series or plot.get("events")):
+            problems.add(where, f"plot {name!r}: series must list recorded series")
+            return None
+        out["series"] = [_entry(name, "series", e, types, resolve, where, problems) for e in series]
+    else:
+        color = plot.get("color", "time")
+        if color == "time":
+            out["color"] = "time"
+        else:
+            entry = _entry(name, "color", color, types, resolve, where, problems)
+            if entry is not None and (types[entry["of"]].kind != "int" or types[entry["of"]].shape):
+                problems.add(where, f"plot {name!r}: color must be time or an int series")
+                entry = None
+            out["color"] = entry
+    events = plot.get("events", [])
+    if not isinstance(events, list):
+        problems.add(where, f"plot {name!r}: events must list bool series")
+        return None
+    out["events"] = [_entry(name, "events", e, types, resolve, where, problems) for e in events]
+    for entry in out["events"]:
+        if entry is not None and (types[entry["of"]].kind != "bool" or "index" in entry):
+            problems.add(where, f"plot {name!r}: event {entry['of']!r} is not a bool series")
+            ok = False
+    entries = [*out.get("series", []), *out["events"]]
+    if not ok or any(e is None for e in entries) or out.get("color", "time") is None:
+        return None
+    return out
+
+
+def _entry(plot, key, entry, types, resolve, where, problems) -> dict[str, Any] | None:
+    """A series a plot names (``port``, ``port.field``, ``supervisor.x``, or
+    ``{of: ..., label: ...}``) as ``{of, index?, label}``; None with a problem if unknown."""
+    text, label = entry, None
+    if isinstance(entry, dict):
+        text, label = entry.get("of"), entry.get("label")
+        unknown = [k for k in entry if k not in ("of", "label")]
+        if unknown or not isinstance(label, (str, type(None))):
+            problems.add(where, f"plot {plot!r}: {key} entries are a series or {{of, label}}")
+            return None
+    found = _series(text, types, resolve)
+    if found is None:
+        problems.add(
+            where, f"plot {plot!r}: {key}: no port or supervisor column {text!r} to record"
+        )
+        return None
+    port, index = found
+    t = types[port]
+    out: dict[str, Any] = {"of": port, "label": label or _words(text), "kind": t.kind}
+    if index is not None:
+        out["index"] = index
+    elif len(t.shape or ()) == 1:
+        fields = t.fields if isinstance(t.fields, tuple) else range(t.shape[0])
+        out["fields"] = [str(f) for f in fields]
+    elif t.shape:
+        problems.add(where, f"plot {plot!r}: {key}: {text!r} is not a scalar or a vector")
+        return None
+    if t.kind == "int" and isinstance(t.labels, tuple):
+        out["labels"] = value_labels({port: t})[port]
+    return out
+
+
+def value_labels(types: dict[str, PortType]) -> dict[str, dict[str, Any]]:
+    """The labels of every scalar int series that names its values, as ``{"low": first
+    value, "labels": [...]}``: the goals, the supervisor's zones and element kinds."""
+    return {
+        name: {
+            "low": int(t.low) if isinstance(t.low, (int, float)) else 0,
+            "labels": list(t.labels),
+        }
+        for name, t in types.items()
+        if t.kind == "int" and not t.shape and isinstance(t.labels, tuple)
+    }
+
+
+def _words(series: str) -> str:
+    """``supervisor.contact_onset`` -> ``contact onset``; a port keeps its block's name."""
+    block, _, rest = series.partition(".")
+    return (rest if block == "supervisor" else series).replace("_", " ")
 
 
 def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | None:
@@ -146,6 +334,12 @@ def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | N
     port, index = of
     t = types[port]
     out: dict[str, Any] = {"of": port, "agg": agg}
+    for key in ("label", "unit"):
+        if key in column:
+            if not isinstance(column[key], str):
+                problems.add(where, f"metrics column {name!r}: {key} must be text")
+                return None
+            out[key] = column[key]
     if "index" in column:
         if index is not None:
             problems.add(
@@ -206,14 +400,17 @@ def _series(text: Any, types: dict[str, PortType], resolve: Resolver | None):
 def window_metrics(
     series: dict[str, np.ndarray], metrics: dict[str, Any], steps: int
 ) -> pd.DataFrame:
-    """One row per window of steps: ``window``, ``step_start``, ``step_end`` and each column
-    (``metrics`` as ``check_metrics`` resolved it)."""
+    """One row per window of steps: ``window``, ``step_start``, ``step_end``, ``steps`` (how
+    many steps it holds: fewer in a last, partial window) and each column (``metrics`` as
+    ``check_metrics`` resolved it), as counted, not scaled."""
     window = int(metrics.get("window", DEFAULT_WINDOW))
     starts = np.arange(0, steps, window)
+    ends = np.minimum(starts + window, steps)
     table: dict[str, Any] = {
         "window": np.arange(len(starts)),
         "step_start": starts,
-        "step_end": np.minimum(starts + window, steps),
+        "step_end": ends,
+        "steps": ends - starts,
     }
     for name, column in (metrics.get("columns") or {}).items():
         values = np.asarray(series[column["of"]])[:steps]
@@ -234,7 +431,9 @@ def window_metrics(
             values = values != 0
             agg = "sum"
         elif agg == "changes":
-            values = np.concatenate([np.zeros((1, *values.shape[1:]), bool), values[1:] != values[:-1]])
+            values = np.concatenate(
+                [np.zeros((1, *values.shape[1:]), bool), values[1:] != values[:-1]]
+            )
             agg = "sum"
         if "when" in column:
             mask = np.asarray(series[column["when"]])[:steps].astype(bool)

@@ -1,7 +1,22 @@
-"""Metric plots for a run directory: one PNG per plot declared in the graph's metrics."""
+"""A run's PNG plots, one per plot its graph declares in ``metrics.plots`` (matplotlib).
+
+Three kinds (see docs/graphs.md):
+
+- ``window``: metrics columns per window over simulated time; a partial last window is
+  scaled to a full one and drawn hollow at the end of a dashed line;
+- ``timeline``: recorded series over the last steps of a run, int series with labels (the
+  goal) as coloured bands, events (any bool series) as ticks;
+- ``trajectory``: the path on the world map, coloured by time (with a colour bar) or by an
+  int series (the goal), events as markers; the legend lists only what occurs.
+
+``info`` is a run's metrics as ``column_info`` keeps them in run.json (or as
+``check_metrics`` resolved them). The world map is drawn by the environment
+(``env.draw_map(ax)``): the reports know no world.
+"""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -9,30 +24,328 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+from appraisal_flow.reports.metrics import DEFAULT_WINDOW, EXTENSIVE, label_of, rates  # noqa: E402
 
 # room for the axis labels of a 7 x 3.5 in figure; shared by every metric plot
 MARGINS = {"left": 0.1, "right": 0.97, "top": 0.9, "bottom": 0.15}
+MAX_PATH_POINTS = 200_000  # a longer path is drawn every k-th step (the figure cannot show more)
+PALETTE = plt.get_cmap("tab10").colors  # one colour per value of an int series
+EVENT_STYLES = [  # marker, colour: the first events of a plot get the first styles
+    ("x", "red"),
+    ("o", "orange"),
+    ("v", "magenta"),
+    ("s", "cyan"),
+    ("D", "brown"),
+    ("*", "black"),
+]
+# a simulator run without its own ``trajectory`` plot gets this one
+DEFAULT_TRAJECTORY = {
+    "kind": "trajectory",
+    "color": "time",
+    "title": "Where the robot went",
+    "events": [
+        {"of": "supervisor.contact_onset", "label": "contact"},
+        {"of": "supervisor.zone_entry", "label": "zone entry"},
+    ],
+    "last": None,
+}
 
 
-def save_metric_plots(
-    table: pd.DataFrame, metrics: dict[str, Any], folder: Path, dt: float
+def save_plots(
+    table: pd.DataFrame,
+    info: dict[str, Any],
+    series: dict[str, np.ndarray],
+    folder: Path,
+    dt: float,
+    env: Any = None,
 ) -> list[Path]:
-    """Draw each ``metrics.plots`` entry: its columns per window over simulated time."""
+    """Draw every declared plot into ``folder/<name>.png``; a simulator run (``env``) also
+    gets ``trajectory.png`` unless the graph declares a plot of that name."""
+    plots = dict(info.get("plots") or {})
+    if env is not None and "trajectory" not in plots:
+        plots["trajectory"] = default_trajectory(info, series)
+    folder.mkdir(parents=True, exist_ok=True)
     written = []
-    minutes = table["step_start"] * dt / 60.0
-    for name, plot in (metrics.get("plots") or {}).items():
-        fig, ax = plt.subplots(figsize=(7, 3.5), dpi=110)
-        for column in plot["columns"]:
-            ax.plot(minutes, table[column], label=column, lw=1.2)
-        ax.set_xlabel("simulated time (min)")
-        ax.set_ylabel(plot.get("ylabel", f"per window of {metrics.get('window', 1000)} steps"))
-        ax.set_title(plot.get("title", name))
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.subplots_adjust(**MARGINS)  # fixed margins: tight_layout would draw twice
+    for name, plot in plots.items():
+        kind = plot.get("kind", "window")
         path = folder / f"{name}.png"
-        fig.savefig(path)
+        if kind == "window":
+            fig = window_figure(table, info, plot, name, dt)
+        elif kind == "timeline":
+            fig = timeline_figure(series, plot, name)
+        elif env is not None:
+            fig = trajectory_figure(series, plot, name, dt, env)
+        else:
+            continue  # a trajectory needs the world map
+        fig.savefig(path, dpi=110 if kind == "window" else 120, bbox_inches=_bbox(kind))
         plt.close(fig)
         written.append(path)
     return written
+
+
+def default_trajectory(info: dict[str, Any], series: dict[str, np.ndarray]) -> dict[str, Any]:
+    """The trajectory a simulator run gets unless it declares one: coloured by time, with
+    contacts, zone entries and the events the graph's first window plot counts (hits)."""
+    events = [e for e in DEFAULT_TRAJECTORY["events"] if e["of"] in series]
+    columns = info.get("columns") or {}
+    first = next(
+        (p for p in (info.get("plots") or {}).values() if p.get("kind", "window") == "window"), None
+    )
+    for name in (first or {}).get("columns", []):
+        of = columns.get(name, {}).get("of")
+        counted = columns.get(name, {}).get("agg") in ("sum", "onsets")
+        if (
+            counted
+            and of in series
+            and series[of].dtype == bool
+            and of not in [e["of"] for e in events]
+        ):
+            events.append({"of": of, "label": label_of(name, info)})
+    return {**DEFAULT_TRAJECTORY, "events": events}
+
+
+def _bbox(kind: str) -> str | None:
+    return None if kind == "window" else "tight"
+
+
+# -- per window ----------------------------------------------------------------------------
+
+
+def window_figure(table: pd.DataFrame, info: dict[str, Any], plot: dict, name: str, dt: float):
+    """The plot's columns per window over simulated time (window middles)."""
+    window = int(info.get("window") or DEFAULT_WINDOW)
+    drawn, partial = rates(table, info)
+    minutes = (table["step_start"] + table["step_end"]) / 2 * dt / 60.0
+    full = ~partial.to_numpy()
+    fig, ax = plt.subplots(figsize=(7, 3.5), dpi=110)
+    for column in plot["columns"]:
+        values = drawn[column].to_numpy()
+        (line,) = ax.plot(minutes[full], values[full], label=label_of(column, info), lw=1.2)
+        if partial.any():  # the partial tail: dashed from the last full window, hollow marker
+            tail = np.flatnonzero(full)[-1:].tolist() + np.flatnonzero(~full).tolist()
+            ax.plot(minutes[tail], values[tail], ls="--", lw=1.2, color=line.get_color())
+            ax.plot(
+                minutes[~full],
+                values[~full],
+                "o",
+                mfc="white",
+                mec=line.get_color(),
+                ms=6,
+            )
+    handles, labels = ax.get_legend_handles_labels()
+    if partial.any():
+        held = int((table["step_end"] - table["step_start"])[partial].iloc[-1])
+        scaled = any(_agg(info, c) in EXTENSIVE for c in plot["columns"])
+        handles.append(Line2D([], [], ls="--", marker="o", mfc="white", color="grey"))
+        labels.append(
+            f"partial window ({held:,} of {window:,} steps)"
+            + (", counts scaled to a full window" if scaled else "")
+        )
+    ax.set_xlabel("simulated time (min)")
+    ax.set_ylabel(plot.get("ylabel") or _ylabel(info, plot["columns"], window))
+    ax.set_title(plot.get("title", name))
+    ax.grid(alpha=0.3)
+    ax.legend(handles, labels, fontsize=8)
+    fig.subplots_adjust(**MARGINS)  # fixed margins: tight_layout would draw twice
+    return fig
+
+
+def _agg(info: dict[str, Any], column: str) -> str | None:
+    columns = info.get("columns") or {}
+    for base, c in columns.items():
+        if column == base or column in (c.get("names") or []):
+            return c.get("agg", "sum")
+    return None
+
+
+def _ylabel(info: dict[str, Any], columns: list[str], window: int) -> str:
+    """The columns' common unit (per window, for counts), else "per window of N steps"."""
+    declared = info.get("columns") or {}
+    units = {declared.get(c, {}).get("unit") for c in columns}
+    per = f"per window of {window:,} steps"
+    if len(units) == 1 and None not in units:
+        unit = units.pop()
+        extensive = all(_agg(info, c) in EXTENSIVE for c in columns)
+        return f"{unit} {per}" if extensive else unit
+    return per
+
+
+# -- timeline ------------------------------------------------------------------------------
+
+
+def timeline_figure(series: dict[str, np.ndarray], plot: dict, name: str):
+    """The last ``plot['last']`` steps: one row per series, an event strip below."""
+    n = _length(series)
+    last = plot.get("last") or n
+    lo = max(0, n - last)
+    steps = np.arange(lo, n)
+    rows = plot.get("series", [])
+    events = [(e, _values(series, e)[lo:].astype(bool)) for e in plot.get("events", [])]
+    occurring = [(e, v) for e, v in events if v.any()]
+    heights = [2.0] * len(rows) + [0.35 * max(1, len(occurring)) + 0.3] * bool(events)
+    fig, axes = plt.subplots(
+        len(heights),
+        1,
+        figsize=(9, sum(heights) + 1.0),
+        sharex=True,
+        squeeze=False,
+        gridspec_kw={"height_ratios": heights},
+    )
+    axes = axes[:, 0]
+    for ax, entry in zip(axes, rows):
+        values = _values(series, entry)[lo:]
+        if "labels" in entry:
+            _bands(ax, steps, values, entry["labels"])
+        elif values.ndim == 2:
+            for k, field in enumerate(entry["fields"]):
+                ax.plot(steps, values[:, k], lw=0.9, label=field)
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
+        else:
+            ax.plot(steps, values, lw=0.9, drawstyle="steps-post")
+        ax.set_ylabel(entry["label"], fontsize=8)
+        ax.grid(alpha=0.3)
+    if events:
+        ax = axes[-1]
+        for k, (_, flags) in enumerate(occurring):
+            marker, colour = EVENT_STYLES[k % len(EVENT_STYLES)]
+            ax.vlines(steps[flags], k - 0.4, k + 0.4, color=colour, lw=0.8)
+        ax.set_yticks(range(len(occurring)))
+        ax.set_yticklabels([f"{e['label']} ({int(v.sum()):,})" for e, v in occurring], fontsize=8)
+        ax.set_ylim(-0.6, max(1, len(occurring)) - 0.4)
+        missing = [e["label"] for e, v in events if not v.any()]
+        if missing:
+            ax.set_title(f"none in these steps: {', '.join(missing)}", fontsize=8, loc="left")
+    axes[-1].set_xlabel("step")
+    axes[-1].set_xlim(lo, max(n, lo + 1))
+    fig.suptitle(plot.get("title") or f"{name}: the last {n - lo:,} steps")
+    return fig
+
+
+def _bands(ax, steps: np.ndarray, values: np.ndarray, labels: dict[str, Any]) -> None:
+    """An int series with labels as coloured bands, one legend entry per value that occurs."""
+    values = values.astype(np.int64)
+    if not len(values):
+        return
+    starts = np.flatnonzero(np.r_[True, values[1:] != values[:-1]])
+    ends = np.r_[starts[1:], len(values)]
+    handles = []
+    for value in np.unique(values):
+        runs = [(steps[s], e - s) for s, e in zip(starts, ends) if values[s] == value]
+        colour = colour_of(int(value), labels)
+        ax.broken_barh(runs, (0, 1), facecolors=colour, lw=0)
+        share = float(np.mean(values == value))
+        handles.append(Patch(color=colour, label=f"{label_name(value, labels)} ({share:.0%})"))
+    ax.set_yticks([])
+    ax.set_ylim(0, 1)
+    ax.legend(
+        handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False
+    )
+
+
+# -- trajectory ----------------------------------------------------------------------------
+
+
+def trajectory_figure(series: dict[str, np.ndarray], plot: dict, name: str, dt: float, env):
+    """The path on the world map (``env.draw_map``), coloured by time or by an int series,
+    events as markers; long paths are drawn every k-th step."""
+    fig, ax = plt.subplots(figsize=(7, 7))
+    env.draw_map(ax)
+    x, y = series["supervisor.x"], series["supervisor.y"]
+    n = len(x)
+    lo = max(0, n - plot["last"]) if plot.get("last") else 0
+    every = max(1, math.ceil((n - lo) / MAX_PATH_POINTS))
+    picked = np.arange(lo, n, every)
+    if len(picked) and picked[-1] != n - 1:
+        picked = np.append(picked, n - 1)
+    points = np.column_stack([x[picked], y[picked]])
+    segments = np.stack([points[:-1], points[1:]], axis=1)
+    handles: list[Any] = []
+    colour = plot.get("color", "time")
+    if colour == "time":
+        minutes = picked[:-1] * dt / 60.0
+        lines = LineCollection(segments, cmap="viridis", array=minutes, linewidths=0.7)
+        ax.add_collection(lines)
+        if len(minutes):
+            bar = fig.colorbar(lines, ax=ax, orientation="horizontal", fraction=0.04, pad=0.09)
+            bar.set_label("simulated time (min)")
+    else:
+        values = _values(series, colour)[picked[:-1]].astype(np.int64)
+        colours = [colour_of(int(v), colour["labels"]) for v in values]
+        ax.add_collection(LineCollection(segments, colors=colours, linewidths=0.7))
+        for value in np.unique(values):
+            share = float(np.mean(values == value))
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    color=colour_of(int(value), colour["labels"]),
+                    lw=2,
+                    label=f"{colour['label']}: {label_name(value, colour['labels'])} ({share:.0%})",
+                )
+            )
+    if len(picked):
+        (start,) = ax.plot(x[lo], y[lo], "o", color="black", ms=5, label="start")
+        handles.append(start)
+    for k, entry in enumerate(plot.get("events", [])):
+        flags = _values(series, entry)[lo:n].astype(bool)
+        if not flags.any():
+            continue  # the legend lists only what occurs
+        marker, tint = EVENT_STYLES[k % len(EVENT_STYLES)]
+        size = 6 if flags.sum() < 2000 else 3
+        (dots,) = ax.plot(
+            x[lo:n][flags],
+            y[lo:n][flags],
+            marker,
+            ls="none",
+            color=tint,
+            mec="black" if marker != "x" else tint,
+            mew=0.5 if marker != "x" else 1.0,
+            ms=size,
+            alpha=0.8,
+            label=f"{entry['label']} ({int(flags.sum()):,})",
+        )
+        handles.append(dots)
+    ax.legend(
+        handles=handles, loc="lower left", bbox_to_anchor=(1.02, 0), fontsize=8, frameon=False
+    )
+    span = f"steps {lo:,} to {n:,}" if lo else f"{n:,} steps"
+    ax.set_title(f"{plot.get('title') or name} ({span})")
+    return fig
+
+
+# -- shared --------------------------------------------------------------------------------
+
+
+def colour_of(value: int, labels: dict[str, Any] | None) -> tuple:
+    """The colour of one value of an int series, the same in every plot of a run."""
+    low = (labels or {}).get("low", 0)
+    return PALETTE[(int(value) - low) % len(PALETTE)]
+
+
+def hex_palette() -> list[str]:
+    """PALETTE as ``#rrggbb`` (for the HTML pages)."""
+    return [matplotlib.colors.to_hex(c) for c in PALETTE]
+
+
+def label_name(value: Any, labels: dict[str, Any] | None) -> str:
+    """The label of one value of an int series (``1`` -> ``turn_left``), else the value."""
+    if not labels:
+        return str(value)
+    k = int(value) - labels.get("low", 0)
+    names = labels.get("labels", [])
+    return names[k] if 0 <= k < len(names) else str(value)
+
+
+def _values(series: dict[str, np.ndarray], entry: dict[str, Any]) -> np.ndarray:
+    values = np.asarray(series[entry["of"]])
+    return values[:, entry["index"]] if "index" in entry else values
+
+
+def _length(series: dict[str, np.ndarray]) -> int:
+    return len(next(iter(series.values()))) if series else 0

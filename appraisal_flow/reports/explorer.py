@@ -1,0 +1,773 @@
+"""The run explorer: ``report.html``, one self-contained page to explore a run, offline.
+
+Bokeh with inline resources: one file, no server, no network. Bokeh rather than Plotly
+because its script is about a third the size (1.3 MB against plotly.js's 4.6 MB, which
+leaves the room of the 10 MB budget to the trace), figures share one range object so the
+curves are linked on one time axis, and a slider with a small ``CustomJS`` moves the
+cursor through the trace without any server.
+
+What the page holds (sizes stay bounded however long the run is):
+
+- the run's settings and summary (run.json), marked partial unless it completed;
+- the metric curves from the windows of metrics.csv, one figure per ``window`` plot,
+  linked on one step axis, a partial last window scaled and drawn hollow;
+- the path on the world map (drawn by the environment, ``env.draw_map``), the whole run
+  thinned to ``OVERVIEW_POINTS`` and the chosen range coloured by step;
+- the trace for a chosen range of steps only (default the last ``DEFAULT_RANGE``), drawn as
+  the graph's timelines (or every recorded series), and a cursor: moving it (the slider, or
+  a click on any figure) shows the robot's pose on the map and every recorded series at that
+  step with ``AROUND`` steps either side.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from appraisal_flow import rundir
+from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.reports.metrics import label_of, rates, window_metrics
+from appraisal_flow.reports.plots import DEFAULT_TRAJECTORY, default_trajectory, hex_palette
+
+DEFAULT_RANGE = 10_000  # trace steps on the page unless --from/--to say otherwise
+OVERVIEW_POINTS = 20_000  # points of the whole run's path on the map
+AROUND = 5  # steps shown either side of the cursor
+WIDTH = 900
+HEX = hex_palette()  # the PNGs' colours for the values of an int series
+
+
+# -- reading a run directory -----------------------------------------------------------------
+
+
+class RunFiles:
+    """What a run directory holds, read as far as it can be: run.json, the windows and
+    the trace (merged, or the pieces a killed run left)."""
+
+    def __init__(self, directory: Path):
+        self.directory = Path(directory)
+        where = Location(str(directory))
+        self.info = rundir.read_json(self.directory / "run.json")
+        if not self.info:
+            raise UserError(Problem(where, "holds no run (no readable run.json)"))
+        self.files = self._trace_files()
+        if not self.files:
+            raise UserError(
+                Problem(where, "the run has no trace (no trace.parquet, no trace-parts/)")
+            )
+        self.rows = [self._rows(f) for f in self.files]
+        self.steps = sum(self.rows)
+        done = self.info.get("steps_done")
+        if isinstance(done, int) and self.steps < done:
+            raise UserError(
+                Problem(
+                    where,
+                    f"the trace is truncated: it holds {self.steps:,} steps, run.json "
+                    f"says {done:,} ran",
+                )
+            )
+        self.columns = self._schema()
+
+    @property
+    def status(self) -> str:
+        status = self.info.get("status", "unknown")
+        return (
+            "killed"
+            if status == "running" and self.files[0].parent.name == "trace-parts"
+            else status
+        )
+
+    def _trace_files(self) -> list[Path]:
+        merged = self.directory / "trace.parquet"
+        parts = self.directory / "trace-parts"
+        pieces = sorted(parts.glob("*.parquet")) if parts.is_dir() else []
+        return ([merged] if merged.is_file() else []) + pieces
+
+    def _rows(self, path: Path) -> int:
+        import pyarrow.parquet as pq
+
+        try:
+            return pq.ParquetFile(path).metadata.num_rows
+        except Exception as exc:  # pyarrow's errors for a cut or foreign file vary
+            raise UserError(
+                Problem(Location(str(path)), f"the trace is damaged (truncated?): {exc}")
+            ) from None
+
+    def _schema(self) -> list[str]:
+        import pyarrow.parquet as pq
+
+        return [c for c in pq.ParquetFile(self.files[0]).schema_arrow.names if c != "step"]
+
+    def read(self, columns: list[str], start: int = 0, stop: int | None = None) -> dict:
+        """``columns`` for steps ``start`` to ``stop``, reading only the row groups needed."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        stop = self.steps if stop is None else stop
+        wanted = [c for c in columns if c in self.columns]
+        tables, first = [], 0
+        for path, n in zip(self.files, self.rows):
+            if first < stop and first + n > start:
+                file = pq.ParquetFile(path)
+                groups, offset, lo = [], first, None
+                for g in range(file.num_row_groups):
+                    size = file.metadata.row_group(g).num_rows
+                    if offset < stop and offset + size > start:
+                        groups.append(g)
+                        lo = offset if lo is None else lo
+                    offset += size
+                table = file.read_row_groups(groups, columns=wanted)
+                a, b = max(start, lo) - lo, min(stop, lo + table.num_rows) - lo
+                tables.append(table.slice(a, b - a))
+            first += n
+        table = pa.concat_tables(tables) if tables else None
+        return {c: table.column(c).to_numpy() for c in wanted} if table is not None else {}
+
+    def windows(self) -> pd.DataFrame:
+        """metrics.csv, or (a killed run has none) the windows counted from the trace."""
+        try:
+            return pd.read_csv(self.directory / "metrics.csv")
+        except (OSError, ValueError):
+            pass
+        metrics = self.info.get("metrics") or {}
+        columns = metrics.get("columns") or {}
+        names = {c.get("of") for c in columns.values()} | {c.get("when") for c in columns.values()}
+        wanted = [c for c in self.columns if c in names or c.rpartition(".")[0] in names]
+        data = self.read(wanted)
+        series = dict(data)
+        for port in names - set(data):  # vector ports: their entries stacked again
+            entries = [c for c in wanted if c.rpartition(".")[0] == port]
+            if entries:
+                series[port] = np.stack([data[c] for c in entries], axis=1)
+        usable = {n: c for n, c in columns.items() if c.get("of") in series}
+        return window_metrics(series, {**metrics, "columns": usable}, self.steps)
+
+
+def choose_range(files: RunFiles, start: int | None, stop: int | None) -> tuple[int, int]:
+    """The trace range to show: ``--from``/``--to`` if given, else the last DEFAULT_RANGE."""
+    n = files.steps
+    stop = n if stop is None else stop
+    start = max(0, stop - DEFAULT_RANGE) if start is None else start
+    if not 0 <= start < stop <= n:
+        raise UserError(
+            Problem(
+                Location(str(files.directory)),
+                f"--from {start} --to {stop} is outside the run: it has steps 0 to {n:,} "
+                f"(--from >= 0, --to <= {n}, --from < --to)",
+            )
+        )
+    return start, stop
+
+
+# -- the page ---------------------------------------------------------------------------------
+
+
+def write_run_report(
+    directory: Path,
+    env: Any = None,
+    start: int | None = None,
+    stop: int | None = None,
+    out: Path | None = None,
+    note: str | None = None,
+) -> Path:
+    """Write ``report.html`` (or ``out``) for the run in ``directory``; ``env`` draws the
+    world map (None: the path on a blank floor, with ``note`` saying why)."""
+    from bokeh.document import Document
+    from bokeh.embed import file_html
+    from bokeh.events import DocumentReady
+    from bokeh.layouts import column, row
+    from bokeh.resources import INLINE
+
+    files = RunFiles(directory)
+    start, stop = choose_range(files, start, stop)
+    info, metrics = files.info, files.info.get("metrics") or {}
+    dt = float(info.get("dt") or 0.032)
+    labels = info.get("labels") or {}
+    table = files.windows()
+    data = _compact(files.read(files.columns, start, stop))
+    cursor = _Cursor(start, stop, dt)
+    curves = _curve_figures(table, metrics, files.steps, cursor)
+    ports = info.get("trace_ports") or {}
+    timelines = _timeline_figures(data, metrics, labels, ports, start, stop, cursor)
+    has_pose = "supervisor.x" in files.columns
+    map_view = _map_figure(files, data, env, start, stop, cursor, note) if has_pose else None
+    panel = cursor.panel(data, labels, has_pose, map_view)
+    parts = [_header(files, start, stop, table, metrics)]
+    parts.append(row(map_view[0], panel) if map_view else panel)
+    parts += curves + timelines
+    document = Document()
+    document.add_root(column(*parts, sizing_mode="stretch_width"))
+    document.js_on_event(DocumentReady, cursor.ready)  # fill the panel at the last step
+    page = file_html(document, INLINE, title=f"{info.get('graph', 'run')}: run report")
+    target = out or files.directory / "report.html"
+    tmp = target.with_name(target.name + ".tmp")
+    tmp.write_text(page, encoding="utf-8")
+    tmp.replace(target)
+    return target
+
+
+class _Cursor:
+    """The time cursor: a slider over the trace range, a line on every figure, and the
+    panel of values; all moved by one CustomJS."""
+
+    def __init__(self, start: int, stop: int, dt: float):
+        from bokeh.models import Slider
+
+        self.start, self.stop, self.dt = start, stop, dt
+        self.slider = Slider(
+            start=start,
+            end=max(stop - 1, start + 1),
+            value=stop - 1,
+            step=1,
+            title="step",
+            name="cursor",
+            sizing_mode="stretch_width",
+        )
+        self.spans: list[Any] = []
+
+    def mark(self, fig) -> None:
+        """A cursor line on ``fig``; a click on it moves the cursor."""
+        from bokeh.models import CustomJS, Span
+
+        span = Span(
+            location=self.stop - 1, dimension="height", line_color="black", line_dash="dotted"
+        )
+        fig.add_layout(span)
+        self.spans.append(span)
+        fig.js_on_event(
+            "tap",
+            CustomJS(
+                args={"slider": self.slider},
+                code=TAP_JS,
+            ),
+        )
+
+    def panel(self, data: dict, labels: dict, has_pose: bool, map_view):
+        from bokeh.layouts import column
+        from bokeh.models import ColumnDataSource, CustomJS, Div
+
+        names = sorted(data, key=lambda c: (c.startswith("supervisor."), c))
+        source = ColumnDataSource({k: data[k] for k in names}, name="trace")
+        div = Div(text="", name="cursor_panel", sizing_mode="stretch_width")
+        pose = map_view[1] if map_view else ColumnDataSource({"x": [], "y": [], "angle": []})
+        code = PANEL_JS
+        callback = CustomJS(
+            args={
+                "slider": self.slider,
+                "source": source,
+                "div": div,
+                "spans": self.spans,
+                "pose": pose,
+                "first": self.start,
+                "dt": self.dt,
+                "labels": labels,
+                "around": AROUND,
+                "has_pose": has_pose,
+                "css": CSS,
+            },
+            code=code,
+        )
+        self.slider.js_on_change("value", callback)
+        self.ready = callback
+        return column(self.slider, div, sizing_mode="stretch_width", min_width=420)
+
+
+TAP_JS = "slider.value = Math.min(slider.end, Math.max(slider.start, Math.round(cb_obj.x)))"
+# styles of the page's text (Bokeh draws each Div in its own shadow root: each carries them)
+CSS = """<style>
+.af th { text-align: left; padding-right: 12px; } .af { font-size: 13px; }
+.af-trace { border-collapse: collapse; font: 12px monospace; }
+.af-trace td { text-align: right; padding: 0 6px; } .af-trace td:first-child { text-align: left; }
+.af-trace .now { background: #ffe9a8; } .af-partial { background: #fde2e1; padding: 6px; }
+.af-key { display: inline-block; width: 12px; height: 12px; border: 1px solid #333;
+          margin: 0 4px 0 10px; }
+</style>"""
+
+PANEL_JS = """
+const step = Math.round(slider.value);
+const i = step - first;
+const d = source.data;
+for (const s of spans) s.location = step;
+if (has_pose) {
+  pose.data = {x: [d['supervisor.x'][i]], y: [d['supervisor.y'][i]],
+               angle: [d['supervisor.theta'][i] - Math.PI / 2]};
+}
+const n = d[Object.keys(d)[0]].length;
+const lo = Math.max(0, i - around), hi = Math.min(n - 1, i + around);
+const show = (name, v) => {
+  if (v === undefined || v === null) return '';
+  const l = labels[name];
+  if (l) { const k = v - l.low; return (k >= 0 && k < l.labels.length) ? l.labels[k] : String(v); }
+  if (Number.isInteger(v)) return String(v);
+  return Number(v).toPrecision(4);
+};
+const t = step * dt;
+const clock = Math.floor(t / 60) + ' min ' + (t % 60).toFixed(1) + ' s';
+let h = '<div class="af-cursor"><b>step ' + step.toLocaleString('en') + '</b> (' + clock + ')';
+if (has_pose) {
+  h += ' &middot; pose x ' + d['supervisor.x'][i].toFixed(3) + ' m, y ' +
+       d['supervisor.y'][i].toFixed(3) + ' m, heading ' +
+       (d['supervisor.theta'][i] * 180 / Math.PI).toFixed(0) + '&deg;';
+}
+h += '</div><div style="overflow:auto;max-height:420px"><table class="af-trace">' +
+     '<tr><th>series</th>';
+const cell = (tag, j, text) =>
+  '<' + tag + (j === i ? ' class="now">' : '>') + text + '</' + tag + '>';
+for (let j = lo; j <= hi; j++) h += cell('th', j, first + j);
+h += '</tr>';
+for (const name of Object.keys(d)) {
+  h += '<tr><td>' + name + '</td>';
+  for (let j = lo; j <= hi; j++) h += cell('td', j, show(name, d[name][j]));
+  h += '</tr>';
+}
+div.text = css + h + '</table></div>';
+"""
+
+
+def _compact(data: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Trace columns in the smallest types the page needs (float32, int32, uint8)."""
+    out = {}
+    for name, values in data.items():
+        values = np.asarray(values)
+        if values.dtype == bool:
+            out[name] = values.astype(np.uint8)
+        elif np.issubdtype(values.dtype, np.integer):
+            out[name] = values.astype(np.int32)
+        elif name in ("supervisor.x", "supervisor.y", "supervisor.theta"):
+            out[name] = values.astype(np.float64)  # the pose, as the supervisor gave it
+        else:
+            out[name] = values.astype(np.float32)
+    return out
+
+
+def _header(files: RunFiles, start: int, stop: int, table: pd.DataFrame, metrics: dict):
+    from bokeh.models import Div
+
+    info = files.info
+    dt = float(info.get("dt") or 0.032)
+    status = files.status
+    rows = [
+        ("graph", f"{info.get('graph')} ({info.get('graph_file')}, hash {info.get('graph_hash')})"),
+        ("world", info.get("world") or "none"),
+        ("seed", info.get("seed")),
+        (
+            "steps",
+            f"{files.steps:,} of {info.get('steps', 0):,} asked "
+            f"({_clock(files.steps * dt)} simulated, dt {dt * 1000:g} ms)",
+        ),
+        ("status", status),
+        ("wall time", f"{info.get('wall_time_s')} s ({info.get('steps_per_s')} steps/s)"),
+        ("started", info.get("started")),
+        ("overrides", json.dumps(info.get("overrides") or {})),
+        ("versions", ", ".join(f"{k} {v}" for k, v in (info.get("versions") or {}).items())),
+        ("trace on this page", f"steps {start:,} to {stop:,} (report --from/--to for others)"),
+    ]
+    banner = ""
+    if status != "completed":
+        banner = (
+            f'<p class="af-partial"><b>Partial run</b>: '
+            f"{html.escape(status)} after {files.steps:,} of {info.get('steps', 0):,} steps. "
+            "The page shows what it has; `appraisal-flow run --resume` continues it.</p>"
+        )
+    settings = "".join(f"<tr><th>{k}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
+    summary = _summary_rows(table, metrics)
+    links = " &middot; ".join(
+        f'<a href="{html.escape(p)}">{html.escape(p)}</a>'
+        for p in ["metrics.csv", "trace.parquet", "run.json", "graph.yaml"]
+        + sorted(f"plots/{p.name}" for p in (files.directory / "plots").glob("*.png"))
+        if (files.directory / p).exists()
+    )
+    text = (
+        f"{CSS}<div class='af'><h1>{html.escape(str(info.get('graph')))}: seed {info.get('seed')}"
+        f"</h1>{banner}<table>{settings}</table>{summary}"
+        f"<p>Files: {links}</p><p>Move the step slider, or click any figure, to see the pose "
+        "and the recorded series at that step.</p></div>"
+    )
+    return Div(text=text, sizing_mode="stretch_width", name="header")
+
+
+def _summary_rows(table: pd.DataFrame, metrics: dict) -> str:
+    names = [c for c in metrics.get("summary") or [] if c in table]
+    if not len(table) or not names:
+        return ""
+    drawn, _ = rates(table, metrics)
+    cells = "".join(
+        f"<tr><td>{html.escape(label_of(c, metrics))}</td><td>{drawn[c].iloc[0]:g}</td>"
+        f"<td>{drawn[c].iloc[-1]:g}</td><td>{table[c].sum():g}</td></tr>"
+        for c in names
+    )
+    return (
+        "<table style='font-size:13px;margin-top:8px'><tr><th style='text-align:left'>summary"
+        "</th><th>first window</th><th>last window</th><th>all windows</th></tr>"
+        f"{cells}</table>"
+    )
+
+
+def _clock(seconds: float) -> str:
+    hours, rest = divmod(seconds, 3600)
+    return f"{int(hours)} h {rest / 60:.1f} min" if hours else f"{seconds / 60:.1f} min"
+
+
+# -- figures ----------------------------------------------------------------------------------
+
+
+def _curve_figures(table: pd.DataFrame, metrics: dict, steps: int, cursor: _Cursor) -> list:
+    """One figure per window plot, and one of the other columns (hidden until clicked in
+    the legend), all on one shared step axis."""
+    from bokeh.models import ColumnDataSource, HoverTool, Legend, Range1d
+    from bokeh.plotting import figure
+
+    if not len(table):
+        return []
+    drawn, partial = rates(table, metrics)
+    middle = (table["step_start"] + table["step_end"]) / 2
+    x_range = Range1d(0, max(steps, 1), name="curves_x")
+    plots = {
+        n: p for n, p in (metrics.get("plots") or {}).items() if p.get("kind", "window") == "window"
+    }
+    plotted = {c for p in plots.values() for c in p["columns"]}
+    window_cols = {"window", "step_start", "step_end", "steps"}
+    others = [c for c in table.columns if c not in window_cols and c not in plotted]
+    if others:
+        plots["other_columns"] = {
+            "columns": others,
+            "title": "Other columns (click a legend entry to show it)",
+        }
+    summary = set(metrics.get("summary") or [])
+    figures = []
+    for name, plot in plots.items():
+        fig = figure(
+            height=260,
+            width=WIDTH,
+            x_range=x_range,
+            title=plot.get("title", name),
+            x_axis_label="step",
+            y_axis_label=plot.get("ylabel")
+            or f"per window of {metrics.get('window', '?'):,} steps",
+            tools="xpan,xwheel_zoom,box_zoom,reset,save",
+            sizing_mode="stretch_width",
+            name=f"curve_{name}",
+        )
+        items = []
+        for k, col in enumerate(c for c in plot["columns"] if c in drawn):
+            colour = HEX[k % len(HEX)]
+            full = ~partial.to_numpy()
+            src = ColumnDataSource(
+                {
+                    "x": middle[full].to_numpy(),
+                    "y": drawn[col][full].to_numpy(),
+                    "steps": (table["step_end"] - table["step_start"])[full].to_numpy(),
+                }
+            )
+            glyphs = [fig.line("x", "y", source=src, color=colour, line_width=1.5)]
+            if partial.any():
+                tail = np.flatnonzero(full)[-1:].tolist() + np.flatnonzero(~full).tolist()
+                glyphs.append(
+                    fig.line(
+                        middle.iloc[tail], drawn[col].iloc[tail], color=colour, line_dash="dashed"
+                    )
+                )
+                glyphs.append(
+                    fig.scatter(
+                        middle[~full],
+                        drawn[col][~full],
+                        size=8,
+                        fill_color="white",
+                        line_color=colour,
+                    )
+                )
+            visible = name != "other_columns" or col in summary
+            for g in glyphs:
+                g.visible = visible
+            items.append((label_of(col, metrics), glyphs))
+        legend = Legend(items=items, click_policy="hide", label_text_font_size="9pt")
+        fig.add_layout(legend, "right")
+        fig.add_tools(HoverTool(tooltips=[("step", "@x{0,0}"), ("value", "@y{0.[000]}")]))
+        if partial.any():
+            held = int((table["step_end"] - table["step_start"]).iloc[-1])
+            fig.title.text += f"  (hollow: partial last window, {held:,} steps, counts scaled)"
+        cursor.mark(fig)
+        figures.append(fig)
+    return figures
+
+
+def _timeline_figures(data, metrics, labels, trace_ports, start, stop, cursor) -> list:
+    """The trace range as the graph's timelines, or as every recorded series: lines for
+    numbers, coloured bands for labelled ints, ticks for events."""
+    from bokeh.models import ColumnDataSource, Legend, Range1d
+    from bokeh.plotting import figure
+
+    steps = np.arange(start, stop)
+    plots = [p for p in (metrics.get("plots") or {}).values() if p.get("kind") == "timeline"]
+    rows, events = [], []
+    if plots:
+        for p in plots:
+            rows += [e for e in p.get("series", []) if e not in rows]
+            events += [e for e in p.get("events", []) if e not in events]
+    else:  # every recorded port of the graph, and the supervisor's events
+        ports = trace_ports or {c: [c] for c in data if not c.startswith("supervisor.")}
+        for port, entries in ports.items():
+            entries = [c for c in entries if c in data]
+            if entries == [port] and data[port].dtype == np.uint8:  # a bool: an event
+                events.append({"of": port, "label": port})
+            elif entries:
+                rows.append({"of": port, "columns": entries, "label": port})
+        events += [e for e in DEFAULT_TRAJECTORY["events"] if e["of"] in data]
+    x_range = Range1d(start, stop, name="trace_x")
+    figures = []
+    for entry in rows:
+        columns = entry.get("columns") or _columns_of(entry, data)
+        if not columns:
+            continue
+        fig = figure(
+            height=170,
+            width=WIDTH,
+            x_range=x_range,
+            title=f"{entry['label']} (steps {start:,} to {stop:,})",
+            tools="xpan,xwheel_zoom,box_zoom,reset,save",
+            sizing_mode="stretch_width",
+            name=f"trace_{entry['of']}",
+        )
+        items = []
+        series_labels = entry.get("labels") or labels.get(entry["of"])
+        if series_labels and len(columns) == 1:
+            values = data[columns[0]].astype(np.int64)
+            change = np.flatnonzero(np.r_[True, values[1:] != values[:-1]])
+            ends = np.r_[change[1:], len(values)]
+            for value in np.unique(values):
+                k = change[values[change] == value]
+                e = ends[values[change] == value]
+                src = ColumnDataSource({"left": steps[k], "right": start + e})
+                colour = HEX[(int(value) - series_labels.get("low", 0)) % len(HEX)]
+                bars = fig.quad(
+                    left="left", right="right", bottom=0, top=1, source=src, color=colour
+                )
+                name = _label(int(value), series_labels)
+                items.append((f"{name} ({np.mean(values == value):.0%})", [bars]))
+            fig.yaxis.visible = False
+        else:
+            for k, col in enumerate(columns):
+                line = fig.step(steps, data[col], mode="after", color=HEX[k % len(HEX)])
+                items.append((col.removeprefix(entry["of"]).lstrip(".") or col, [line]))
+        fig.add_layout(
+            Legend(items=items, click_policy="hide", label_text_font_size="8pt"), "right"
+        )
+        cursor.mark(fig)
+        figures.append(fig)
+    occurring = [e for e in events if e["of"] in data and data[e["of"]].any()]
+    if occurring:
+        names = [f"{e['label']} ({int(data[e['of']].sum()):,})" for e in occurring]
+        fig = figure(
+            height=60 + 28 * len(names),
+            width=WIDTH,
+            x_range=x_range,
+            y_range=names[::-1],
+            title=f"events (steps {start:,} to {stop:,})",
+            x_axis_label="step",
+            tools="xpan,xwheel_zoom,reset,save",
+            sizing_mode="stretch_width",
+            name="trace_events",
+        )
+        for k, (entry, label) in enumerate(zip(occurring, names)):
+            at = steps[data[entry["of"]].astype(bool)]
+            fig.scatter(
+                at,
+                [label] * len(at),
+                marker="dash",
+                angle=math.pi / 2,
+                size=14,
+                color=HEX[k % len(HEX)],
+            )
+        cursor.mark(fig)
+        figures.append(fig)
+    return figures
+
+
+def _columns_of(entry: dict, data: dict) -> list[str]:
+    port = entry["of"]
+    if "index" in entry:
+        fields = [c for c in data if c.startswith(port + ".") or c.startswith(port + "[")]
+        return fields[entry["index"] : entry["index"] + 1]
+    if port in data:
+        return [port]
+    return [c for c in data if c.startswith(port + ".") or c.startswith(port + "[")]
+
+
+def _label(value: int, labels: dict) -> str:
+    k = value - labels.get("low", 0)
+    names = labels.get("labels", [])
+    return names[k] if 0 <= k < len(names) else str(value)
+
+
+def _map_figure(files: RunFiles, data: dict, env, start: int, stop: int, cursor, note):
+    """The world map with the whole path (thinned), the range's path coloured by step, its
+    events, and the robot's pose at the cursor."""
+    from bokeh.layouts import column
+    from bokeh.models import ColorBar, ColumnDataSource, Div, LinearColorMapper, Range1d
+    from bokeh.palettes import Viridis256
+    from bokeh.plotting import figure
+
+    every = max(1, math.ceil(files.steps / OVERVIEW_POINTS))
+    whole = files.read(["supervisor.x", "supervisor.y"])
+    x, y = whole["supervisor.x"][::every], whole["supervisor.y"][::every]
+    image, extent, legend = _map_image(env) if env is not None else (None, None, [])
+    if extent is None:
+        pad = 0.05
+        extent = (
+            float(np.min(x)) - pad,
+            float(np.max(x)) + pad,
+            float(np.min(y)) - pad,
+            float(np.max(y)) + pad,
+        )
+    x0, x1, y0, y1 = extent
+    side = 520
+    fig = figure(
+        width=side,
+        height=int(side * (y1 - y0) / (x1 - x0)),
+        x_range=Range1d(x0, x1),
+        y_range=Range1d(y0, y1),
+        match_aspect=True,
+        title=f"{files.info.get('world') or 'world'}: the whole path (grey), "
+        f"steps {start:,} to {stop:,} (colour)",
+        tools="pan,wheel_zoom,box_zoom,reset,save",
+        name="map",
+    )
+    if image is not None:
+        fig.image_url(url=[image], x=x0, y=y1, w=x1 - x0, h=y1 - y0, anchor="top_left")
+    fig.line(x, y, color="black", alpha=0.25, line_width=0.6)
+    rx, ry = data["supervisor.x"], data["supervisor.y"]
+    mapper = LinearColorMapper(palette=Viridis256, low=start, high=max(stop - 1, start + 1))
+    seg = ColumnDataSource(
+        {
+            "x0": rx[:-1],
+            "y0": ry[:-1],
+            "x1": rx[1:],
+            "y1": ry[1:],
+            "step": np.arange(start, stop - 1),
+        }
+    )
+    fig.segment(
+        "x0",
+        "y0",
+        "x1",
+        "y1",
+        source=seg,
+        line_width=1.4,
+        color={"field": "step", "transform": mapper},
+    )
+    fig.add_layout(ColorBar(color_mapper=mapper, title="step", width=8), "right")
+    trajectory = next(
+        (
+            p
+            for p in (files.info.get("metrics") or {}).get("plots", {}).values()
+            if p.get("kind") == "trajectory"
+        ),
+        None,
+    )
+    events = (
+        trajectory
+        or default_trajectory(
+            files.info.get("metrics") or {},
+            {k: v.astype(bool) if v.dtype == np.uint8 else v for k, v in data.items()},
+        )
+    )["events"]
+    markers = ["x", "circle", "inverted_triangle", "square", "diamond", "star"]
+    for k, entry in enumerate(e for e in events if e["of"] in data and data[e["of"]].any()):
+        flags = data[entry["of"]].astype(bool)
+        fig.scatter(
+            rx[flags],
+            ry[flags],
+            marker=markers[k % len(markers)],
+            size=8,
+            color=["red", "orange", "magenta", "cyan", "brown", "black"][k % 6],
+            line_color="black",
+            legend_label=f"{entry['label']} ({int(flags.sum()):,})",
+        )
+    pose = ColumnDataSource(
+        {
+            "x": [float(rx[-1])],
+            "y": [float(ry[-1])],
+            "angle": [float(data["supervisor.theta"][-1]) - math.pi / 2],
+        },
+        name="pose",
+    )
+    fig.scatter(
+        "x",
+        "y",
+        angle="angle",
+        source=pose,
+        marker="triangle",
+        size=16,
+        fill_color="white",
+        line_color="black",
+        line_width=2,
+    )
+    if fig.legend:
+        fig.legend.label_text_font_size = "8pt"
+        fig.legend.location = "top_left"
+        fig.legend.background_fill_alpha = 0.7
+    keys = "".join(
+        f"<span class='af-key' style='background:{c}'></span>{html.escape(t)}" for t, c in legend
+    )
+    why = f"<p>{html.escape(note)}</p>" if note else ""
+    caption = Div(text=f"{CSS}<div class='af'>{keys}{why}</div>", name="map_legend")
+    return column(fig, caption), pose
+
+
+def _map_image(env) -> tuple[str | None, tuple | None, list]:
+    """The environment's own map as a PNG data URI, the data extent it covers, and the
+    legend of element kinds it drew (text, colour)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.colors as mcolors
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(6, 6))
+    ax = fig.add_axes([0, 0, 1, 1])
+    env.draw_map(ax)
+    legend = []
+    legends = [a for a in ax.artists if hasattr(a, "legend_handles")]
+    if ax.get_legend() is not None and ax.get_legend() not in legends:
+        legends.append(ax.get_legend())
+    for artist in legends:  # the kinds' legend goes beside the map, as HTML
+        for handle, text in zip(artist.legend_handles, artist.get_texts()):
+            colour = handle.get_facecolor() if hasattr(handle, "get_facecolor") else "#888"
+            legend.append((text.get_text(), mcolors.to_hex(colour)))
+        artist.set_visible(False)
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    ax.set_aspect("auto")
+    ax.set_title("")
+    ax.axis("off")
+    fig.set_size_inches(6, 6 * (y1 - y0) / (x1 - x0))
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    uri = "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode()
+    return uri, (x0, x1, y0, y1), legend
+
+
+def run_environment(directory: Path, info: dict[str, Any]) -> tuple[Any, str | None]:
+    """The environment a run ran in, built again from its graph.yaml and world to draw the
+    map, or (None, why not): a run of a graph without a simulator has no map."""
+    if not info.get("world"):
+        return None, None
+    from appraisal_flow.core.environment import make_environment
+    from appraisal_flow.core.spec import load_graph
+    from appraisal_flow.core.validate import validate
+
+    try:
+        graph = validate(load_graph(directory / "graph.yaml"))
+        if graph.environment is None:
+            return None, None
+        return make_environment(graph.environment, info["world"], dt=float(info["dt"])), None
+    except Exception as exc:  # the map is a nicety: the page is written without it
+        return None, f"no world map: the run's environment could not be built again ({exc})"
