@@ -1,0 +1,107 @@
+"""The docs pages made from the code, at every build (docs/hooks.py adds them to the site).
+
+- ``models.md``: every bundled graph with its description, its drawing (Mermaid) and YAML;
+- ``blocks.md``: every registered block with its ports (types, ranges, named fields), its
+  declared state, its params (defaults, bounds) and its docstring;
+- a page per repository file the docs link to (``graphs/exp1_reflex_association.yaml``),
+  so those links work on the site too.
+
+Made from the registry and graphs/ as they are, so they cannot go stale.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+LANGUAGES = {".yaml": "yaml", ".yml": "yaml", ".py": "python", ".json": "json", ".toml": "toml"}
+
+
+def models_page() -> str:
+    from appraisal_flow.core.spec import load_graph
+    from appraisal_flow.core.validate import validate
+    from appraisal_flow.data import bundled_names
+    from appraisal_flow.render import to_mermaid
+
+    parts = [
+        "# The bundled models\n",
+        "Every graph in `graphs/`, drawn from the graph as it is (dashed edges are delayed). "
+        "Run one by its name: `appraisal-flow run exp1`.\n",
+    ]
+    for name, path in bundled_names("graphs").items():
+        spec = load_graph(path)
+        source = path.relative_to(ROOT) if path.is_relative_to(ROOT) else Path("graphs", path.name)
+        parts.append(f"## `{name}`\n")
+        parts.append(f"[`{source}`](repo/{source}.md): {spec.description.strip()}\n")
+        parts.append(f"```mermaid\n{to_mermaid(validate(spec))}```\n")
+        yaml_text = path.read_text(encoding="utf-8").rstrip()
+        parts.append(f'??? note "{source}"\n\n    ```yaml\n{_indent(yaml_text)}\n    ```\n')
+    return "\n".join(parts)
+
+
+def blocks_page() -> str:
+    from appraisal_flow.cli import _describe
+    from appraisal_flow.core.block import registered_blocks
+
+    blocks = registered_blocks()
+    parts = [
+        "# Block reference\n",
+        f"The {len(blocks)} registered blocks, generated from the registry at build time "
+        "(`appraisal-flow blocks --json` gives the same as data). A port's type reads "
+        "`kind[length: named entries] in [low, high]`; `*` is a length taken from the "
+        "producer, `any` one fixed by the params.\n",
+    ]
+    families: dict[str, list[str]] = {}
+    for name, cls in blocks.items():
+        families.setdefault(cls.__module__, []).append(name)
+    for module, names in families.items():
+        parts.append(f"## `{module}`\n")
+        for name in names:
+            parts.append(_block(_describe(name, blocks[name]), blocks[name]))
+    return "\n".join(parts)
+
+
+def _block(entry: dict, cls: type) -> str:
+    lines = [f"### `{entry['name']}`\n", f"`{entry['class']}`"]
+    if entry["environment"]:
+        lines[-1] += f" (talks to the `{entry['environment']}` simulator)"
+    lines.append("")
+    doc = inspect.cleandoc(cls.__doc__ or "")
+    if doc:
+        summary, _, rest = doc.partition("\n")
+        lines.append(summary + "\n")
+        if rest.strip():
+            lines.append(f"```text\n{rest.strip()}\n```\n")
+    rows = [("in", p["name"], p["type"], "" if p["required"] else "optional") for p in entry["inputs"]]
+    rows += [("out", p["name"], p["type"], "") for p in entry["outputs"]]
+    rows += [("state", s["name"], s["type"], s["doc"]) for s in entry["state"]]
+    if rows:
+        lines.append("| | port | type | |\n|---|---|---|---|")
+        lines += [f"| {a} | `{b}` | `{c}` | {_cell(d)} |" for a, b, c, d in rows]
+        lines.append("")
+    if entry["params"]:
+        lines.append("| param | type | default | bounds | |\n|---|---|---|---|---|")
+        for p in entry["params"]:
+            default = "required" if p["required"] else f"`{p['default']!r}`"
+            lines.append(
+                f"| `{p['name']}` | {_cell(p['type'])} | {_cell(default)} | {p['bounds']} "
+                f"| {_cell(p['doc'])} |"
+            )
+        lines.append("")
+    return "\n".join(lines)
+
+
+def repo_page(path: str) -> str:
+    """A repository file shown on the site: its path and its text."""
+    text = (ROOT / path).read_text(encoding="utf-8").rstrip()
+    language = LANGUAGES.get(Path(path).suffix, "text")
+    return f"# `{path}`\n\nThe file as it is in the repository.\n\n```{language}\n{text}\n```\n"
+
+
+def _indent(text: str) -> str:
+    return "\n".join(("    " + line) if line else "" for line in text.splitlines())
+
+
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")

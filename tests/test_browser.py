@@ -1,0 +1,144 @@
+"""The docs site and the run explorer in a real browser (headless Chromium, marker
+``browser``): no console error, nothing fetched from the network, Mermaid drew its SVGs,
+the explorer's figures exist and its cursor moves. Screenshots go to the test's folder."""
+
+from __future__ import annotations
+
+import functools
+import http.server
+import shutil
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+
+from tests.browser_support import (
+    browser_or_skip,
+    chromium,
+    console_errors,
+    file_url,
+    requested_urls,
+    wait_for,
+)
+from tests.support import ROOT
+
+pytestmark = pytest.mark.browser
+
+BOKEH = "Bokeh.documents[0]"
+
+
+def _offline(urls: list[str], allowed: tuple[str, ...]) -> list[str]:
+    """The requests that left the page's own origin (chrome:// is the browser's own)."""
+    return [u for u in urls if not u.startswith(allowed) and not u.startswith("chrome")]
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    browser_or_skip()
+    if shutil.which("mkdocs") is None and not _has_module("mkdocs"):
+        pytest.skip("mkdocs is not installed (pip install -e '.[docs]')")
+    target = tmp_path_factory.mktemp("site")
+    built = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(target)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert built.returncode == 0, built.stderr
+    return target
+
+
+def _has_module(name: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(name) is not None
+
+
+@pytest.fixture(scope="module")
+def served(site):
+    """The built site on a loopback port, as ``mkdocs serve`` would give it."""
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    handler.log_message = lambda *a: None
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+
+
+def test_docs_site_draws_mermaid_offline_without_console_errors(served, tmp_path):
+    with chromium() as driver:
+        driver.get(f"{served}/models.html")
+        drawn = wait_for(
+            driver,
+            "const svgs = [...document.querySelectorAll('div.mermaid')]"
+            ".map(d => d.shadowRoot && d.shadowRoot.querySelector('svg'));"
+            "return svgs.length && svgs.every(Boolean) ? svgs.length : 0;",
+        )
+        driver.save_screenshot(str(tmp_path / "models.png"))
+        assert drawn >= 8  # one diagram per bundled graph
+        assert console_errors(driver) == []
+        for page in ("index.html", "blocks.html", "api.html", "reproduction/exp1.html"):
+            driver.get(f"{served}/{page}")
+            wait_for(driver, "return document.readyState === 'complete'")
+            assert console_errors(driver) == [], page
+        driver.save_screenshot(str(tmp_path / "exp1.png"))
+        assert _offline(requested_urls(driver), (served, "data:", "blob:")) == []
+
+
+def test_docs_link_into_the_repository_opens_the_file_page(served):
+    with chromium() as driver:
+        driver.get(f"{served}/reproduction/exp1.html")
+        link = driver.find_element("css selector", "a[href*='repo/graphs/exp1_reflex']")
+        link.click()
+        wait_for(driver, "return document.readyState === 'complete'")
+        assert "matrix:" in driver.find_element("css selector", "article").text
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory) -> Path:
+    browser_or_skip()
+    from appraisal_flow.cli import load
+    from appraisal_flow.run import RunSettings, run_graph
+
+    out = tmp_path_factory.mktemp("run") / "e2"
+    spec, graph = load("exp2-no-schemes")
+    spec.metrics["window"] = 500
+    result = run_graph(spec, graph, RunSettings(steps=1200, out=out, progress=False))
+    assert result.status == "completed"
+    return out / "report.html"
+
+
+def test_report_opens_offline_and_its_cursor_shows_another_step(report, tmp_path):
+    with chromium() as driver:
+        driver.get(file_url(report))
+        wait_for(driver, f"return window.Bokeh && Bokeh.documents.length && {BOKEH}.is_idle")
+        driver.save_screenshot(str(tmp_path / "report.png"))
+        assert console_errors(driver) == []
+        assert _offline(requested_urls(driver), ("file:", "data:", "blob:")) == []
+        names = driver.execute_script(
+            f"return {BOKEH}.all_models ? [...{BOKEH}.all_models].map(m => m.name) : []"
+        )
+        assert "map" in names and any(str(n).startswith("curve_") for n in names)
+        assert any(str(n).startswith("trace_") for n in names)
+        canvases = driver.execute_script(
+            "const all = (root) => [...root.querySelectorAll('*')].flatMap("
+            "  e => e.shadowRoot ? [e, ...all(e.shadowRoot)] : [e]);"
+            "return all(document).filter(e => e.tagName === 'CANVAS' && e.width > 0).length"
+        )
+        assert canvases > 3  # the figures were drawn
+        panel = f"{BOKEH}.get_model_by_name('cursor_panel').text"
+        assert "step 1,199" in driver.execute_script(f"return {panel}")
+        driver.execute_script(f"{BOKEH}.get_model_by_name('cursor').value = 700")
+        shown = wait_for(driver, f"return {panel}.includes('step 700') && {panel}")
+        assert "focus.goal" in shown and "supervisor.x" in shown
+        pose = driver.execute_script(f"return {BOKEH}.get_model_by_name('pose').data.x[0]")
+        trace = driver.execute_script(
+            f"return {BOKEH}.get_model_by_name('trace').data['supervisor.x'][700]"
+        )
+        assert pose == pytest.approx(trace)
+        driver.save_screenshot(str(tmp_path / "report-step-700.png"))
+        assert console_errors(driver) == []
