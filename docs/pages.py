@@ -73,7 +73,9 @@ def _block(entry: dict, cls: type) -> str:
         lines.append(summary + "\n")
         if rest.strip():
             lines.append(f"```text\n{rest.strip()}\n```\n")
-    rows = [("in", p["name"], p["type"], "" if p["required"] else "optional") for p in entry["inputs"]]
+    rows = [
+        ("in", p["name"], p["type"], "" if p["required"] else "optional") for p in entry["inputs"]
+    ]
     rows += [("out", p["name"], p["type"], "") for p in entry["outputs"]]
     rows += [("state", s["name"], s["type"], s["doc"]) for s in entry["state"]]
     if rows:

@@ -34,7 +34,9 @@ FLAGS = (
 # Bokeh and Material draw into shadow roots; opened ones can be searched by the tests
 OPEN_SHADOW_ROOTS = """
 const attach = Element.prototype.attachShadow;
-Element.prototype.attachShadow = function (init) { return attach.call(this, {...init, mode: 'open'}); };
+Element.prototype.attachShadow = function (init) {
+  return attach.call(this, {...init, mode: 'open'});
+};
 """
 
 
@@ -85,7 +87,9 @@ def chromium() -> Iterator:
     options.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
     driver = webdriver.Chrome(service=Service(_find(CHROMEDRIVER)), options=options)
     try:
-        driver.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": OPEN_SHADOW_ROOTS})
+        driver.execute_cdp_cmd(
+            "Page.addScriptToEvaluateOnNewDocument", {"source": OPEN_SHADOW_ROOTS}
+        )
         yield driver
     finally:
         driver.quit()

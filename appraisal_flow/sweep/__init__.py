@@ -244,6 +244,11 @@ def cmd_sweep_report(args: argparse.Namespace) -> int:
 
     summary = write_report(args.directory, args.band)
     print(describe(summary, args.directory))
+    if args.markdown:
+        from appraisal_flow.sweep.report import write_markdown
+
+        write_markdown(args.directory, args.markdown, args.golden_steps)
+        print(f"-> {args.markdown}")
     return EXIT_OK
 
 
@@ -288,4 +293,17 @@ def add_sweep_commands(subparsers: Any) -> None:
     p = subparsers.add_parser("sweep-report", help="rebuild a sweep's tables and plots from DIR")
     p.add_argument("directory", type=Path, metavar="DIR")
     p.add_argument("--band", choices=["sd", "minmax"], default="sd")
+    p.add_argument(
+        "--markdown",
+        type=Path,
+        metavar="PAGE",
+        help="also write the sweep's tables and figure into PAGE (a reproduction page)",
+    )
+    p.add_argument(
+        "--golden-steps",
+        type=int,
+        default=100_000,
+        metavar="N",
+        help="steps of the first member the page states for the golden test (default 100000)",
+    )
     p.set_defaults(func=cmd_sweep_report)

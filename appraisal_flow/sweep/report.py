@@ -7,6 +7,10 @@ summary.csv      one row per member: overrides, seed, status, wall time, steps/s
 windows.parquet  every member's metrics.csv windows in one long table, with member,
                  variant, overrides, seed and status columns
 plots/*.png      per metric: mean and band over seeds, per variant, over windows
+report.html      the same as an offline page, with a link to each member's report.html
+
+``--markdown PAGE`` also writes the sweep's tables and figure into PAGE (a reproduction
+page), stamped with the code they came from (see ``write_markdown``).
 """
 
 from __future__ import annotations
@@ -19,9 +23,8 @@ import pandas as pd
 
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.reports.bands import save_band_plots
+from appraisal_flow.reports.metrics import WINDOW_COLUMNS, rates
 from appraisal_flow.sweep.execute import read_json
-
-WINDOW_COLUMNS = ("window", "step_start", "step_end")
 
 
 def sweep_members(out: Path) -> list[dict[str, Any]]:
@@ -42,7 +45,7 @@ def write_report(out: Path, band: str = "sd") -> pd.DataFrame:
     """Write summary.csv, windows.parquet and plots/; returns the summary."""
     members = sweep_members(out)
     keys = list(dict.fromkeys(k for m in members for k in m["overrides"]))
-    rows, tables, dt = [], [], None
+    rows, tables, dt, first = [], [], None, {}
     for member in members:
         run = out / "runs" / member["id"]
         info = read_json(run / "run.json")
@@ -71,7 +74,7 @@ def write_report(out: Path, band: str = "sd") -> pd.DataFrame:
                 )
             )
         if dt is None and info.get("status") == "completed":
-            dt = info.get("dt")
+            dt, first = info.get("dt"), info
         rows.append(row)
 
     summary = pd.DataFrame(rows)
@@ -87,9 +90,17 @@ def write_report(out: Path, band: str = "sd") -> pd.DataFrame:
     windows.to_parquet(out / "windows.parquet", index=False)
     names = [c for c in windows if c not in id_columns and c not in WINDOW_COLUMNS]
     completed = windows[windows["status"] == "completed"]
-    if len(completed):
-        save_band_plots(completed, names, out / "plots", band=band, dt=dt)
+    if len(completed):  # a partial last window scaled to a full one, as in a run's plots
+        drawn = rates(completed, first.get("metrics") or {})[0]
+        save_band_plots(drawn, names, out / "plots", band=band, dt=dt)
+    from appraisal_flow.reports.explorer import write_sweep_page
+
+    write_sweep_page(out, summary, completed, first or read_json(_first_run(out, members)), band)
     return summary
+
+
+def _first_run(out: Path, members: list[dict[str, Any]]) -> Path:
+    return out / "runs" / members[0]["id"] / "run.json"
 
 
 def describe(summary: pd.DataFrame, out: Path) -> str:
@@ -98,7 +109,10 @@ def describe(summary: pd.DataFrame, out: Path) -> str:
     lines = [f"{len(summary)} members: " + ", ".join(f"{n} {s}" for s, n in counts.items())]
     for _, row in summary[summary["status"] == "failed"].iterrows():
         lines.append(f"  failed {row['member']}: {row['error']}")
-    lines.append(f"-> {out / 'summary.csv'}, {out / 'windows.parquet'}, {out / 'plots'}")
+    lines.append(
+        f"-> {out / 'summary.csv'}, {out / 'windows.parquet'}, {out / 'plots'}, "
+        f"{out / 'report.html'}"
+    )
     return "\n".join(lines)
 
 
@@ -120,3 +134,200 @@ def _one_type(column: pd.Series) -> pd.Series:
     if len(kinds) <= 1 or kinds <= {int, float}:
         return column
     return column.map(lambda v: v if v is None else str(v))
+
+
+# -- a reproduction page's generated part ------------------------------------------------------
+
+TRAPPED = 0.9  # share of a window's steps stuck (or spinning) that counts as trapped
+
+
+def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: int = 10) -> str:
+    """Write the sweep's part of a reproduction page into ``page``, between the markers
+    ``<!-- sweep-report NAME -->`` and ``<!-- /sweep-report NAME -->`` (appended when the
+    page has none; the page is made when missing). The part: a stamp of the code and
+    package versions the members ran with, the band figure of the first summary column, the
+    means over ``blocks`` blocks of windows, a table per member (first and last block,
+    their ratio, when a member got stuck or started spinning for good), and the first
+    member's first ``golden_steps`` steps, window by window, which a test runs again."""
+    import shutil
+
+    summary = write_report(out)
+    windows = pd.read_parquet(out / "windows.parquet")
+    members = sweep_members(out)
+    name = out.name
+    infos = {m["id"]: read_json(out / "runs" / m["id"] / "run.json") for m in members}
+    done = [m for m in members if infos[m["id"]].get("status") == "completed"]
+    if not done:
+        raise UserError(Problem(Location(str(out)), "no completed member to report"))
+    info = infos[done[0]["id"]]
+    metrics = info.get("metrics") or _graph_metrics(out / "runs" / done[0]["id"])
+    columns = _page_columns(windows, metrics)
+    first = columns[0]
+    drawn = windows[windows["status"] == "completed"]
+    image = page.parent / "img" / f"{name}_{first}.png"
+    image.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(out / "plots" / f"{first}.png", image)
+
+    n = int(drawn["window"].max()) + 1
+    size = max(1, -(-n // blocks))  # windows per block
+    window = int(drawn["step_end"].iloc[0] - drawn["step_start"].iloc[0])
+    drawn = drawn.assign(block=drawn["window"] // size)
+    lines = [
+        f"<!-- sweep-report {name}: made by `appraisal-flow sweep-report {name} --markdown "
+        f"{page.name}`; edit the text around it, not this part -->",
+        "",
+        _stamp(name, members, infos, done),
+        "",
+        f"![{first} per window, mean and band over seeds](img/{image.name})",
+        "",
+        f"Means over the {len(done)} completed members, per block of {size * window:,} steps:",
+        "",
+        _block_table(drawn, columns, size * window),
+        "",
+        f"Per member ({_words(first)}: mean per window over the first and the last block; "
+        f"stuck or spinning for good: from the first window after which every window is "
+        f"at least {TRAPPED:.0%} stuck or spinning steps):",
+        "",
+        _member_table(summary, windows, members, first, size, window),
+        "",
+        _golden(done[0], infos[done[0]["id"]], windows, columns, golden_steps),
+        f"<!-- /sweep-report {name} -->",
+    ]
+    part = "\n".join(lines)
+    text = page.read_text(encoding="utf-8") if page.is_file() else ""
+    begin, end = f"<!-- sweep-report {name}", f"<!-- /sweep-report {name} -->"
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        text = head + part + rest.split(end, 1)[1]
+    else:
+        text = text + ("\n" if text else "") + part + "\n"
+    page.write_text(text, encoding="utf-8")
+    return part
+
+
+def _graph_metrics(run: Path) -> dict[str, Any]:
+    """The metrics section of a run's graph.yaml (runs from before run.json kept it)."""
+    import yaml
+
+    try:
+        data = yaml.safe_load((run / "graph.yaml").read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError):
+        return {}
+    return (data or {}).get("metrics") or {}
+
+
+def _page_columns(windows: pd.DataFrame, metrics: dict) -> list[str]:
+    """The summary columns and those of the graph's first window plot, present in windows."""
+    plots = [
+        p for p in (metrics.get("plots") or {}).values() if p.get("kind", "window") == "window"
+    ]
+    names = list(metrics.get("summary") or [])
+    names = names[:1] + (plots[0]["columns"] if plots else []) + names[1:]
+    return [c for c in dict.fromkeys(names) if c in windows]
+
+
+def _stamp(name: str, members: list, infos: dict, done: list) -> str:
+    info = infos[done[0]["id"]]
+    commits = sorted(
+        {(i.get("versions") or {}).get("commit", "unknown") for i in infos.values() if i}
+    )
+    versions = ", ".join(
+        f"{k} {v}" for k, v in (info.get("versions") or {}).items() if k != "commit"
+    )
+    seeds = sorted({m["seed"] for m in members})
+    dates = sorted(i.get("started", "")[:10] for i in infos.values() if i.get("started"))
+    return (
+        f"*Generated from the sweep `{name}`: graph `{info.get('graph')}` on "
+        f"`{info.get('world')}`, "
+        f"{len(members)} members (seeds {seeds[0]}-{seeds[-1]}), {info.get('steps'):,} steps each, "
+        f"run {dates[0] if dates else '?'}; code at commit `{', '.join(commits)}`; {versions}.*"
+    )
+
+
+def _block_table(drawn: pd.DataFrame, columns: list[str], span: int) -> str:
+    means = drawn.groupby("block")[columns].mean()
+    head = (
+        "| steps | "
+        + " | ".join(f"{_k(b * span)}-{_k((b + 1) * span)}" for b in means.index)
+        + " |"
+    )
+    rule = "|---" * (len(means.index) + 1) + "|"
+    rows = [f"| {_words(c)} | " + " | ".join(f"{v:.1f}" for v in means[c]) + " |" for c in columns]
+    return "\n".join([head, rule, *rows])
+
+
+def _member_table(summary, windows, members, first, size, window) -> str:
+    lines = [
+        "| member | seed | status | first | last | ratio | stuck for good from | "
+        "spinning for good from |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for member in members:
+        rows = windows[windows["member"] == member["id"]].sort_values("window")
+        status = summary.loc[summary["member"] == member["id"], "status"].iloc[0]
+        if not len(rows):
+            lines.append(f"| {member['id']} | {member['seed']} | {status} | | | | | |")
+            continue
+        head = rows[first].iloc[:size].mean()
+        tail = rows[first].iloc[-size:].mean()
+        ratio = f"{tail / head:.2f}" if head else ""
+        lines.append(
+            f"| {member['id']} | {member['seed']} | {status} | {head:.1f} | {tail:.1f} | "
+            f"{ratio} | {_for_good(rows, 'stuck_steps', window)} | "
+            f"{_for_good(rows, 'spin_steps', window)} |"
+        )
+    return "\n".join(lines)
+
+
+def _for_good(rows: pd.DataFrame, column: str, window: int) -> str:
+    """The step from which every window is at least TRAPPED ``column``, or a dash."""
+    if column not in rows:
+        return ""
+    trapped = (rows[column] / window >= TRAPPED).to_numpy()
+    if not trapped[-1]:
+        return "-"
+    k = len(trapped) - 1
+    while k > 0 and trapped[k - 1]:
+        k -= 1
+    return f"{int(rows['step_start'].iloc[k]):,}"
+
+
+def _golden(member: dict, info: dict, windows: pd.DataFrame, columns: list[str], steps: int) -> str:
+    rows = windows[(windows["member"] == member["id"]) & (windows["step_end"] <= steps)]
+    keep = [*columns, *[c for c in ("distance_m",) if c in windows and c not in columns]]
+    command = {
+        "graph": info.get("graph"),
+        "world": info.get("world"),
+        "seed": member["seed"],
+        "steps": steps,
+        "set": member["overrides"],
+    }
+    sets = " ".join(f"--set {k}={json.dumps(v)}" for k, v in member["overrides"].items())
+    lines = [
+        f"Numbers to check a reproduction against: member `{member['id']}`'s first "
+        f"{steps:,} steps, which `appraisal-flow run {info.get('graph')} --seed "
+        f"{member['seed']} --steps {steps} {sets}`".rstrip()
+        + " gives again, window by window (tests/models/test_reproduction.py runs it and "
+        "fails when a change of the code changes them):",
+        "",
+        f"<!-- golden {json.dumps(command)} -->",
+        "",
+        "| step_start | " + " | ".join(keep) + " |",
+        "|---" * (len(keep) + 1) + "|",
+    ]
+    for _, row in rows.iterrows():
+        cells = [_golden_cell(row[c]) for c in keep]
+        lines.append(f"| {int(row['step_start'])} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _golden_cell(value: float) -> str:
+    return f"{int(value)}" if float(value).is_integer() else f"{value:.4f}"
+
+
+def _words(column: str) -> str:
+    return column.replace("_", " ")
+
+
+def _k(step: int) -> str:
+    return f"{step // 1000}k" if step < 1_000_000 else f"{step / 1e6:g}M"

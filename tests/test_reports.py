@@ -1,0 +1,182 @@
+"""What a reader of a run sees: windows that say how many steps they hold, plots that
+explain themselves, and report.html, the run explorer, with its bad-input lines."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from appraisal_flow.cli import load
+from appraisal_flow.core.errors import GraphError
+from appraisal_flow.reports.metrics import rates, window_metrics
+from appraisal_flow.run import RunSettings, run_graph
+from tests.support import ROOT, cli
+
+
+def test_metrics_csv_says_how_many_steps_each_window_holds():
+    series = {"a.out": np.ones(25)}
+    metrics = {"window": 10, "columns": {"n": {"of": "a.out", "agg": "sum"}}}
+    table = window_metrics(series, metrics, 25)
+    assert table["steps"].tolist() == [10, 10, 5]
+    assert table["n"].tolist() == [10, 10, 5]  # counted, not scaled
+
+
+def test_a_partial_window_is_scaled_to_a_full_one_for_counts_only():
+    table = pd.DataFrame(
+        {
+            "step_start": [0, 10],
+            "step_end": [10, 14],
+            "steps": [10, 4],
+            "n": [8, 2],
+            "m": [0.5, 0.5],
+        }
+    )
+    info = {"window": 10, "columns": {"n": {"agg": "sum"}, "m": {"agg": "mean"}}}
+    drawn, partial = rates(table, info)
+    assert partial.tolist() == [False, True]
+    assert drawn["n"].tolist() == [8, 5]  # 2 in 4 steps is 5 per 10
+    assert drawn["m"].tolist() == [0.5, 0.5]  # a mean is already per step
+
+
+def graph_with(tmp_path, metrics: str, base: str = "demo.yaml"):
+    path = tmp_path / "g.yaml"
+    path.write_text(f"extends: {ROOT / 'graphs' / base}\nmetrics:\n{metrics}")
+    return path
+
+
+def test_plot_kinds_are_checked_against_the_recorded_series(tmp_path):
+    path = graph_with(
+        tmp_path,
+        "  columns:\n"
+        "    level: {of: acc.out, agg: mean, label: 1}\n"
+        "    steps: {of: acc.out, agg: sum}\n"
+        "  plots:\n"
+        "    a: {kind: timeline, series: [nope.out], events: [acc.out]}\n"
+        "    b: {kind: trajectory}\n"
+        "    c: {kind: histogram, columns: [level]}\n",
+    )
+    result = cli("validate", path)
+    assert result.returncode == 2
+    err = result.stderr
+    assert "'level': label must be text" in err
+    assert "'steps' is taken by metrics.csv itself" in err
+    assert "plot 'a': series: no port or supervisor column 'nope.out' to record" in err
+    assert "plot 'a': event 'acc.out' is not a bool series" in err
+    assert "plot 'b': a trajectory needs a simulator's pose" in err
+    assert "plot 'c': kind must be one of window, timeline, trajectory" in err
+
+
+def test_a_timeline_records_what_it_draws_and_draws_it(tmp_path):
+    path = graph_with(
+        tmp_path,
+        "  plots:\n    inner: {kind: timeline, series: [leak.out], events: [full.out], last: 50}\n",
+    )
+    spec, graph = load(str(path))
+    spec.record.clear()  # nothing recorded but what the plot asks for
+    result = run_graph(spec, graph, RunSettings(steps=80, out=tmp_path / "run", progress=False))
+    assert result.status == "completed"
+    assert (tmp_path / "run" / "plots" / "inner.png").is_file()
+    trace = pd.read_parquet(tmp_path / "run" / "trace.parquet")
+    assert {"leak.out", "full.out"} <= set(trace.columns)
+
+
+@pytest.fixture(scope="module")
+def exp1_run(tmp_path_factory):
+    """exp1 for 2,500 steps in windows of 1,000: the last window is partial."""
+    out = tmp_path_factory.mktemp("exp1") / "run"
+    spec, graph = load("exp1")
+    spec.metrics["window"] = 1000
+    result = run_graph(spec, graph, RunSettings(steps=2500, out=out, progress=False))
+    assert result.status == "completed"
+    return out
+
+
+def test_the_trajectory_legend_lists_only_what_occurred(exp1_run):
+    from matplotlib.image import imread
+
+    info = json.loads((exp1_run / "run.json").read_text())
+    assert info["metrics"]["columns"]["hit_onsets"]["agg"] == "sum"
+    assert imread(exp1_run / "plots" / "trajectory.png").shape[0] > 500
+    from appraisal_flow.reports.plots import default_trajectory, trajectory_figure
+    from appraisal_flow.run import open_environment
+
+    trace = pd.read_parquet(exp1_run / "trace.parquet")
+    series = {c: trace[c].to_numpy() for c in trace.columns}
+    plot = default_trajectory(info["metrics"], series)
+    spec, graph = load("exp1")
+    env = open_environment(spec, graph, None)
+    try:
+        fig = trajectory_figure(series, plot, "trajectory", 0.032, env)
+    finally:
+        env.close()
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    hits = int(trace["hits.onset"].sum())
+    assert f"hit onsets ({hits:,})" in legend
+    assert not any(t.startswith("zone entry") for t in legend)  # the arena has no zones
+    assert fig.axes[-1].get_xlabel() == "simulated time (min)"  # the colour bar
+
+
+def test_report_is_one_offline_page_with_the_settings_and_the_range(exp1_run, tmp_path):
+    page = (exp1_run / "report.html").read_text(encoding="utf-8")
+    assert "<script src=" not in page and "cdn.bokeh.org" not in page
+    assert "exp1: seed 0" in page and "steps 0 to 2,500" in page
+    out = tmp_path / "part.html"
+    result = cli("report", exp1_run, "--from", "1000", "--to", "1500", "-o", out)
+    assert result.returncode == 0, result.stderr
+    assert "steps 1,000 to 1,500" in out.read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--from", "2000", "--to", "9000"], "is outside the run: it has steps 0 to 2,500"),
+        (["--from", "-5"], "is outside the run"),
+        (["--from", "900", "--to", "900"], "is outside the run"),
+    ],
+)
+def test_report_refuses_a_range_outside_the_run(exp1_run, args, message):
+    result = cli("report", exp1_run, *args, "-o", exp1_run / "x.html")
+    assert result.returncode == 2 and message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+
+
+def test_report_on_no_run_or_a_broken_trace_is_one_line_and_exit_2(exp1_run, tmp_path):
+    assert "holds no run" in cli("report", tmp_path).stderr
+    broken = tmp_path / "broken"
+    shutil.copytree(exp1_run, broken)
+    (broken / "trace.parquet").write_bytes((broken / "trace.parquet").read_bytes()[:5000])
+    result = cli("report", broken)
+    assert result.returncode == 2 and "the trace is damaged" in result.stderr
+    (broken / "trace.parquet").unlink()
+    result = cli("report", broken)
+    assert result.returncode == 2 and "the run has no trace" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_an_interrupted_run_gets_a_page_marked_partial(exp1_run, tmp_path):
+    partial = tmp_path / "partial"
+    shutil.copytree(exp1_run, partial)
+    info = json.loads((partial / "run.json").read_text())
+    info.update(status="interrupted")
+    (partial / "run.json").write_text(json.dumps(info))
+    result = cli("report", partial)
+    assert result.returncode == 0, result.stderr
+    assert "Partial run" in (partial / "report.html").read_text(encoding="utf-8")
+
+
+def test_no_report_writes_none(tmp_path):
+    result = cli("run", "demo", "--steps", "20", "--out", tmp_path / "r", "--quiet", "--no-report")
+    assert result.returncode == 0, result.stderr
+    assert not (tmp_path / "r" / "report.html").exists()
+
+
+def test_a_bad_metrics_section_keeps_its_problems_together():
+    from appraisal_flow.reports.metrics import check_metrics
+
+    with pytest.raises(GraphError) as caught:
+        check_metrics({"plots": {"x": {"kind": "timeline", "last": 0, "series": []}}}, {}, "f")
+    assert "last must be a whole number" in str(caught.value)
