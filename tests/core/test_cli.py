@@ -141,11 +141,24 @@ def test_render_svg_with_graphviz(tmp_path):
     assert "<svg" in target.read_text()
 
 
-def test_the_models_page_in_docs_is_generated_from_the_bundled_graphs():
-    import subprocess
+def test_the_docs_pages_made_from_the_code_cover_every_graph_and_block():
+    import importlib.util
 
-    check = subprocess.run([sys.executable, "docs/render_models.py", "--check"], cwd=ROOT)
-    assert check.returncode == 0, "docs/models.md is stale: run python docs/render_models.py"
+    from appraisal_flow.core.block import registered_blocks
+    from appraisal_flow.data import bundled_names
+
+    found = importlib.util.spec_from_file_location("pages", ROOT / "docs" / "pages.py")
+    pages = importlib.util.module_from_spec(found)
+    found.loader.exec_module(pages)
+    models = pages.models_page()
+    for name in bundled_names("graphs"):
+        assert f"## `{name}`" in models
+    assert models.count("```mermaid") == len(bundled_names("graphs"))
+    blocks = pages.blocks_page()
+    for name, cls in registered_blocks().items():
+        assert f"### `{name}`" in blocks
+        for param in cls.Params.model_fields:
+            assert f"| `{param}` |" in blocks, f"{name}.{param} missing from the reference"
 
 
 def test_run_never_overwrites_an_earlier_run(tmp_path):
