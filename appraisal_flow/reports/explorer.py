@@ -426,6 +426,11 @@ def _curve_figures(table: pd.DataFrame, metrics: dict, steps: int, cursor: _Curs
 
     if not len(table):
         return []
+    if "window" not in metrics:  # a run from before run.json kept its metrics
+        metrics = {
+            **metrics,
+            "window": int(table["step_end"].iloc[0] - table["step_start"].iloc[0]),
+        }
     drawn, partial = rates(table, metrics)
     middle = (table["step_start"] + table["step_end"]) / 2
     x_range = Range1d(0, max(steps, 1), name="curves_x")
