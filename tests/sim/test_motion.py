@@ -64,7 +64,11 @@ def test_full_speed_into_a_corner_holds(env_for, robot):
 
 
 def test_city_wander_stays_inside_and_finite():
-    env = make_environment("city", 0.032)
+    from appraisal_flow.sim.khepera import KheperaEnvironment
+    from appraisal_flow.sim.world import load_world
+
+    city = load_world("city").model_copy(update={"start": 0})  # the start facing plate north
+    env = KheperaEnvironment(city, dt=0.032)
     env.reset(np.random.default_rng(5))
     turn = 1
     for step in range(6000):
