@@ -24,7 +24,10 @@ blocks:
   colour_novelty: {type: novelty, params: {depth: 16, stride: 4}}   # what changed in the colours
   schemes:
     type: schemes
-    params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50}
+    # learn only while the robot cannot cope (coping below 0): what the IR level handles
+    # needs no scheme
+    params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50,
+             learn_below: 0.0}
   conceptual: {include: parts/sec.yaml}
   # the conceptual level's tendencies per internal-state field (novelty, pleasantness,
   # significance, coping): pleasantness and coping rising please, the others are neutral
@@ -37,6 +40,7 @@ connections:
   - {from: focus.goal, to: schemes.goal, delay: 1}
   - {from: state.strong_displeasure, to: schemes.displeasure, delay: 1}
   - {from: state.normal, to: schemes.normal, delay: 1}
+  - {from: state.state, to: schemes.state, delay: 1}
   - schemes.pattern -> body.schemes
   - state.state -> conceptual.stimulus
   - conceptual_tendency.out -> conceptual.tendency

@@ -40,13 +40,18 @@ class Schemes(Block):
     in  goal:        int in [0, goals-1]   the goal in focus
     in  displeasure: bool                  the internal state turned strongly displeased
     in  normal:      bool                  the internal state is normal again
+    in  state:       float[4: novelty, pleasantness, significance, coping]   the internal
+                                           state (default: zeros)
     out pattern:     float[4: front, left, right, behind]   the illusion: the body pattern
                                            of the schemes that match now (acts_on: body)
     out suggest:     int in [-1, goals-1]  the goal of the best match (acts_on: goal), or -1
     out matched, created, kept, destroyed, extinct: bool   what happened this step
     out count:       int in [0, capacity]  schemes kept
 
-    Matching: a scheme matches when the features now cover at least ``match`` of its
+    Learning starts only while the internal state's coping is below ``learn_below``: what
+    the sensory-motor level copes with (an obstacle the IR sees and the robot turns from)
+    needs no scheme; what it cannot cope with (the policeman's signal that lasts, wheels
+    that push a plate) does. Matching: a scheme matches when the features now cover at least ``match`` of its
     pattern (the sum of min(feature, pattern) over the sum of the pattern), so colours that
     were not part of the pattern (the street) do not matter. Learning: on strong displeasure
     a tentative scheme takes the newest novel stimulus (seen within ``recent`` steps) and the
@@ -78,6 +83,9 @@ class Schemes(Block):
         )
         extinct_below: float = Field(0.1, ge=0, lt=1, description="strength at which a scheme goes")
         goals: int = Field(5, ge=1, le=64, description="number of goals")
+        learn_below: float = Field(
+            1.0, ge=-1, le=1, description="learn only while the state's coping is below this"
+        )
 
         @property
         def last_goal(self) -> int:
@@ -89,6 +97,7 @@ class Schemes(Block):
     goal = In(Integer(0, "last_goal"))
     displeasure = In(Event())
     normal = In(Event())
+    state = In(Vector(4, -1, 1), default=np.zeros(4))
     pattern = Out(Vector(fields=SIDES, low=0, high=1))
     suggest = Out(Integer(-1, "last_goal"))
     matched = Out(Event())
@@ -135,7 +144,7 @@ class Schemes(Block):
     def reset(self, rng):
         self.zero_pattern = np.zeros(len(SIDES))
 
-    def step(self, features, novelty, body, goal, displeasure, normal):
+    def step(self, features, novelty, body, goal, displeasure, normal, state):
         p, t = self.params, self.t
         self.t = t + 1
         # the newest novel stimulus: what became visible, or (raw) everything seen
@@ -153,7 +162,12 @@ class Schemes(Block):
                 self.pending, kept = False, True
             elif t - self.tentative_created >= p.window:
                 self.pending, destroyed = False, True
-        elif displeasure and 0 <= self.newest_at and t - self.newest_at <= p.recent:
+        elif (
+            displeasure
+            and state[3] < p.learn_below
+            and 0 <= self.newest_at
+            and t - self.newest_at <= p.recent
+        ):
             self.pending, created = True, True
             self.tentative_pattern = self.newest.copy()
             self.tentative_body = np.array(body, dtype=np.float64)

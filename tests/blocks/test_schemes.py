@@ -33,10 +33,16 @@ def schemes(**params):
     return block
 
 
-def step(block, features=NONE, novelty=NONE, body=CLEAR, goal=0, displeasure=False, normal=False):
+def step(
+    block, features=NONE, novelty=NONE, body=CLEAR, goal=0, displeasure=False, normal=False,
+    state=(0, -1, 0, -1),
+):  # fmt: skip
     names = ("pattern", "suggest", "matched", "created", "kept", "destroyed", "extinct", "count")
-    out = block.step(np.asarray(features, float), np.asarray(novelty, float), body, goal,
-                     displeasure, normal)  # fmt: skip
+    out = block.step(
+        np.asarray(features, float), np.asarray(novelty, float), body, goal, displeasure,
+        normal, np.asarray(state, float),
+    )  # fmt: skip
+
     return dict(zip(names, out))
 
 
@@ -75,6 +81,14 @@ def test_raw_schemes_also_learn_what_did_not_change():
     block = schemes(source="raw")
     episode(block)
     assert block.export()[0]["pattern"] == {"blue": 0.5, "grey": 0.5}  # the street's grey too
+
+
+def test_no_scheme_while_the_robot_copes():
+    block = schemes(learn_below=0.0)
+    step(block, [0.5, 0.5, 0], [0.5, 0, 0])
+    coping = step(block, body=BODY, displeasure=True, state=(0, -1, 0.5, 0.5))
+    assert not coping["created"]
+    assert step(block, body=BODY, displeasure=True, state=(0, -1, 0.5, -0.5))["created"]
 
 
 def test_no_scheme_without_a_recent_novel_stimulus():
