@@ -33,20 +33,22 @@ blocks:
     type: emotional_processes
     params:
       # tendency -1: an increase displeases (an obstacle closing in, the policeman's
-      # signal, wheels that turn without the robot moving); colours are neutral (0)
+      # signal, wheels that turn without the robot moving); colours are neutral (0).
+      # memory: how long a lasting change stays novel: an obstacle seen by the IR is news
+      # for half a second, the policeman's signal, a blocked wheel or a colour for two
       processes:
-        - {name: ir_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04}
-        - {name: ir_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04}
-        - {name: ir_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04}
-        - {name: ir_behind, source: ir, sensors: [rear_l, rear_r], side: behind, tendency: -1, threshold: 0.04}
+        - {name: ir_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04, memory: 16}
+        - {name: ir_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04, memory: 16}
+        - {name: ir_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04, memory: 16}
+        - {name: ir_behind, source: ir, sensors: [rear_l, rear_r], side: behind, tendency: -1, threshold: 0.04, memory: 16}
         # near contact: the same sensors, only their nearest 60 % (about 30 mm): felt like pain
-        - {name: near_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04, band: [0.4, 1]}
-        - {name: near_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04, band: [0.4, 1]}
-        - {name: near_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04, band: [0.4, 1]}
-        - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1}
-        - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5}
-        - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3}
-  appraisal: {include: parts/sec.yaml, params: {novelty: {stride: 4}, coping: {threshold: 4}}}
+        - {name: near_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
+        - {name: near_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
+        - {name: near_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
+        - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1, memory: 64}
+        - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5, memory: 64}
+        - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3, memory: 64}
+  appraisal: {include: parts/sec.yaml, params: {coping: {threshold: 4}}}
   body:      {type: body_representation, params: {gain: 0.3, decay: 0.03}}
   state:     {type: internal_state, params: {smoothing: 0.1, displeasure: 0.5, normal: 0.2}}
   focus:
@@ -82,6 +84,7 @@ connections:
   - processes.stimulus -> appraisal.stimulus
   - processes.threshold -> appraisal.threshold
   - processes.tendency -> appraisal.tendency
+  - processes.memory -> appraisal.memory
   - {from: focus.goal, to: appraisal.goal, delay: 1}
   - appraisal.significance -> body.significance
   - appraisal.pleasantness -> body.pleasantness

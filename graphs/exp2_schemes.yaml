@@ -21,7 +21,7 @@ description: >-
 # step's body, goal and state events (delay 1): the learning rule runs one step late.
 extends: exp2_appraisal.yaml
 blocks:
-  colour_novelty: {type: novelty, params: {depth: 16, stride: 4}}   # what changed in the colours
+  colour_novelty: {type: novelty, params: {depth: 64}}   # what changed in the colours
   schemes:
     type: schemes
     # learn only while the robot cannot cope (coping below 0): what the IR level handles

@@ -52,6 +52,9 @@ class Process(BaseModel):
         description="internal tendency: -1 an increase displeases, +1 it pleases, 0 neutral",
     )
     threshold: float = Field(0.1, ge=0, le=1, description="smallest novelty that counts")
+    memory: int = Field(
+        16, ge=1, le=100_000, description="steps a lasting change stays novel (habituation)"
+    )
     band: tuple[Unit, Unit] = Field(
         (0.0, 1.0),
         description="the part of the source's range felt: [low, high] rescaled to [0, 1] "
@@ -79,6 +82,7 @@ class EmotionalProcesses(Block):
     out side:       int[p] in [0, 3]       body side of each (front, left, right, behind)
     out tendency:   float[p] in [-1, 1]
     out threshold:  float[p] in [0, 1]
+    out memory:     int[p] >= 1            steps each remembers (novelty's habituation)
 
     The paper's processes: IR proximity per body side, the camera's colour features, the
     danger signal, and "an internal appraisal (evaluation of the movement based on the
@@ -107,6 +111,7 @@ class EmotionalProcesses(Block):
     side = Out(Vector(None, 0, 3, kind="int"))
     tendency = Out(Vector(None, -1, 1))
     threshold = Out(Vector(None, 0, 1))
+    memory = Out(Vector(None, 1, None, kind="int"))
 
     def expand(self, inputs: dict[str, PortType]) -> list[tuple[Process, str | None]]:
         """The process table with colour entries expanded, one per class: (entry, class)."""
@@ -131,6 +136,7 @@ class EmotionalProcesses(Block):
             "side": Vector(n, 0, 3, kind="int", fields=names),
             "tendency": Vector(n, -1, 1, fields=names),
             "threshold": Vector(n, 0, 1, fields=names),
+            "memory": Vector(n, 1, max(p.memory for p, _ in self.expand(inputs)), "int", names),
         }
 
     def check_inputs(self, inputs):
@@ -181,6 +187,7 @@ class EmotionalProcesses(Block):
         ]
         self.tendencies = np.array([p.tendency for p, _ in expanded])
         self.thresholds = np.array([p.threshold for p, _ in expanded])
+        self.memories = np.array([p.memory for p, _ in expanded], dtype=np.int64)
         self.bands = [(p.band[0], 1.0 / (p.band[1] - p.band[0])) for p, _ in expanded]
         self.banded = any(p.band != (0.0, 1.0) for p, _ in expanded)
         self.front = self.params.position_front
@@ -212,7 +219,7 @@ class EmotionalProcesses(Block):
             seen, front = position.tolist(), self.front
             for k, c in self.by_position:
                 side[k] = 1 if seen[c] < -front else 2 if seen[c] > front else 0
-        return np.array(stimulus), side, self.tendencies, self.thresholds
+        return np.array(stimulus), side, self.tendencies, self.thresholds, self.memories
 
 
 _KINDS = ("ir", "colour", "danger", "movement")
@@ -228,28 +235,29 @@ class Novelty(Block):
 
     in  stimulus:  float[n]             one value per process
     in  threshold: float or float[n]    smallest departure that counts (default 0.1)
-    out novelty:   float[n] in [-1, 1]  stimulus - mean of the stack where that departs by
-                                        more than the threshold, else 0 (clipped to [-1, 1])
+    in  memory:    int or int[n]        how many of the last stimuli each process compares
+                                        with (default: all the stack holds)
+    out novelty:   float[n] in [-1, 1]  stimulus - mean of its remembered stimuli where that
+                                        departs by more than the threshold, else 0 (clipped)
 
     The paper: "Novelty compares the difference between a stimulus and a stack which
     contains previous stimuli (if difference > threshold, return novelty, else return 0)".
-    The stack holds ``depth`` stimuli, one of every ``stride`` steps, so it remembers
-    ``depth * stride`` steps: how long a lasting change stays novel (habituation). On the
-    first step the stimulus is its own reference (no novelty).
+    The stack holds the last ``depth`` stimuli; each process remembers the last ``memory``
+    of them, which is how long a lasting change stays novel (its habituation: an approaching
+    wall is news for a moment, a signal that goes on is news for longer). On the first step
+    the stimulus is its own reference (no novelty).
     """
 
     class Params(BlockParams):
-        depth: int = Field(16, ge=1, le=10_000, description="stimuli kept on the stack")
-        stride: int = Field(1, ge=1, le=10_000, description="steps between stimuli kept")
+        depth: int = Field(16, ge=1, le=100_000, description="stimuli kept on the stack")
 
     stimulus = In(Vector(None))
     threshold = In(Signal(), default=0.1)
+    memory = In(PortType("int", None, 1, None), default=100_000)
     novelty = Out(Vector(None, -1, 1))
     stack = State(Signal(), doc="the last depth stimuli, a ring")
-    total = State(Signal(), doc="the sum of the stimuli on the stack")
     filled = State(Integer(0, None), doc="stimuli on the stack")
     head = State(Integer(0, None), doc="where the next stimulus goes")
-    since = State(Integer(0, None), doc="steps since a stimulus was last kept")
 
     def resolve_outputs(self, inputs):
         t = inputs["stimulus"]
@@ -260,33 +268,30 @@ class Novelty(Block):
         return {
             **super().resolve_state(inputs),
             "stack": ResolvedState(PortType("float", (self.params.depth, *shape))),
-            "total": ResolvedState(PortType("float", shape)),
         }
 
     def reset(self, rng):
         t = self.inputs["stimulus"]
         inside = t.low is not None and t.high is not None and t.high - t.low <= 1
         self.clip = not inside  # a departure from [0, 1] values needs no clipping
+        self.columns = np.arange(int(np.prod(t.shape)))
+        self.back = np.arange(1, self.params.depth + 1)  # 1 = the newest stimulus
 
-    def step(self, stimulus, threshold):
+    def step(self, stimulus, threshold, memory):
+        depth = self.params.depth
         if self.filled:
-            departure = stimulus - self.total / self.filled
+            count = np.minimum(np.minimum(memory, depth), self.filled)  # per process
+            newest_first = self.stack[(self.head - self.back[: self.filled]) % depth]
+            sums = np.cumsum(newest_first, axis=0)[count - 1, self.columns]
+            departure = stimulus - sums / count
             novelty = np.where(np.abs(departure) > threshold, departure, 0.0)
             if self.clip:
-                novelty = np.clip(novelty, -1.0, 1.0)
+                novelty = np.minimum(np.maximum(novelty, -1.0), 1.0)
         else:
             novelty = np.zeros(stimulus.shape)
-        self.since += 1
-        if self.since >= self.params.stride or not self.filled:
-            self.since = 0
-            depth = self.params.depth
-            if self.filled == depth:
-                self.total -= self.stack[self.head]
-            else:
-                self.filled += 1
-            self.total += stimulus
-            self.stack[self.head] = stimulus
-            self.head = (self.head + 1) % depth
+        self.stack[self.head] = stimulus
+        self.head = (self.head + 1) % depth
+        self.filled = min(self.filled + 1, depth)
         return novelty
 
 

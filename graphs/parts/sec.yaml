@@ -10,7 +10,7 @@ name: sec
 description: the four stimulus evaluation checks, one subgraph
 dt: 0.032
 blocks:
-  novelty:      {type: novelty, params: {depth: 16}}
+  novelty:      {type: novelty, params: {depth: 64}}
   pleasantness: {type: pleasantness}
   significance: {type: goal_significance, params: {goals: 5}}
   coping:       {type: coping, params: {threshold: 10}}
@@ -22,6 +22,7 @@ connections:
 inputs:
   stimulus: [novelty.stimulus]
   threshold: [novelty.threshold]
+  memory: [novelty.memory]
   tendency: [pleasantness.tendency]
   goal: [significance.goal]
 outputs:

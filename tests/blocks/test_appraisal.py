@@ -131,13 +131,14 @@ def test_each_stimulus_comes_from_its_source():
     density = np.array([0.25, 0.5, 0.25])
     position = np.array([-0.8, 0.1, 0.9])
     travel, commanded = np.array([1.0, 1.0]), np.array([4.0, 4.0])
-    stimulus, side, tendency, threshold = processes().step(
+    stimulus, side, tendency, threshold, memory = processes().step(
         ir, density, position, True, travel, commanded
     )
     assert stimulus.tolist() == [1.0, 0.5, 0.25, 0.5, 0.25, 1.0, 0.75]
     assert side.tolist() == [0, 1, 1, 0, 2, 0, 0]  # red seen left, grey right
     assert tendency.tolist() == [-1, -1, 0, 0, 0, -1, -1]
     assert threshold.tolist() == [0.1, 0.1, 0.2, 0.2, 0.2, 0.5, 0.1]
+    assert memory.tolist() == [16] * 7
 
 
 def test_movement_is_felt_only_while_the_wheels_are_commanded():
@@ -182,15 +183,24 @@ def test_emotional_processes_keep_the_contract():
 def test_novelty_is_the_departure_from_the_mean_of_the_stack():
     block = started(Novelty, {"depth": 3}, stimulus=Vector(1, 0, 1))
     stimuli = [np.array([x]) for x in (0, 0, 0, 1, 1, 1, 1)]
-    got = [round(float(v[0]), 6) for v in steps(block, stimuli, [0.1] * 7)]
+    got = [round(float(v[0]), 6) for v in steps(block, stimuli, [0.1] * 7, [3] * 7)]
     assert got == [0, 0, 0, 1, 0.666667, 0.333333, 0]
 
 
 def test_novelty_below_the_threshold_is_zero_and_a_decrease_is_negative():
     block = started(Novelty, {"depth": 2}, stimulus=Vector(2, 0, 1))
-    steps(block, [np.array([0.5, 0.5])] * 2, [0.1] * 2)
-    novelty = block.step(np.array([0.55, 0.2]), np.array([0.1, 0.1]))
+    steps(block, [np.array([0.5, 0.5])] * 2, [0.1] * 2, [2] * 2)
+    novelty = block.step(np.array([0.55, 0.2]), np.array([0.1, 0.1]), 2)
     assert novelty.tolist() == [0.0, pytest.approx(-0.3)]
+
+
+def test_each_process_habituates_over_its_own_memory():
+    block = started(Novelty, {"depth": 8}, stimulus=Vector(2, 0, 1))
+    memory = np.array([2, 4])
+    stimuli = [np.array([x, x]) for x in (0, 0, 0, 0, 1, 1, 1, 1, 1)]
+    got = [v.round(3).tolist() for v in steps(block, stimuli, [0.1] * 9, [memory] * 9)]
+    assert [g[0] for g in got[4:]] == [1.0, 0.5, 0.0, 0.0, 0.0]  # news for 2 steps
+    assert [g[1] for g in got[4:]] == [1.0, 0.75, 0.5, 0.25, 0.0]  # news for 4
 
 
 def test_novelty_keeps_the_contract():
