@@ -46,8 +46,9 @@ blocks:
         - {name: near_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
         - {name: near_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
         - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1, memory: 64}
-        - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5, memory: 64}
-        - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3, memory: 64}
+        # teaches: the schematic level (in exp2) learns from these processes' displeasure
+        - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5, memory: 64, teaches: true}
+        - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3, memory: 64, teaches: true}
   appraisal: {include: parts/sec.yaml, params: {coping: {threshold: 4}}}
   body:      {type: body_representation, params: {gain: 0.3, decay: 0.03}}
   state:     {type: internal_state, params: {smoothing: 0.1, displeasure: 0.5, normal: 0.2}}

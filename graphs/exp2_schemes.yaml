@@ -24,10 +24,8 @@ blocks:
   colour_novelty: {type: novelty, params: {depth: 64}}   # what changed in the colours
   schemes:
     type: schemes
-    # learn only while the robot cannot cope (coping below 0): what the IR level handles
-    # needs no scheme
-    params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50,
-             learn_below: 0.0}
+    # learns when a teaching process (the danger signal, the movement) is displeased
+    params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50}
   conceptual: {include: parts/sec.yaml}
   # the conceptual level's tendencies per internal-state field (novelty, pleasantness,
   # significance, coping): pleasantness and coping rising please, the others are neutral
@@ -40,7 +38,8 @@ connections:
   - {from: focus.goal, to: schemes.goal, delay: 1}
   - {from: state.strong_displeasure, to: schemes.displeasure, delay: 1}
   - {from: state.normal, to: schemes.normal, delay: 1}
-  - {from: state.state, to: schemes.state, delay: 1}
+  - appraisal.pleasantness -> schemes.pleasantness
+  - processes.teaches -> schemes.teaches
   - schemes.pattern -> body.schemes
   - state.state -> conceptual.stimulus
   - conceptual_tendency.out -> conceptual.tendency

@@ -55,6 +55,9 @@ class Process(BaseModel):
     memory: int = Field(
         16, ge=1, le=100_000, description="steps a lasting change stays novel (habituation)"
     )
+    teaches: bool = Field(
+        False, description="the schematic level learns from this process's displeasure"
+    )
     band: tuple[Unit, Unit] = Field(
         (0.0, 1.0),
         description="the part of the source's range felt: [low, high] rescaled to [0, 1] "
@@ -83,6 +86,8 @@ class EmotionalProcesses(Block):
     out tendency:   float[p] in [-1, 1]
     out threshold:  float[p] in [0, 1]
     out memory:     int[p] >= 1            steps each remembers (novelty's habituation)
+    out teaches:    bool[p]                whose displeasure the schematic level learns from
+                                           (the paper: the danger signal and the movement)
 
     The paper's processes: IR proximity per body side, the camera's colour features, the
     danger signal, and "an internal appraisal (evaluation of the movement based on the
@@ -112,6 +117,7 @@ class EmotionalProcesses(Block):
     tendency = Out(Vector(None, -1, 1))
     threshold = Out(Vector(None, 0, 1))
     memory = Out(Vector(None, 1, None, kind="int"))
+    teaches = Out(Vector(None, kind="bool"))
 
     def expand(self, inputs: dict[str, PortType]) -> list[tuple[Process, str | None]]:
         """The process table with colour entries expanded, one per class: (entry, class)."""
@@ -137,6 +143,7 @@ class EmotionalProcesses(Block):
             "tendency": Vector(n, -1, 1, fields=names),
             "threshold": Vector(n, 0, 1, fields=names),
             "memory": Vector(n, 1, max(p.memory for p, _ in self.expand(inputs)), "int", names),
+            "teaches": Vector(n, kind="bool", fields=names),
         }
 
     def check_inputs(self, inputs):
@@ -188,6 +195,7 @@ class EmotionalProcesses(Block):
         self.tendencies = np.array([p.tendency for p, _ in expanded])
         self.thresholds = np.array([p.threshold for p, _ in expanded])
         self.memories = np.array([p.memory for p, _ in expanded], dtype=np.int64)
+        self.teachers = np.array([p.teaches for p, _ in expanded], dtype=bool)
         self.bands = [(p.band[0], 1.0 / (p.band[1] - p.band[0])) for p, _ in expanded]
         self.banded = any(p.band != (0.0, 1.0) for p, _ in expanded)
         self.front = self.params.position_front
@@ -219,7 +227,9 @@ class EmotionalProcesses(Block):
             seen, front = position.tolist(), self.front
             for k, c in self.by_position:
                 side[k] = 1 if seen[c] < -front else 2 if seen[c] > front else 0
-        return np.array(stimulus), side, self.tendencies, self.thresholds, self.memories
+        return (
+            np.array(stimulus), side, self.tendencies, self.thresholds, self.memories, self.teachers
+        )
 
 
 _KINDS = ("ir", "colour", "danger", "movement")

@@ -40,18 +40,21 @@ class Schemes(Block):
     in  goal:        int in [0, goals-1]   the goal in focus
     in  displeasure: bool                  the internal state turned strongly displeased
     in  normal:      bool                  the internal state is normal again
-    in  state:       float[4: novelty, pleasantness, significance, coping]   the internal
-                                           state (default: zeros)
+    in  pleasantness: float[p] in [-1, 1]  each emotional process's pleasantness now
+    in  teaches:     bool[p]               the processes the schematic level learns from
+                                           (default: none marked: any displeasure teaches)
     out pattern:     float[4: front, left, right, behind]   the illusion: the body pattern
                                            of the schemes that match now (acts_on: body)
     out suggest:     int in [-1, goals-1]  the goal of the best match (acts_on: goal), or -1
     out matched, created, kept, destroyed, extinct: bool   what happened this step
     out count:       int in [0, capacity]  schemes kept
 
-    Learning starts only while the internal state's coping is below ``learn_below``: what
-    the sensory-motor level copes with (an obstacle the IR sees and the robot turns from)
-    needs no scheme; what it cannot cope with (the policeman's signal that lasts, wheels
-    that push a plate) does. Matching: a scheme matches when the features now cover at least ``match`` of its
+    Learning starts only when a teaching process is displeased at the moment of strong
+    displeasure. The paper: "The avoidance of obstacles which are not perceived occurs at
+    the schematic level ... This change is a consequence of either a danger signal, or an
+    internal appraisal (evaluation of the movement based on the motor commands)": what the
+    IR sees is avoided at the sensory-motor level and needs no scheme. Matching: a scheme
+    matches when the features now cover at least ``match`` of its
     pattern (the sum of min(feature, pattern) over the sum of the pattern), so colours that
     were not part of the pattern (the street) do not matter. Learning: on strong displeasure
     a tentative scheme takes the newest novel stimulus (seen within ``recent`` steps) and the
@@ -83,9 +86,6 @@ class Schemes(Block):
         )
         extinct_below: float = Field(0.1, ge=0, lt=1, description="strength at which a scheme goes")
         goals: int = Field(5, ge=1, le=64, description="number of goals")
-        learn_below: float = Field(
-            1.0, ge=-1, le=1, description="learn only while the state's coping is below this"
-        )
 
         @property
         def last_goal(self) -> int:
@@ -97,7 +97,8 @@ class Schemes(Block):
     goal = In(Integer(0, "last_goal"))
     displeasure = In(Event())
     normal = In(Event())
-    state = In(Vector(4, -1, 1), default=np.zeros(4))
+    pleasantness = In(Vector(None, -1, 1), default=np.zeros(0))
+    teaches = In(Vector(None, kind="bool"), default=np.zeros(0, bool))
     pattern = Out(Vector(fields=SIDES, low=0, high=1))
     suggest = Out(Integer(-1, "last_goal"))
     matched = Out(Event())
@@ -121,6 +122,8 @@ class Schemes(Block):
     def check_inputs(self, inputs):
         if inputs["features"].shape != inputs["novelty"].shape:
             return "features and novelty must cover the same classes"
+        if inputs["pleasantness"].shape != inputs["teaches"].shape:
+            return "pleasantness and teaches must cover the same processes"
         return None
 
     def resolve_state(self, inputs):
@@ -144,7 +147,7 @@ class Schemes(Block):
     def reset(self, rng):
         self.zero_pattern = np.zeros(len(SIDES))
 
-    def step(self, features, novelty, body, goal, displeasure, normal, state):
+    def step(self, features, novelty, body, goal, displeasure, normal, pleasantness, teaches):
         p, t = self.params, self.t
         self.t = t + 1
         # the newest novel stimulus: what became visible, or (raw) everything seen
@@ -164,7 +167,7 @@ class Schemes(Block):
                 self.pending, destroyed = False, True
         elif (
             displeasure
-            and state[3] < p.learn_below
+            and (not teaches.any() or (pleasantness[teaches] < 0).any())
             and 0 <= self.newest_at
             and t - self.newest_at <= p.recent
         ):

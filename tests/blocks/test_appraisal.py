@@ -131,7 +131,7 @@ def test_each_stimulus_comes_from_its_source():
     density = np.array([0.25, 0.5, 0.25])
     position = np.array([-0.8, 0.1, 0.9])
     travel, commanded = np.array([1.0, 1.0]), np.array([4.0, 4.0])
-    stimulus, side, tendency, threshold, memory = processes().step(
+    stimulus, side, tendency, threshold, memory, teaches = processes().step(
         ir, density, position, True, travel, commanded
     )
     assert stimulus.tolist() == [1.0, 0.5, 0.25, 0.5, 0.25, 1.0, 0.75]

@@ -21,6 +21,8 @@ CLASSES = ("blue", "grey", "light")
 TYPES = {
     "features": Vector(3, 0, 1, fields=CLASSES),
     "novelty": Vector(3, -1, 1, fields=CLASSES),
+    "pleasantness": Vector(2, -1, 1),
+    "teaches": Vector(2, kind="bool"),
 }
 NONE = np.zeros(3)
 BODY = np.array([0.8, 0.0, 0.1, 0.0])
@@ -35,12 +37,12 @@ def schemes(**params):
 
 def step(
     block, features=NONE, novelty=NONE, body=CLEAR, goal=0, displeasure=False, normal=False,
-    state=(0, -1, 0, -1),
+    pleasantness=(-1.0, 0.0), teaches=(True, False),
 ):  # fmt: skip
     names = ("pattern", "suggest", "matched", "created", "kept", "destroyed", "extinct", "count")
     out = block.step(
         np.asarray(features, float), np.asarray(novelty, float), body, goal, displeasure,
-        normal, np.asarray(state, float),
+        normal, np.asarray(pleasantness, float), np.asarray(teaches, bool),
     )  # fmt: skip
 
     return dict(zip(names, out))
@@ -83,12 +85,12 @@ def test_raw_schemes_also_learn_what_did_not_change():
     assert block.export()[0]["pattern"] == {"blue": 0.5, "grey": 0.5}  # the street's grey too
 
 
-def test_no_scheme_while_the_robot_copes():
-    block = schemes(learn_below=0.0)
+def test_only_a_teaching_process_displeasure_starts_a_scheme():
+    block = schemes()
     step(block, [0.5, 0.5, 0], [0.5, 0, 0])
-    coping = step(block, body=BODY, displeasure=True, state=(0, -1, 0.5, 0.5))
-    assert not coping["created"]
-    assert step(block, body=BODY, displeasure=True, state=(0, -1, 0.5, -0.5))["created"]
+    ir_only = step(block, body=BODY, displeasure=True, pleasantness=(0.0, -1.0))
+    assert not ir_only["created"]  # the IR (not teaching) is displeased: no scheme
+    assert step(block, body=BODY, displeasure=True, pleasantness=(-1.0, -1.0))["created"]
 
 
 def test_no_scheme_without_a_recent_novel_stimulus():
