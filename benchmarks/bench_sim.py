@@ -1,9 +1,11 @@
 """Simulator speed on one core: the bare backend, then bundled graphs on it.
 
 Backend: control steps/s with IR only, with IR and the camera's bottom row, with IR and
-the full 160x120 frame. Graphs (braitenberg, exp1): steps/s and the framework's share of
-a step (time in the graph / total), then where a step's time goes: PyBullet's calls, the
-backend's Python glue around them, the supervisor's recording and the graph's plan. Last,
+the full 160x120 frame. Graphs (braitenberg, exp1, exp2-no-schemes, and exp2 holding 50
+schemes, its capacity): steps/s and the graph's share of a step (time in the graph /
+total), then where a step's time goes: PyBullet's calls, the backend's Python glue around
+them, the supervisor's recording, the graph's plan (the framework's own share) and the
+blocks' steps (the model). Last,
 the peak RSS of a 100k-step ``exp1`` run in its own process. Each figure is the median of
 the repeats, all measured in this one run.
 
@@ -22,6 +24,7 @@ import time
 
 import numpy as np
 
+from appraisal_flow.blocks.schemes import Schemes
 from appraisal_flow.cli import graph_path
 from appraisal_flow.core.runner import Runner
 from appraisal_flow.core.spec import load_graph
@@ -60,12 +63,14 @@ def steps_per_second(world: str, steps: int, camera: str | None, robot=None) -> 
     return steps / elapsed
 
 
-def graph_figures(name: str, steps: int) -> tuple[float, float]:
-    """Steps/s of a bundled graph on its own world, and the graph's share of the step."""
+def graph_figures(name: str, steps: int, schemes: int = 0) -> tuple[float, float]:
+    """Steps/s of a bundled graph on its own world, and the graph's share of the step; a
+    graph with a scheme store starts with ``schemes`` kept schemes in it."""
     spec = load_graph(graph_path(name))
     env = make_environment(spec.world, spec.dt)
     runner = Runner(validate(spec), env, record=[], timed=True)
     runner.reset(0)
+    fill_schemes(runner, schemes)
     start = time.perf_counter()
     runner.run(steps, chunk=steps)
     elapsed = time.perf_counter() - start
@@ -74,6 +79,34 @@ def graph_figures(name: str, steps: int) -> tuple[float, float]:
     return steps / elapsed, graph_time / (env_time + graph_time)
 
 
+def fill_schemes(runner: Runner, n: int) -> None:
+    """Put ``n`` schemes into each scheme store of ``runner``'s graph, their patterns colour
+    features the robot saw in a short wander of the same world (so they match as often as
+    learned ones would), their body patterns all front."""
+    stores = [b for b in runner.blocks.values() if isinstance(b, Schemes)]
+    if not stores or n == 0:
+        return
+    spec = runner.graph.spec
+    env = make_environment(spec.world, spec.dt)
+    wander = Runner(runner.graph, env, record=["colour.density"])
+    wander.reset(1)
+    wander.run(4000)
+    seen = wander.trace()["colour.density"]
+    env.close()
+    rng = np.random.default_rng(0)
+    for block in stores:
+        for row in seen[rng.choice(len(seen), n, replace=False)]:
+            block.store.append(
+                pattern=np.where(row >= 0.05, row, 0.0),
+                body=np.array([1.0, 0, 0, 0]),
+                goal=0,
+                created=0,
+                matches=0,
+                strength=1.0,
+            )
+
+
+GRAPHS = (("braitenberg", 0), ("exp1", 0), ("exp2-no-schemes", 0), ("exp2", 50))
 PYBULLET_CALLS = ("_ray_batch", "_step", "_motors", "_joint_states", "_contacts")
 SPLIT = ("pybullet", "glue", "recording", "plan", "blocks", "timers")
 
@@ -119,7 +152,9 @@ def timer_cost(calls: int = 200_000) -> tuple[float, float]:
     return (wrapped - bare) / calls - inside, inside
 
 
-def step_split(name: str, steps: int, cost: tuple[float, float]) -> dict[str, float]:
+def step_split(
+    name: str, steps: int, cost: tuple[float, float], schemes: int = 0
+) -> dict[str, float]:
     """Shares of a step of a bundled graph, from timers wrapped (here, in the benchmark
     only) around the environment's bound PyBullet functions, the supervisor's ``update``,
     the backend's ``set_motors`` and each block class's ``step``.
@@ -145,6 +180,7 @@ def step_split(name: str, steps: int, cost: tuple[float, float]) -> dict[str, fl
     try:
         runner = Runner(graph, env, record=[], timed=True)
         runner.reset(0)
+        fill_schemes(runner, schemes)
         for timer in (pybullet, recording, motors, blocks):
             timer.seconds, timer.calls = 0.0, 0
         start = time.perf_counter()
@@ -213,23 +249,24 @@ def main() -> None:
         rates = [steps_per_second(args.world, steps, camera, robot) for _ in range(args.repeats)]
         print(f"{label:18s} {statistics.median(rates):9.0f} steps/s  ({steps} steps per repeat)")
     graph_steps = args.steps * 5
-    for name in ("braitenberg", "exp1"):
-        figures = [graph_figures(name, graph_steps) for _ in range(args.repeats)]
+    for name, schemes in GRAPHS:
+        figures = [graph_figures(name, graph_steps, schemes) for _ in range(args.repeats)]
         rate = statistics.median(f[0] for f in figures)
         share = statistics.median(f[1] for f in figures)
+        held = f"  with {schemes} schemes" if schemes else ""
         print(
-            f"graph {name:12s} {rate:9.0f} steps/s  framework share {share:5.1%}  "
+            f"graph {name:16s} {rate:9.0f} steps/s  graph share {share:5.1%}{held}  "
             f"({graph_steps} steps per repeat, its own world)"
         )
     print("split of a step (timers on PyBullet's calls, the supervisor, the blocks):")
     cost = timer_cost()
-    for name in ("braitenberg", "exp1"):
-        splits = [step_split(name, graph_steps, cost) for _ in range(args.repeats)]
+    for name, schemes in GRAPHS:
+        splits = [step_split(name, graph_steps, cost, schemes) for _ in range(args.repeats)]
         median = {part: statistics.median(s[part] for s in splits) for part in splits[0]}
         overhead = median["glue"] + median["recording"] + median["plan"]
         shares = "  ".join(f"{part} {median[part]:5.1%}" for part in SPLIT)
         print(
-            f"  {name:12s} {shares}  -> glue+recording+plan {overhead:5.1%}  "
+            f"  {name:16s} {shares}  -> glue+recording+plan {overhead:5.1%}  "
             f"({median['us_per_step']:.0f} us a timed step)"
         )
     print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")

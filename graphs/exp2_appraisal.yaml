@@ -51,7 +51,7 @@ blocks:
         - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3, memory: 64, teaches: true}
   appraisal: {include: parts/sec.yaml, params: {coping: {threshold: 4}}}
   body:      {type: body_representation, params: {gain: 0.3, decay: 0.03}}
-  state:     {type: internal_state, params: {smoothing: 0.1, displeasure: 0.5, normal: 0.2}}
+  state:     {type: internal_state, params: {smoothing: 0.1, displeasure: 0.3, normal: 0.1}}
   focus:
     type: goal_focus
     params:

@@ -25,6 +25,23 @@ def test_metrics_csv_says_how_many_steps_each_window_holds():
     assert table["n"].tolist() == [10, 10, 5]  # counted, not scaled
 
 
+def test_when_and_unless_pick_the_steps_a_column_counts():
+    cells = np.array([1, 2, 2, 3, 4, 4, 5, 6])
+    inside = np.array([0, 0, 1, 1, 0, 0, 0, 1], bool)
+    series = {"s.cell": cells, "s.inside": inside}
+    columns = {
+        "cells": {"of": "s.cell", "agg": "distinct"},
+        "outside": {"of": "s.cell", "agg": "distinct", "unless": "s.inside"},
+        "inside": {"of": "s.cell", "agg": "distinct", "when": "s.inside"},
+        "steps_out": {"of": "s.cell", "agg": "count_nonzero", "unless": "s.inside"},
+    }
+    table = window_metrics(series, {"window": 4, "columns": columns}, 8)
+    assert table["cells"].tolist() == [3, 3]
+    assert table["outside"].tolist() == [2, 2]  # {1, 2}, then {4, 5}
+    assert table["inside"].tolist() == [2, 1]  # {2, 3}, then {6}
+    assert table["steps_out"].tolist() == [2, 3]
+
+
 def test_a_partial_window_is_scaled_to_a_full_one_for_counts_only():
     table = pd.DataFrame(
         {

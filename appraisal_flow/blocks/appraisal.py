@@ -92,7 +92,9 @@ class EmotionalProcesses(Block):
     The paper's processes: IR proximity per body side, the camera's colour features, the
     danger signal, and "an internal appraisal (evaluation of the movement based on the
     motor commands)": the movement stimulus is 1 - travelled / commanded, so a plate the
-    IR cannot see is felt when the robot pushes against it.
+    IR cannot see is felt when the robot pushes against it. While the wheels are commanded
+    less than ``still`` the movement says nothing new and its last appraisal holds: a robot
+    that stopped in front of a plate it could not push still feels blocked.
     """
 
     class Params(BlockParams):
@@ -104,6 +106,13 @@ class EmotionalProcesses(Block):
         )
         position_front: float = Field(
             0.33, ge=0, le=1, description="side 'position': |position| below this is front"
+        )
+        still: float = Field(
+            0.5,
+            ge=0,
+            le=1000,
+            description="commanded wheel travel (mm, both wheels) below "
+            "which the movement is not judged (its last appraisal holds)",
         )
 
     ir = In(Vector(None, 0, None), default=np.zeros(0))
@@ -118,6 +127,7 @@ class EmotionalProcesses(Block):
     threshold = Out(Vector(None, 0, 1))
     memory = Out(Vector(None, 1, None, kind="int"))
     teaches = Out(Vector(None, kind="bool"))
+    stuck = State(PortType("float", (), 0, 1), doc="the last movement appraisal, in [0, 1]")
 
     def expand(self, inputs: dict[str, PortType]) -> list[tuple[Process, str | None]]:
         """The process table with colour entries expanded, one per class: (entry, class)."""
@@ -198,15 +208,15 @@ class EmotionalProcesses(Block):
         self.teachers = np.array([p.teaches for p, _ in expanded], dtype=bool)
         self.bands = [(p.band[0], 1.0 / (p.band[1] - p.band[0])) for p, _ in expanded]
         self.banded = any(p.band != (0.0, 1.0) for p, _ in expanded)
-        self.front = self.params.position_front
+        self.front, self.still = self.params.position_front, max(self.params.still, 1e-9)
 
     def step(self, ir, density, position, danger, travel, commanded):
         readings, densities = ir.tolist(), density.tolist()
         wanted = abs(commanded[0]) + abs(commanded[1])
-        stuck = 0.0
-        if wanted > 1e-9:
+        if wanted > self.still:
             moved = abs(travel[0]) + abs(travel[1])
-            stuck = min(max(1.0 - moved / wanted, 0.0), 1.0)
+            self.stuck = min(max(1.0 - moved / wanted, 0.0), 1.0)
+        stuck = self.stuck
         felt = 1.0 if danger else 0.0
         stimulus = []
         for kind, what in self.sources:
@@ -228,7 +238,12 @@ class EmotionalProcesses(Block):
             for k, c in self.by_position:
                 side[k] = 1 if seen[c] < -front else 2 if seen[c] > front else 0
         return (
-            np.array(stimulus), side, self.tendencies, self.thresholds, self.memories, self.teachers
+            np.array(stimulus),
+            side,
+            self.tendencies,
+            self.thresholds,
+            self.memories,
+            self.teachers,
         )
 
 
@@ -255,7 +270,8 @@ class Novelty(Block):
     The stack holds the last ``depth`` stimuli; each process remembers the last ``memory``
     of them, which is how long a lasting change stays novel (its habituation: an approaching
     wall is news for a moment, a signal that goes on is news for longer). On the first step
-    the stimulus is its own reference (no novelty).
+    the stimulus is its own reference (no novelty). The stack keeps running totals, so a
+    step costs the same whatever the depth.
     """
 
     class Params(BlockParams):
@@ -265,9 +281,9 @@ class Novelty(Block):
     threshold = In(Signal(), default=0.1)
     memory = In(PortType("int", None, 1, None), default=100_000)
     novelty = Out(Vector(None, -1, 1))
-    stack = State(Signal(), doc="the last depth stimuli, a ring")
+    totals = State(Signal(), doc="running totals of the stimuli, the last depth + 1, a ring")
     filled = State(Integer(0, None), doc="stimuli on the stack")
-    head = State(Integer(0, None), doc="where the next stimulus goes")
+    head = State(Integer(0, None), doc="where the newest total is")
 
     def resolve_outputs(self, inputs):
         t = inputs["stimulus"]
@@ -277,7 +293,7 @@ class Novelty(Block):
         shape = inputs["stimulus"].shape
         return {
             **super().resolve_state(inputs),
-            "stack": ResolvedState(PortType("float", (self.params.depth, *shape))),
+            "totals": ResolvedState(PortType("float", (self.params.depth + 1, *shape))),
         }
 
     def reset(self, rng):
@@ -285,23 +301,23 @@ class Novelty(Block):
         inside = t.low is not None and t.high is not None and t.high - t.low <= 1
         self.clip = not inside  # a departure from [0, 1] values needs no clipping
         self.columns = np.arange(int(np.prod(t.shape)))
-        self.back = np.arange(1, self.params.depth + 1)  # 1 = the newest stimulus
+        self.ring = self.params.depth + 1
 
     def step(self, stimulus, threshold, memory):
-        depth = self.params.depth
+        ring, head = self.ring, self.head
+        total = self.totals[head]
         if self.filled:
-            count = np.minimum(np.minimum(memory, depth), self.filled)  # per process
-            newest_first = self.stack[(self.head - self.back[: self.filled]) % depth]
-            sums = np.cumsum(newest_first, axis=0)[count - 1, self.columns]
-            departure = stimulus - sums / count
+            count = np.minimum(memory, self.filled)  # per process; filled <= depth
+            past = self.totals[(head - count) % ring, self.columns]
+            departure = stimulus - (total - past) / count
             novelty = np.where(np.abs(departure) > threshold, departure, 0.0)
             if self.clip:
                 novelty = np.minimum(np.maximum(novelty, -1.0), 1.0)
         else:
             novelty = np.zeros(stimulus.shape)
-        self.stack[self.head] = stimulus
-        self.head = (self.head + 1) % depth
-        self.filled = min(self.filled + 1, depth)
+        self.head = (head + 1) % ring
+        self.totals[self.head] = total + stimulus
+        self.filled = min(self.filled + 1, ring - 1)
         return novelty
 
 

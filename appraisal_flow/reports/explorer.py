@@ -138,7 +138,7 @@ class RunFiles:
             pass
         metrics = self.info.get("metrics") or {}
         columns = metrics.get("columns") or {}
-        names = {c.get("of") for c in columns.values()} | {c.get("when") for c in columns.values()}
+        names = {c.get(k) for c in columns.values() for k in ("of", "when", "unless")}
         wanted = [c for c in self.columns if c in names or c.rpartition(".")[0] in names]
         data = self.read(wanted)
         series = dict(data)

@@ -19,7 +19,8 @@ vector port is summarised entry by entry unless ``index`` picks one entry (by po
 by field name: ``index: front``). ``count`` counts the steps where ``of`` equals ``value``
 (a number, or the label of an int's value: ``value: turn_left``); ``when`` (another series)
 keeps only the steps where it is true, e.g. hits by side: ``{of: hits.side, agg: count,
-value: 1, when: hits.onset}``.
+value: 1, when: hits.onset}``, and ``unless`` only those where it is false (cells visited
+outside forbidden zones: ``{of: supervisor.cell, agg: distinct, unless: supervisor.danger}``).
 
 ``label`` and ``unit`` say what a column is in legends and axes. A plot's ``kind`` is
 ``window`` (the default: columns per window), ``timeline`` (recorded series over the last
@@ -48,7 +49,8 @@ AGGREGATES = (
     "sum", "mean", "max", "min", "last", "onsets", "share", "count", "count_nonzero",
     "changes", "distinct",
 )  # fmt: skip
-COLUMN_KEYS = ("of", "agg", "value", "index", "when", "label", "unit")
+COLUMN_KEYS = ("of", "agg", "value", "index", "when", "unless", "label", "unit")
+MASKS = ("when", "unless")  # keys naming a series that picks the steps a column counts
 WINDOW_COLUMNS = ("window", "step_start", "step_end", "steps")  # metrics.csv's own columns
 # aggregates that grow with the steps a window holds: a partial window is scaled up to a
 # full one when drawn (the others are already per step, or not a rate at all: distinct)
@@ -71,7 +73,7 @@ def metric_sources(metrics: dict[str, Any]) -> list[str]:
         series
         for c in columns.values()
         if isinstance(c, dict)
-        for series in (c.get("of"), c.get("when"))
+        for series in (c.get("of"), c.get("when"), c.get("unless"))
         if isinstance(series, str)
     ]
     for plot in (metrics.get("plots") or {}).values():
@@ -372,19 +374,22 @@ def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | N
             )
             return None
         out["value"] = value
-    if "when" in column:
-        when = _series(column["when"], types, resolve)
-        if when is None or when[1] is not None or types[when[0]].shape:
+    for key in MASKS:
+        if key not in column:
+            continue
+        mask = _series(column[key], types, resolve)
+        if mask is None or mask[1] is not None or types[mask[0]].shape:
             problems.add(
-                where, f"metrics column {name!r}: when {column['when']!r} must name a scalar series"
+                where, f"metrics column {name!r}: {key} {column[key]!r} must name a scalar series"
             )
             return None
-        if agg not in ("sum", "count", "count_nonzero"):
+        if agg not in ("sum", "count", "count_nonzero", "distinct"):
             problems.add(
-                where, f"metrics column {name!r}: when goes with sum, count, count_nonzero"
+                where,
+                f"metrics column {name!r}: {key} goes with sum, count, count_nonzero, distinct",
             )
             return None
-        out["when"] = when[0]
+        out[key] = mask[0]
     return out
 
 
@@ -435,10 +440,15 @@ def window_metrics(
                 [np.zeros((1, *values.shape[1:]), bool), values[1:] != values[:-1]]
             )
             agg = "sum"
+        mask = None
         if "when" in column:
             mask = np.asarray(series[column["when"]])[:steps].astype(bool)
+        if "unless" in column:
+            unless = ~np.asarray(series[column["unless"]])[:steps].astype(bool)
+            mask = unless if mask is None else mask & unless
+        if mask is not None and agg != "distinct":
             values = values * mask.reshape(-1, *[1] * (values.ndim - 1))
-        reduced = _reduce(values, starts, agg, window)
+        reduced = _reduce(values, starts, agg, window, mask)
         if reduced.ndim == 1:
             table[name] = reduced
         else:
@@ -449,12 +459,16 @@ def window_metrics(
     return pd.DataFrame(table)
 
 
-def _reduce(values: np.ndarray, starts: np.ndarray, agg: str, window: int) -> np.ndarray:
+def _reduce(
+    values: np.ndarray, starts: np.ndarray, agg: str, window: int, mask: np.ndarray | None = None
+) -> np.ndarray:
     if len(values) == 0:
         return np.zeros((0, *values.shape[1:]))
     if agg == "distinct":  # how many different values each window holds (cells visited)
+        kept = np.ones(len(values), bool) if mask is None else mask
         return np.array(
-            [len(np.unique(values[s : s + window], axis=0)) for s in starts], np.float64
+            [len(np.unique(values[s : s + window][kept[s : s + window]], axis=0)) for s in starts],
+            np.float64,
         )
     values = values.astype(np.float64)
     if agg == "last":

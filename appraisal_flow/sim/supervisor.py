@@ -32,6 +32,11 @@ DEFAULT_METRICS: dict[str, dict[str, Any]] = {
     "distance_m": {"of": "supervisor.distance", "agg": "sum"},
     "spin_steps": {"of": "supervisor.spinning", "agg": "sum"},
     "cells_visited": {"of": "supervisor.cell", "agg": "distinct"},
+    "free_cells_visited": {
+        "of": "supervisor.cell",
+        "agg": "distinct",
+        "unless": "supervisor.danger",
+    },
 } | {
     f"contacts_{kind}": {
         "of": "supervisor.contact_kind",

@@ -70,6 +70,9 @@ class SweepFile(BaseModel):
     variants: list[VariantModel] = Field(default_factory=list)
     out: str | None = None
     checkpoint_every: int = Field(DEFAULT_CHECKPOINT_EVERY, ge=1, le=10**9)
+    reference: str | None = Field(
+        None, description="the variant the others are compared with in the report's tables"
+    )
 
     @field_validator("seeds", mode="before")
     @classmethod
@@ -117,6 +120,7 @@ class Sweep:
     source: str = COMMAND_LINE
     name: str = ""  # the sweep file's stem or the graph's: the default DIR is sweeps/<name>
     checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY
+    reference: str | None = None  # the variant the report compares the others with
 
     def members(self) -> list[Member]:
         members = [
@@ -147,6 +151,7 @@ class Sweep:
             "world": self.world,
             "steps": self.steps,
             "checkpoint_every": self.checkpoint_every,
+            "reference": self.reference,
             "seeds": self.seeds,
             "source": self.source,
             "variants": [
@@ -312,6 +317,14 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     _check_keys(named, grid, where, data)
     out = Path(model.out) if model.out else None
     variants = combine(named, grid, where)
+    labels = [v.label for v in variants]
+    if model.reference is not None and model.reference not in labels:
+        raise UserError(
+            Problem(
+                data.value_at("reference"),
+                f"reference {model.reference!r} is not a variant (variants: {', '.join(labels)})",
+            )
+        )
     return Sweep(
         graph,
         model.steps,
@@ -322,6 +335,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
         file,
         path.stem,
         model.checkpoint_every,
+        model.reference,
     )
 
 
