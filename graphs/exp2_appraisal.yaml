@@ -125,7 +125,7 @@ metrics:
       title: Share of time per goal
       ylabel: share of steps
     exploration:
-      columns: [cells_visited, stuck_steps, danger_steps]
+      columns: [cells_visited, free_cells_visited, stuck_steps, danger_steps]
       title: Exploration (5 cm cells visited), stuck and in-zone steps
       ylabel: per window
     inner:    # what each check said, and the goal it led to, before the run's end
@@ -146,4 +146,4 @@ metrics:
         - {of: state.strong_displeasure, label: strong displeasure}
       last: 20000
       title: The path by the goal in focus
-  summary: [hit_onsets, contacts_plate, danger_entries, cells_visited, goal_switches]
+  summary: [danger_entries, contacts_plate, free_cells_visited, cells_visited, stuck_steps, goal_switches, hit_onsets]

@@ -59,4 +59,4 @@ metrics:
       columns: [schemes_created, schemes_kept, schemes_destroyed, schemes_extinct, schemes]
       title: Schemes created, kept, destroyed, extinct, and held
       ylabel: "per window (held: at its end)"
-  summary: [hit_onsets, contacts_plate, danger_entries, cells_visited, goal_switches, schemes]
+  summary: [danger_entries, contacts_plate, free_cells_visited, cells_visited, stuck_steps, goal_switches, hit_onsets, schemes]
