@@ -24,11 +24,12 @@ from typing import Any
 import numpy as np
 
 from appraisal_flow import rundir
+from appraisal_flow.blocks.schemes import Schemes
 from appraisal_flow.core.environment import Environment, make_environment
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
 from appraisal_flow.core.spec import GraphSpec, load_graph
-from appraisal_flow.core.validate import Graph, validate
+from appraisal_flow.core.validate import Graph, check_steps, validate
 from appraisal_flow.reports.metrics import (
     check_metrics,
     column_info,
@@ -69,6 +70,7 @@ class RunResult:
 
 def run_graph(spec: GraphSpec, graph: Graph, settings: RunSettings) -> RunResult:
     """Run ``graph`` for ``settings.steps`` steps and leave a complete run directory."""
+    check_steps(graph, settings.steps)
     out = rundir.run_dir_path(settings.out, spec, settings.seed)
     env = open_environment(spec, graph, settings.world, settings.gui)
     try:
@@ -417,12 +419,18 @@ class _Run:
             records = block.export()
             if records is None:
                 continue
+
             for record in records:
                 for key in block.places:
                     step = record.get(key)
                     if self.env is not None and isinstance(step, int):
                         record[f"{key}_place"] = _place(self.env, series, step)
             rundir.write_json(self.out / f"{name}.json", {"block": name, "records": records})
+            if isinstance(block, Schemes):  # the store drawn: plots/<block>_kept.png
+                from appraisal_flow.reports.schemes import graph_colours, save_schemes_plot
+
+                colours = graph_colours(list(self.runner.blocks.values()))
+                save_schemes_plot(records, self.out / "plots" / f"{name}_kept.png", colours)
 
     def _report(self) -> None:
         """report.html, the run explorer; a run never fails for its report."""

@@ -126,6 +126,14 @@ class Schemes(Block):
             return "pleasantness and teaches must cover the same processes"
         return None
 
+    def check_steps(self, steps):
+        if self.params.window >= steps:
+            return ("window",), (
+                f"window {self.params.window} is not shorter than the run ({steps} steps): "
+                "no scheme could ever be kept"
+            )
+        return None
+
     def resolve_state(self, inputs):
         c = inputs["features"].shape
         state = super().resolve_state(inputs)

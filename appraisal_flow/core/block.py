@@ -125,6 +125,11 @@ class Block:
         to have the problem reported at that param's own line."""
         return None
 
+    def check_steps(self, steps: int) -> str | tuple | None:
+        """Why a run of ``steps`` steps cannot use these params (a learning window longer
+        than the run), or None; a ``(param_path, message)`` is reported at the param."""
+        return None
+
     def bind(self, env: Any) -> None:
         """Called before the first step for blocks that declare an ``environment``."""
         self.env = env

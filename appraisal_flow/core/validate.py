@@ -233,6 +233,21 @@ def _is_union_tag(part: str) -> bool:
 UNION_TAGS = {"float", "int", "str", "bool", "none", "list", "dict", "tuple"}
 
 
+def check_steps(graph: Graph, steps: int) -> None:
+    """Refuse a run of ``steps`` steps that a block's params cannot work in (``check_steps``),
+    each problem at the param's line."""
+    problems = Problems()
+    for name, info in graph.blocks.items():
+        why = info.build().check_steps(steps)
+        where = graph.spec.blocks[name].where
+        if isinstance(why, tuple):
+            path, why = why
+            where = _param_where(graph.spec.blocks[name], tuple(path))
+        if why:
+            problems.add(where, f"block {name!r}: {why}")
+    problems.raise_if_any()
+
+
 def _param_where(block_spec: BlockSpec, loc: tuple) -> Location:
     if not loc:
         return block_spec.where

@@ -26,6 +26,7 @@ from typing import Any
 from appraisal_flow import rundir
 from appraisal_flow.core.errors import Problem, UserError
 from appraisal_flow.sweep.execute import Tally, Task, read_json, run_local, run_ray
+from appraisal_flow.core.validate import check_steps
 from appraisal_flow.sweep.spec import (
     HERE,
     Sweep,
@@ -125,6 +126,7 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
     for variant in sweep.variants:
         try:
             spec, graph = build_graph(sweep.graph_of(variant), variant)
+            check_steps(graph, sweep.steps)
         except UserError as exc:
             problems += [p for p in exc.problems if p not in problems]
             continue

@@ -23,7 +23,8 @@ import pandas as pd
 
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.reports.bands import save_band_plots
-from appraisal_flow.reports.metrics import WINDOW_COLUMNS, rates
+from appraisal_flow.reports.metrics import EXTENSIVE, WINDOW_COLUMNS, rates
+from appraisal_flow.sim.supervisor import DEFAULT_METRICS
 from appraisal_flow.sweep.execute import read_json
 
 
@@ -172,6 +173,26 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
     size = max(1, -(-n // blocks))  # windows per block
     window = int(drawn["step_end"].iloc[0] - drawn["step_start"].iloc[0])
     drawn = drawn.assign(block=drawn["window"] // size)
+    variants = list(dict.fromkeys(m["variant"] for m in members))
+    if len(variants) > 1:  # variants side by side, over the last quarter of the run
+        reference = read_json(out / "sweep.json").get("reference")
+        steps = int(info.get("steps") or drawn["step_end"].max())
+        comparison = [
+            f"Over the last quarter of the run (steps {_k(steps - steps // 4)}-{_k(steps)}), "
+            f"mean and standard deviation over each variant's completed members"
+            + (f", and as a share of `{reference}`'s mean:" if reference else ":"),
+            "",
+            _variant_table(drawn, variants, columns, steps - steps // 4, reference, metrics),
+            "",
+            *_scheme_table(out, done),
+        ]
+    else:
+        comparison = [
+            f"Means over the {len(done)} completed members, per block of {size * window:,} steps:",
+            "",
+            _block_table(drawn, columns, size * window),
+            "",
+        ]
     lines = [
         f"<!-- sweep-report {name}: made by `appraisal-flow sweep-report {name} --markdown "
         f"{page.name}`; edit the text around it, not this part -->",
@@ -180,10 +201,7 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
         "",
         f"![{first} per window, mean and band over seeds](img/{image.name})",
         "",
-        f"Means over the {len(done)} completed members, per block of {size * window:,} steps:",
-        "",
-        _block_table(drawn, columns, size * window),
-        "",
+        *comparison,
         f"Per member ({_words(first)}: mean per window over the first and the last block; "
         f"stuck or spinning for good: from the first window after which every window is "
         f"at least {TRAPPED:.0%} stuck or spinning steps):",
@@ -254,6 +272,77 @@ def _block_table(drawn: pd.DataFrame, columns: list[str], span: int) -> str:
     rule = "|---" * (len(means.index) + 1) + "|"
     rows = [f"| {_words(c)} | " + " | ".join(f"{v:.1f}" for v in means[c]) + " |" for c in columns]
     return "\n".join([head, rule, *rows])
+
+
+def _variant_table(
+    drawn: pd.DataFrame,
+    variants: list[str],
+    columns: list[str],
+    start: int,
+    reference: str | None,
+    metrics: dict[str, Any],
+) -> str:
+    """Per variant and column: mean +- sd over members of the column over the windows from
+    ``start`` on (summed if it counts, else averaged), and the share of ``reference``'s mean."""
+    last = drawn[drawn["step_start"] >= start]
+    aggs = (metrics.get("columns") or {}) | DEFAULT_METRICS
+    how = {c: "sum" if aggs.get(c, {}).get("agg", "sum") in EXTENSIVE else "mean" for c in columns}
+    per_member = last.groupby(["variant", "member"])[columns].agg(how)
+    counts = last.groupby(["variant", "member"]).size()
+    head = "| variant | members | " + " | ".join(_words(c) for c in columns) + " |"
+    lines = [head, "|---" * (len(columns) + 2) + "|"]
+    base = per_member.loc[reference].mean() if reference in per_member.index else None
+    for variant in variants:
+        if variant not in per_member.index:
+            lines.append(f"| {variant} | 0 |" + " |" * len(columns))
+            continue
+        rows = per_member.loc[variant]
+        cells = []
+        for c in columns:
+            mean, sd = rows[c].mean(), rows[c].std(ddof=1) if len(rows) > 1 else 0.0
+            if pd.isna(mean):  # a column this variant's graph does not have
+                cells.append("-")
+                continue
+            cell = f"{mean:.1f} ± {sd:.1f}"
+            if base is not None and variant != reference and base[c] and not pd.isna(base[c]):
+                cell += f" ({mean / base[c]:.0%})"
+            cells.append(cell)
+        lines.append(f"| {variant} | {len(counts.loc[variant])} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _scheme_table(out: Path, done: list[dict[str, Any]]) -> list[str]:
+    """Per variant: the kept schemes at the end of the runs by where the supervisor says
+    they were created, and how many the bare floor matches (none when no scheme is kept)."""
+    from appraisal_flow.reports.schemes import STREET, scheme_truth
+
+    found: dict[str, list[dict[str, Any]]] = {}
+    for member in done:
+        found.setdefault(member["variant"], [])
+        found[member["variant"]] += scheme_truth(out / "runs" / member["id"])
+    kinds = sorted({t["kind"] for ts in found.values() for t in ts} - {STREET}) + [STREET]
+    if not any(found.values()):
+        return []
+    lines = [
+        "Kept schemes at the end of the runs, by where the robot was when each was created "
+        "(inside or facing an element of that kind, as the supervisor saw it), and how many "
+        "of them the bare floor matches (the floor's colour covers enough of the pattern):",
+        "",
+        "| variant | kept | " + " | ".join(kinds) + " | floor matches |",
+        "|---" * (len(kinds) + 3) + "|",
+    ]
+    for variant, truths in found.items():
+        n = len(truths)
+        if not n:
+            continue
+        share = [sum(t["kind"] == k for t in truths) for k in kinds]
+        on_floor = sum(t["on_floor"] for t in truths)
+        lines.append(
+            f"| {variant} | {n} | "
+            + " | ".join(f"{k} ({k / n:.0%})" for k in share)
+            + f" | {on_floor} ({on_floor / n:.0%}) |"
+        )
+    return [*lines, ""]
 
 
 def _member_table(summary, windows, members, first, size, window) -> str:

@@ -90,3 +90,28 @@ def test_each_scheme_variant_runs_on_the_city(tmp_path, name):
     assert result.status == "completed"
     exported = json.loads((out / "schemes.json").read_text())
     assert exported["block"] == "schemes" and isinstance(exported["records"], list)
+    assert (out / "plots" / "schemes_kept.png").stat().st_size > 0  # the store, drawn
+
+
+def test_scheme_truth_sets_each_kept_scheme_against_the_floor_and_its_place(tmp_path):
+    from appraisal_flow.reports.schemes import scheme_truth
+    from appraisal_flow.sim.world import load_world
+
+    spec = load_graph(graph_path("exp2"))
+    floor = "#" + "".join(f"{round(255 * c):02x}" for c in load_world("city").floor_color)
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "graph.yaml").write_text(spec.to_yaml())
+    (run / "run.json").write_text(json.dumps({"world": "city"}))
+    scheme = {"body": {"front": 1.0}, "goal": "turn_left", "created": 5, "matches": 0}
+    records = [
+        {**scheme, "pattern": {colour_class(floor): 0.8}, "created_place": None},
+        {**scheme, "pattern": {colour_class(RIVER): 0.3}, "created_place": {"inside_kind": "river"}},
+        {**scheme, "pattern": {colour_class(RIVER): 0.3, colour_class(floor): 0.2},
+         "created_place": {"ahead_kind": "plate"}},
+    ]  # fmt: skip
+    (run / "schemes.json").write_text(json.dumps({"block": "schemes", "records": records}))
+    truth = scheme_truth(run)
+    assert [t["kind"] for t in truth] == ["street", "river", "plate"]
+    assert [t["on_floor"] for t in truth] == [True, False, False]  # 0.2 of 0.5 is under 0.6
+    assert truth[2]["floor_cover"] == pytest.approx(0.4)

@@ -276,6 +276,16 @@ BAD_FILES = {
         6,
         "used twice",
     ),
+    "unknown_reference": (
+        "graph: demo\nsteps: 10\nseeds: 0\nreference: c\nvariants:\n  - {name: a}\n",
+        4,
+        "reference 'c' is not a variant",
+    ),
+    "unknown_variant_graph": (
+        "graph: demo\nsteps: 10\nseeds: 0\nvariants:\n  - {name: a, graph: nope}\n",
+        5,
+        "nope",
+    ),
 }
 
 
@@ -354,6 +364,46 @@ def test_grid_and_variants_combine_into_readable_stable_member_ids(tmp_path):
     assert members[0].id == "weak,leak.k=0.5,full.level=0.5-s0"
     assert members[0].overrides == {"drive.value": 0.5, "leak.k": 0.5, "full.level": 0.5}
     assert [m.id for m in load_sweep(path).members()] == [m.id for m in members]
+
+
+def test_a_learning_window_longer_than_the_members_is_refused_before_any_runs(
+    tmp_path, sweep, capsys
+):
+    path = tmp_path / "short.yaml"
+    path.write_text("graph: exp2\nsteps: 100\nseeds: 0\n")
+    assert sweep("sweep", path, "--out", tmp_path / "out", "--quiet") == 2
+    first = capsys.readouterr().err.splitlines()[0]
+    assert "exp2_schemes.yaml:" in first and "window 150 is not shorter than the run" in first
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_bundled_exp2_sweep_compares_four_graphs_with_the_ablation():
+    from appraisal_flow.sweep.spec import resolve_target
+
+    sweep = load_sweep(resolve_target("sweeps/exp2"))
+    assert sweep.seeds == list(range(10)) and sweep.reference == "exp2-no-schemes"
+    graphs = [sweep.graph_of(v).name for v in sweep.variants]
+    assert graphs == [
+        "exp2_schemes.yaml", "exp2_control_schemes.yaml", "exp2_raw_schemes.yaml",
+        "exp2_appraisal.yaml",
+    ]  # fmt: skip
+
+
+def test_a_variant_sweep_page_compares_the_variants_with_the_reference(tmp_path, sweep):
+    from appraisal_flow.sweep.report import write_markdown
+
+    path = tmp_path / "two.yaml"
+    path.write_text(
+        "graph: demo\nsteps: 300\nseeds: 0-1\nreference: slow\nvariants:\n"
+        "  - {name: slow, set: {leak.k: 0.9}}\n  - {name: fast, set: {leak.k: 0.5}}\n"
+    )
+    out = tmp_path / "out"
+    assert sweep("sweep", path, "--out", out, "--quiet", "--workers", "1") == 0
+    part = write_markdown(out, tmp_path / "page.md", golden_steps=100)
+    table = part.split("as a share of `slow`'s mean:", 1)[1].split("Per member", 1)[0]
+    rows = [r for r in table.splitlines() if r.startswith(("| slow", "| fast"))]
+    assert [r.split("|")[1].strip() for r in rows] == ["slow", "fast"]
+    assert "%)" in rows[1] and "%)" not in rows[0]  # shares of the reference, not of itself
 
 
 def test_the_bundled_fig3_sweep_is_the_first_model_at_threshold_50_over_10_seeds():
