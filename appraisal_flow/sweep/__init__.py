@@ -25,8 +25,8 @@ from typing import Any
 
 from appraisal_flow import rundir
 from appraisal_flow.core.errors import Problem, UserError
-from appraisal_flow.sweep.execute import Tally, Task, read_json, run_local, run_ray
 from appraisal_flow.core.validate import check_steps
+from appraisal_flow.sweep.execute import Tally, Task, read_json, run_local, run_ray
 from appraisal_flow.sweep.spec import (
     HERE,
     Sweep,

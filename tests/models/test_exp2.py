@@ -104,12 +104,12 @@ def test_scheme_truth_sets_each_kept_scheme_against_the_floor_and_its_place(tmp_
     (run / "graph.yaml").write_text(spec.to_yaml())
     (run / "run.json").write_text(json.dumps({"world": "city"}))
     scheme = {"body": {"front": 1.0}, "goal": "turn_left", "created": 5, "matches": 0}
+    grey, river = colour_class(floor), colour_class(RIVER)
     records = [
-        {**scheme, "pattern": {colour_class(floor): 0.8}, "created_place": None},
-        {**scheme, "pattern": {colour_class(RIVER): 0.3}, "created_place": {"inside_kind": "river"}},
-        {**scheme, "pattern": {colour_class(RIVER): 0.3, colour_class(floor): 0.2},
-         "created_place": {"ahead_kind": "plate"}},
-    ]  # fmt: skip
+        {**scheme, "pattern": {grey: 0.8}, "created_place": None},
+        {**scheme, "pattern": {river: 0.3}, "created_place": {"inside_kind": "river"}},
+        {**scheme, "pattern": {river: 0.3, grey: 0.2}, "created_place": {"ahead_kind": "plate"}},
+    ]
     (run / "schemes.json").write_text(json.dumps({"block": "schemes", "records": records}))
     truth = scheme_truth(run)
     assert [t["kind"] for t in truth] == ["street", "river", "plate"]
