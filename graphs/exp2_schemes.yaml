@@ -59,4 +59,26 @@ metrics:
       columns: [schemes_created, schemes_kept, schemes_destroyed, schemes_extinct, schemes]
       title: Schemes created, kept, destroyed, extinct, and held
       ylabel: "per window (held: at its end)"
+    inner:    # part 1's timeline, with the schematic level's events
+      kind: timeline
+      series: [state.state, body.pattern, schemes.pattern, focus.goal]
+      events:
+        - {of: supervisor.contact_onset, label: contact}
+        - {of: supervisor.zone_entry, label: zone entry}
+        - {of: state.strong_displeasure, label: strong displeasure}
+        - {of: schemes.created, label: scheme created}
+        - {of: schemes.kept, label: scheme kept}
+        - {of: schemes.destroyed, label: scheme destroyed}
+      last: 3000
+      title: "The last 3,000 steps: internal state, body representation, illusions, goal"
+    goal_path:
+      kind: trajectory
+      color: focus.goal
+      events:
+        - {of: supervisor.contact_onset, label: contact}
+        - {of: supervisor.zone_entry, label: zone entry}
+        - {of: schemes.matched, label: scheme-driven avoidance}
+        - {of: schemes.created, label: scheme created}
+      last: 20000
+      title: The path by the goal in focus, where schemes matched
   summary: [danger_entries, contacts_plate, free_cells_visited, cells_visited, stuck_steps, goal_switches, hit_onsets, schemes]
