@@ -57,5 +57,6 @@ nav:
   - Sweeps: sweeps.md
   - The run explorer: explorer.md
   - "Reproduction: first experiment": reproduction/exp1.md
+  - "Reproduction: second experiment": reproduction/exp2.md
   - API reference: api.md
   - Benchmarks: benchmarks.md

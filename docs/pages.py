@@ -12,6 +12,7 @@ Made from the registry and graphs/ as they are, so they cannot go stale.
 from __future__ import annotations
 
 import inspect
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,6 +58,9 @@ def blocks_page() -> str:
         families.setdefault(cls.__module__, []).append(name)
     for module, names in families.items():
         parts.append(f"## `{module}`\n")
+        about = inspect.getdoc(sys.modules[module]) or ""
+        if about:  # the family's own account: what of the paper it builds
+            parts.append(about + "\n")
         for name in names:
             parts.append(_block(_describe(name, blocks[name]), blocks[name]))
     return "\n".join(parts)

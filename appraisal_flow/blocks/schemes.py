@@ -210,8 +210,8 @@ class Schemes(Block):
             illusion = store["body"][hits].max(axis=0)
         else:
             suggest = int(store["goal"][best])
-        for i in np.flatnonzero(hits):
-            store.set(int(i), strength=float(strength[i]), matches=int(matches[i]))
+        rows = np.flatnonzero(hits)
+        store.set_many(rows, strength=strength[rows], matches=matches[rows])
         alive = strength > p.extinct_below
         extinct = not alive.all()
         if extinct:

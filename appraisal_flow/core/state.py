@@ -125,7 +125,8 @@ class RecordList:
     """Records stored column by column: one numpy array per field, grown by doubling.
 
     ``len(records)``, ``records["field"]`` (a read-only view of the live rows, in order),
-    ``append(field=value, ...)``, ``remove(index)``, ``keep(mask)``, ``record(i)``.
+    ``append(field=value, ...)``, ``set(i, field=value)``, ``set_many(indices, field=values)``,
+    ``remove(index)``, ``keep(mask)``, ``record(i)``.
     """
 
     def __init__(self, type: RecordsType, capacity: int = 8):
@@ -162,6 +163,14 @@ class RecordList:
             raise IndexError(f"record {index} of {self._n}")
         for name, value in values.items():
             self._columns[name][index] = value
+
+    def set_many(self, indices: np.ndarray, **columns: np.ndarray) -> None:
+        """Change some fields of the records at ``indices``, one value per index."""
+        indices = np.asarray(indices, np.int64)
+        if len(indices) and not (0 <= indices.min() and indices.max() < self._n):
+            raise IndexError(f"records {indices.tolist()} of {self._n}")
+        for name, values in columns.items():
+            self._columns[name][indices] = values
 
     def remove(self, index: int) -> None:
         """Delete record ``index``; later records move up one place."""

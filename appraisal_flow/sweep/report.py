@@ -185,6 +185,9 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
             _variant_table(drawn, variants, columns, steps - steps // 4, reference, metrics),
             "",
             *_scheme_table(out, done),
+            "The other summary columns per window, mean and band over each variant's seeds:",
+            "",
+            *_band_figures(out, page, name, metrics.get("summary") or [], first),
         ]
     else:
         comparison = [
@@ -272,6 +275,21 @@ def _block_table(drawn: pd.DataFrame, columns: list[str], span: int) -> str:
     rule = "|---" * (len(means.index) + 1) + "|"
     rows = [f"| {_words(c)} | " + " | ".join(f"{v:.1f}" for v in means[c]) + " |" for c in columns]
     return "\n".join([head, rule, *rows])
+
+
+def _band_figures(out: Path, page: Path, name: str, columns: list[str], first: str) -> list[str]:
+    """The band plots of ``columns`` (but ``first``, drawn already) copied beside ``page``,
+    as image lines."""
+    import shutil
+
+    lines = []
+    for column in columns:
+        plot = out / "plots" / f"{column}.png"
+        if column == first or not plot.is_file():
+            continue
+        shutil.copyfile(plot, page.parent / "img" / f"{name}_{column}.png")
+        lines += [f"![{column} per window, mean and band over seeds](img/{name}_{column}.png)", ""]
+    return lines
 
 
 def _variant_table(

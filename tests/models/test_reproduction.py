@@ -1,6 +1,6 @@
-"""The reproduction page's numbers hold for today's code: a fresh run of the member the page
-states (docs/reproduction/exp1.md, written by ``sweep-report --markdown``) gives the same
-windows. A change that alters trajectories fails here until the page is made again."""
+"""The reproduction pages' numbers hold for today's code: a fresh run of the member each page
+states (docs/reproduction/exp1.md and exp2.md, written by ``sweep-report --markdown``) gives
+the same windows. A change that alters trajectories fails here until the page is made again."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from appraisal_flow.cli import load
 from appraisal_flow.run import RunSettings, run_graph
 from tests.support import ROOT
 
-PAGE = ROOT / "docs" / "reproduction" / "exp1.md"
+PAGES = [ROOT / "docs" / "reproduction" / name for name in ("exp1.md", "exp2.md")]
 
 
 def golden(page):
@@ -31,8 +31,9 @@ def golden(page):
     return command, table
 
 
-def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path):
-    command, table = golden(PAGE)
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path, page):
+    command, table = golden(page)
     sets = [f"{key}={json.dumps(value)}" for key, value in command["set"].items()]
     spec, graph = load(command["graph"], sets)
     settings = RunSettings(
