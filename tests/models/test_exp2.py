@@ -115,3 +115,28 @@ def test_scheme_truth_sets_each_kept_scheme_against_the_floor_and_its_place(tmp_
     assert [t["kind"] for t in truth] == ["street", "river", "plate"]
     assert [t["on_floor"] for t in truth] == [True, False, False]  # 0.2 of 0.5 is under 0.6
     assert truth[2]["floor_cover"] == pytest.approx(0.4)
+
+
+def test_bad_tables_are_reported_at_their_entries(tmp_path):
+    from tests.support import ROOT, cli
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(
+        f"extends: {ROOT / 'graphs' / 'exp2_appraisal.yaml'}\n"
+        "blocks:\n"
+        "  focus:\n"
+        "    params:\n"
+        "      goals:\n"
+        "        - {name: forward, expected: [0, 0, 0], speed: [10, 10]}\n"
+        "  processes:\n"
+        "    params:\n"
+        "      processes:\n"
+        "        - {name: ir_front, source: ir, sensors: [l15], side: above}\n"
+        "        - {name: danger, source: danger, tendency: 3}\n"
+    )
+    result = cli("validate", path)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    lines = result.stderr.splitlines()
+    assert any(line.startswith(f"{path}:6:") and "expected" in line for line in lines), lines
+    assert any(line.startswith(f"{path}:10:") and "side" in line for line in lines), lines
+    assert any(line.startswith(f"{path}:11:") and "tendency" in line for line in lines), lines
