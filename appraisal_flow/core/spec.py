@@ -42,7 +42,14 @@ import yaml
 
 from appraisal_flow.core.errors import GraphError, Location, Problems, UserError
 from appraisal_flow.core.overrides import Override, applied_params, override_for
-from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml, merged, parse_yaml
+from appraisal_flow.core.yamlio import (
+    YamlList,
+    YamlMap,
+    checked_file,
+    load_yaml,
+    merged,
+    parse_yaml,
+)
 
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 ENDPOINT = re.compile(r"^\s*([A-Za-z_][\w.]*)\.([A-Za-z_]\w*)\s*$")
@@ -53,6 +60,11 @@ TOP_KEYS = {
 }  # fmt: skip
 HERE = Location("<python>")
 BLOCK_KEYS = ("type", "params", "include", "every", "offset")
+GRAPH_KEYS = ("blocks", "connections", "extends")  # a file with none of these is no graph
+MAX_BLOCKS = 10_000  # blocks in a graph, subgraphs' included (validation takes ~4 s)
+MAX_DEPTH = 32  # files extending or including each other
+MAX_READS = 1_000  # files read for one graph (a subgraph included ten times is read ten times)
+MAX_READ_BYTES = 4 << 20  # their bytes in all: 4 MiB
 
 
 @dataclass
@@ -219,7 +231,8 @@ class GraphSpec:
 def load_graph(path: Path | str) -> GraphSpec:
     """Load a graph file, resolving ``extends`` and ``include``; every fault is reported."""
     problems = Problems()
-    spec = _load(Path(path), problems, stack=())
+    spec = _load(Path(path), problems, _Chain())
+    _check_size(spec, problems)
     problems.raise_if_any()
     assert spec is not None
     return spec
@@ -229,10 +242,38 @@ def parse_graph(text: str, file: str = "<string>") -> GraphSpec:
     """Load a graph from YAML text (``extends``/``include`` relative to the cwd)."""
     problems = Problems()
     data = _parse_or_collect(lambda: parse_yaml(text, file), problems)
-    spec = _from_data(data, Path(file), problems, stack=()) if not problems else None
+    spec = _from_data(data, Path(file), problems, _Chain()) if not problems else None
+    _check_size(spec, problems)
     problems.raise_if_any()
     assert spec is not None
     return spec
+
+
+@dataclass
+class _Reads:
+    """What one load has read so far, in files and bytes (a subgraph included ten times is
+    read ten times); ``over`` once a bound was passed and said."""
+
+    files: int = 0
+    bytes: int = 0
+    over: bool = False
+
+
+@dataclass(frozen=True)
+class _Chain:
+    """The files being read, outermost first (for loops and depth), and the load's reads."""
+
+    files: tuple[Path, ...] = ()
+    reads: _Reads = field(default_factory=_Reads)
+
+    def then(self, path: Path) -> _Chain:
+        return _Chain((*self.files, path), self.reads)
+
+
+def _check_size(spec: GraphSpec | None, problems: Problems) -> None:
+    if spec is not None and len(spec.blocks) > MAX_BLOCKS:
+        where = spec.where.get("blocks", Location(spec.source, 1, 1))
+        problems.add(where, f"{len(spec.blocks):,} blocks: a graph has at most {MAX_BLOCKS:,}")
 
 
 def _parse_or_collect(read, problems: Problems) -> Any:
@@ -243,26 +284,47 @@ def _parse_or_collect(read, problems: Problems) -> Any:
         return None
 
 
-def _load(path: Path, problems: Problems, stack: tuple[Path, ...], where: Location | None = None):
+def _load(path: Path, problems: Problems, chain: _Chain, where: Location | None = None):
+    """The graph in ``path`` (named at ``where`` by the file extending or including it)."""
+    where = where or Location(str(path), 1, 1)
+    try:
+        size = checked_file(str(path), where, "graph file").stat().st_size
+    except UserError as exc:
+        problems.items.extend(exc.problems)
+        return None
+    except OSError as exc:  # gone since it was checked
+        problems.add(where, f"cannot read {str(path)!r}: {exc.strerror}")
+        return None
     resolved = path.resolve()
-    if resolved in stack:
-        chain = " -> ".join(p.name for p in (*stack[stack.index(resolved) :], resolved))
-        problems.add(where or Location(str(path)), f"extends/include loop: {chain}")
+    if resolved in chain.files:
+        files = (*chain.files[chain.files.index(resolved) :], resolved)
+        problems.add(where, f"extends/include loop: {' -> '.join(p.name for p in files)}")
         return None
-    if not path.is_file():
-        problems.add(where or Location(str(path)), f"file not found: {path}")
+    if len(chain.files) >= MAX_DEPTH:
+        problems.add(where, f"files extend or include each other more than {MAX_DEPTH} deep")
         return None
-    data = _parse_or_collect(lambda: load_yaml(path), problems)
+    reads = chain.reads
+    reads.files, reads.bytes = reads.files + 1, reads.bytes + size
+    if reads.files > MAX_READS or reads.bytes > MAX_READ_BYTES:
+        if not reads.over:
+            problems.add(
+                where,
+                f"reading this graph takes more than {MAX_READS:,} files or "
+                f"{MAX_READ_BYTES >> 20} MiB (each include of a file counts)",
+            )
+            reads.over = True
+        return None
+    data = _parse_or_collect(lambda: load_yaml(path, where, "graph file"), problems)
     if data is None and problems:
         return None
-    return _from_data(data, path, problems, (*stack, resolved))
+    return _from_data(data, path, problems, chain.then(resolved))
 
 
-def _from_data(data: Any, path: Path, problems: Problems, stack: tuple[Path, ...]):
+def _from_data(data: Any, path: Path, problems: Problems, chain: _Chain):
     file = str(path)
     top = Location(file, 1, 1)
-    if not isinstance(data, YamlMap):
-        problems.add(top, "a graph file must be a mapping with 'blocks' and 'connections'")
+    if not isinstance(data, YamlMap) or not any(key in data for key in GRAPH_KEYS):
+        problems.add(top, "not a graph file: expected a mapping with 'blocks' and 'connections'")
         return None
     for key in data:
         if key not in TOP_KEYS:
@@ -276,7 +338,7 @@ def _from_data(data: Any, path: Path, problems: Problems, stack: tuple[Path, ...
         if not isinstance(base_file, str):
             problems.add(data.value_at("extends"), "extends must be a file name")
         else:
-            base = _load(path.parent / base_file, problems, stack, data.value_at("extends"))
+            base = _load(path.parent / base_file, problems, chain, data.value_at("extends"))
             if base is None:
                 return None
             spec = base
@@ -285,7 +347,7 @@ def _from_data(data: Any, path: Path, problems: Problems, stack: tuple[Path, ...
 
     spec.where = {key: data.at(key) for key in data}
     _read_settings(data, spec, problems)
-    _read_blocks(data, spec, path, problems, stack)
+    _read_blocks(data, spec, path, problems, chain)
     _read_connections(data, spec, problems)
     _read_exposed(data, spec, problems)
     _read_record(data, spec, problems)
@@ -315,7 +377,7 @@ def _read_settings(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
             spec.metrics = merged(spec.metrics, data["metrics"])
 
 
-def _read_blocks(data, spec, path, problems, stack) -> None:
+def _read_blocks(data, spec, path, problems, chain) -> None:
     """Add, override, replace or remove the file's blocks and subgraphs."""
     blocks = data.get("blocks", YamlMap())
     if blocks is None:
@@ -351,7 +413,7 @@ def _read_blocks(data, spec, path, problems, stack) -> None:
             problems.add(entry.value_at("params"), f"block {name!r}: params must be a mapping")
             continue
         if "include" in entry:
-            _include(name, entry, params, spec, path, problems, stack)
+            _include(name, entry, params, spec, path, problems, chain)
         elif name in spec.subgraphs and "type" not in entry:
             _subgraph_keys(name, entry, problems)
             _inner_params(name, params, spec, problems)
@@ -388,7 +450,7 @@ def _one_block(name, entry, params, spec, problems, where) -> None:
             block_spec.rate_where[key] = entry.value_at(key)
 
 
-def _include(name, entry, params, spec, path, problems, stack) -> None:
+def _include(name, entry, params, spec, path, problems, chain) -> None:
     """Insert the file's graph as subgraph ``name``, replacing a block or subgraph of that
     name (the parent's connections to its ports stay, wired to the new one)."""
     target = entry["include"]
@@ -398,7 +460,7 @@ def _include(name, entry, params, spec, path, problems, stack) -> None:
     if "type" in entry:
         problems.add(entry.at("type"), f"block {name!r}: give either type or include, not both")
     _subgraph_keys(name, entry, problems)
-    sub = _load(path.parent / target, problems, stack, entry.value_at("include"))
+    sub = _load(path.parent / target, problems, chain, entry.value_at("include"))
     if sub is None:
         return
     replaced = name in spec.blocks or name in spec.subgraphs

@@ -1,12 +1,26 @@
-"""Safe YAML loading that remembers where every key and item came from.
+"""Safe, bounded YAML reading that remembers where every key and item came from.
 
-PyYAML keeps the last of two equal keys without a word; here a duplicate key is an
-error, and every mapping and list knows the line and column of each of its entries,
-so validation can point at the exact place a user has to fix.
+One reading path for every file kind (graphs, worlds, the robot, sweeps) and for ``--set``
+values. It is total: any input gives data or a ``UserError`` whose every problem names a
+``FILE:LINE:COL``, never another exception. And it is bounded, so no input can make it
+take unbounded time or memory:
+
+- a file is a regular ``.yaml``/``.yml`` file of at most ``MAX_FILE_BYTES``, in UTF-8;
+- mappings and lists nest at most ``MAX_DEPTH`` deep;
+- at most ``MAX_NODES`` values in all, an alias counted each time it is used (so an alias
+  bomb stops early), and no alias inside the mapping or list it names;
+- only plain values: null, true/false, whole numbers within 64 bits, decimals, text, lists
+  and mappings. Every other tag (``!!timestamp``, ``!!binary``, ``!!set``, ``!python/...``,
+  ``!mine``) is refused at its line, a date stays text, and merge keys (``<<``) are refused.
+
+PyYAML keeps the last of two equal keys without a word; here a duplicate key is an error.
+Numbers are checked finite and in range by the pydantic models that read the data.
 """
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -15,8 +29,30 @@ from pydantic import BaseModel, ValidationError
 
 from appraisal_flow.core.errors import Location, Problem, Problems, UserError
 
-# libyaml's loader composes nodes (with their marks) ~6x faster than the pure-Python one
-LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+MAX_FILE_BYTES = 1 << 20  # 1 MiB: a 10,000-block graph is about 700 KiB
+MAX_DEPTH = 64  # mappings and lists inside each other
+MAX_NODES = 250_000  # values in one file, aliases counted each time they are used
+MAX_INT = 2**63 - 1  # whole numbers fit in 64 bits
+SUFFIXES = (".yaml", ".yml")
+
+# libyaml's parser composes nodes (with their marks) ~6x faster than the pure-Python one
+_BASE = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_TAG = "tag:yaml.org,2002:"
+SCALAR_TAGS = {_TAG + kind for kind in ("null", "bool", "int", "float", "str")}
+
+
+class _Loader(_BASE):
+    """The safe loader without the implicit timestamp and value types: ``2024-01-01`` and
+    ``=`` stay text."""
+
+    yaml_implicit_resolvers = {
+        first: [
+            (tag, regexp)
+            for tag, regexp in resolvers
+            if tag not in (_TAG + "timestamp", _TAG + "value")
+        ]
+        for first, resolvers in _BASE.yaml_implicit_resolvers.items()
+    }
 
 
 class YamlMap(dict):
@@ -58,56 +94,161 @@ def location_of(value: Any, default: Location) -> Location:
     return getattr(value, "where", default)
 
 
-def _mark(file: str, node: yaml.Node) -> Location:
-    return Location(file, node.start_mark.line + 1, node.start_mark.column + 1)
+# -- building plain data from the parsed nodes, within the bounds ----------------------------
 
 
-def _build(node: yaml.Node, file: str, loader: yaml.SafeLoader, problems: Problems) -> Any:
-    if isinstance(node, yaml.MappingNode):
+class _Builder:
+    """Plain data from a composed node tree, every refusal a problem at its node."""
+
+    def __init__(self, file: str, problems: Problems):
+        self.file, self.problems = file, problems
+        self.nodes = 0
+        self.open: set[int] = set()  # the mappings and lists being built: an alias to one loops
+        self.seen: set[int] = set()  # nodes built once: meeting one again is an alias
+        self.alias: yaml.Node | None = None  # the outermost alias being expanded
+        self.stopped = False  # a bound was reached: the rest is not built
+
+    def mark(self, node: yaml.Node) -> Location:
+        return Location(self.file, node.start_mark.line + 1, node.start_mark.column + 1)
+
+    def stop(self, node: yaml.Node, message: str) -> None:
+        self.problems.add(self.mark(node), message)
+        self.stopped = True
+
+    def build(self, node: yaml.Node, depth: int = 0) -> Any:
+        if self.stopped:
+            return None
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            # an alias's node is its anchor's: blame the anchor of the outermost alias
+            message = f"more than {MAX_NODES:,} values"
+            if self.alias is not None:
+                message += " once the aliases to this anchor are expanded"
+            self.stop(self.alias or node, message)
+            return None
+        if depth > MAX_DEPTH:
+            self.stop(node, f"mappings and lists nested more than {MAX_DEPTH} deep")
+            return None
+        if id(node) in self.open:
+            self.stop(node, "an alias inside the mapping or list it names (a loop)")
+            return None
+        if isinstance(node, yaml.ScalarNode):
+            return self.scalar(node)
+        expected = _TAG + ("map" if isinstance(node, yaml.MappingNode) else "seq")
+        if node.tag != expected:
+            self.problems.add(self.mark(node), _refused(node.tag))
+            return None
+        outermost = self.alias is None and id(node) in self.seen
+        if outermost:
+            self.alias = node
+        self.seen.add(id(node))
+        self.open.add(id(node))
+        try:
+            if isinstance(node, yaml.MappingNode):
+                return self.mapping(node, depth)
+            return self.sequence(node, depth)
+        finally:
+            self.open.discard(id(node))
+            if outermost:
+                self.alias = None
+
+    def mapping(self, node: yaml.MappingNode, depth: int) -> YamlMap:
         out = YamlMap()
-        out.where = _mark(file, node)
+        out.where = self.mark(node)
         out._locations, out._value_locations = {}, {}
         for key_node, value_node in node.value:
-            key = _build(key_node, file, loader, problems)
-            if isinstance(key, (YamlMap, YamlList)):
-                problems.add(_mark(file, key_node), "a key must be a plain value")
+            if self.stopped:
+                break
+            if not isinstance(key_node, yaml.ScalarNode):
+                self.problems.add(self.mark(key_node), "a key must be a plain value")
                 continue
+            if key_node.tag == _TAG + "merge":
+                self.problems.add(self.mark(key_node), "merge keys (<<) are not supported")
+                continue
+            before = len(self.problems.items)
+            key = self.build(key_node, depth + 1)
+            if len(self.problems.items) > before:
+                continue  # a refused key: said already
             if key in out:
-                problems.add(
-                    _mark(file, key_node),
-                    f"duplicate key {key!r} (first at line {out.at(key).line})",
+                self.problems.add(
+                    self.mark(key_node), f"duplicate key {key!r} (first at line {out.at(key).line})"
                 )
                 continue
-            out[key] = _build(value_node, file, loader, problems)
-            out._locations[key] = _mark(file, key_node)
-            out._value_locations[key] = _mark(file, value_node)
+            out[key] = self.build(value_node, depth + 1)
+            out._locations[key] = self.mark(key_node)
+            out._value_locations[key] = self.mark(value_node)
         return out
-    if isinstance(node, yaml.SequenceNode):
-        out = YamlList(_build(item, file, loader, problems) for item in node.value)
-        out.where = _mark(file, node)
-        out._locations = [_mark(file, item) for item in node.value]
+
+    def sequence(self, node: yaml.SequenceNode, depth: int) -> YamlList:
+        out = YamlList(self.build(item, depth + 1) for item in node.value)
+        out.where = self.mark(node)
+        out._locations = [self.mark(item) for item in node.value]
         return out
-    return loader.construct_object(node, deep=True)
+
+    def scalar(self, node: yaml.ScalarNode) -> Any:
+        tag, text = node.tag, node.value
+        if tag not in SCALAR_TAGS:
+            self.problems.add(self.mark(node), _refused(tag))
+            return None
+        kind = tag.removeprefix(_TAG)
+        if kind == "str":
+            return text
+        if kind == "null":
+            return None
+        constructor = _CONSTRUCTOR
+        try:
+            if kind == "bool":
+                return constructor.bool_values[text.lower()]
+            if kind == "float":
+                return constructor.construct_yaml_float(node)
+            value = constructor.construct_yaml_int(node)
+        except (KeyError, ValueError, TypeError, OverflowError):
+            what = {"bool": "true or false", "float": "a number", "int": "a whole number"}[kind]
+            self.problems.add(self.mark(node), f"{_shown(text)} is not {what}")
+            return None
+        if not -MAX_INT - 1 <= value <= MAX_INT:
+            self.problems.add(self.mark(node), "whole number out of range (at most 64 bits)")
+            return None
+        return value
+
+
+_CONSTRUCTOR = yaml.SafeLoader("")  # its scalar constructors, used on one node at a time
+
+
+def _refused(tag: str) -> str:
+    shown = "!!" + tag.removeprefix(_TAG) if tag.startswith(_TAG) else tag
+    return (
+        f"tag {_shown(shown)} is not allowed: only plain values (null, true/false, numbers, "
+        "text), lists and mappings"
+    )
+
+
+def _shown(text: str, limit: int = 40) -> str:
+    return repr(text if len(text) <= limit else text[: limit - 3] + "...")
+
+
+# -- parsing text and reading files ------------------------------------------------------------
 
 
 def parse_yaml(text: str, file: str) -> Any:
-    """Parse one YAML document; raise ``UserError`` naming the place of any fault."""
+    """Parse one YAML document; raise ``UserError`` naming the place of every fault."""
     problems = Problems()
     loader = None
+    data = None
     try:
-        loader = LOADER(text)
+        loader = _Loader(text)
         node = loader.get_single_node()
-        if node is None:
-            return None
-        data = _build(node, file, loader, problems)
+        if node is not None:
+            data = _Builder(file, problems).build(node)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
-        where = Location(file, mark.line + 1, mark.column + 1) if mark else Location(file)
-        problems.add(where, f"YAML syntax error: {exc.problem or exc.context}")
-        data = None
-    except (yaml.YAMLError, ValueError, TypeError, OverflowError) as exc:
-        problems.add(Location(file, 1, 1), f"YAML error: {exc}")
-        data = None
+        where = Location(file, mark.line + 1, mark.column + 1) if mark else Location(file, 1, 1)
+        parts = [p for p in (exc.context, exc.problem) if p]
+        problems.add(where, f"YAML syntax error: {', '.join(parts) or 'not valid YAML'}")
+    except yaml.reader.ReaderError as exc:
+        problems.add(_position(text, exc.position, file), f"not valid YAML text: {exc.reason}")
+    except (yaml.YAMLError, ValueError, TypeError, OverflowError, RecursionError) as exc:
+        problems.add(Location(file, 1, 1), f"not valid YAML: {type(exc).__name__}")
     finally:
         if loader is not None:
             loader.dispose()
@@ -115,16 +256,71 @@ def parse_yaml(text: str, file: str) -> Any:
     return data
 
 
-def load_yaml(path: Path | str) -> Any:
-    """Read and parse a YAML file; a missing or unreadable file is a ``UserError``."""
-    path = Path(path)
+def _position(text: str, index: int, file: str) -> Location:
+    """The line and column of character ``index`` of ``text``."""
+    before = text[: max(index, 0)]
+    return Location(file, before.count("\n") + 1, index - (before.rfind("\n") + 1) + 1)
+
+
+def checked_file(name: Any, where: Location, what: str = "file", suffixes=SUFFIXES) -> Path:
+    """``name`` as the path of an existing regular file (ending in one of ``suffixes``, if
+    any, and of at most ``MAX_FILE_BYTES``); else a ``UserError`` at ``where``, the place
+    that named the file. ``what`` names the kind of file in messages."""
+    if isinstance(name, Path):
+        name = str(name)
+    if not isinstance(name, str) or not name.strip():
+        raise UserError(Problem(where, f"expected the name of a {what}"))
+    if "\0" in name:
+        raise UserError(Problem(where, f"{what} name {name!r} holds a NUL character"))
     try:
-        text = path.read_text(encoding="utf-8")
+        encoded = os.fsencode(name)
+    except UnicodeError:
+        raise UserError(Problem(where, f"{what} name {name!r} is not a valid file name")) from None
+    if len(encoded) > 4096 or any(len(part) > 255 for part in encoded.split(b"/")):
+        raise UserError(Problem(where, f"{what} name too long ({len(encoded):,} bytes)"))
+    path = Path(name)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise UserError(Problem(where, f"{what} {name!r} must end in {' or '.join(suffixes)}"))
+    try:
+        info = path.stat()
     except FileNotFoundError:
-        raise UserError(Problem(Location(str(path)), "file not found")) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(Problem(Location(str(path)), f"cannot read file: {exc}")) from None
-    return parse_yaml(text, str(path))
+        raise UserError(Problem(where, f"file not found: {name}")) from None
+    except OSError as exc:
+        raise UserError(Problem(where, f"cannot open {name!r}: {exc.strerror}")) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise UserError(Problem(where, f"{name!r} is a folder, not a {what}"))
+    if not stat.S_ISREG(info.st_mode):
+        raise UserError(Problem(where, f"{name!r} is not a regular file"))
+    if info.st_size > MAX_FILE_BYTES:
+        raise UserError(Problem(where, f"{name!r} is larger than a {what} may be (1 MiB)"))
+    return path
+
+
+def read_text(path: Path, where: Location | None = None) -> str:
+    """A checked file's text (UTF-8, at most ``MAX_FILE_BYTES``); faults at ``where``."""
+    file = str(path)
+    where = where or Location(file, 1, 1)
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise UserError(Problem(where, f"cannot read {file!r}: {exc.strerror}")) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise UserError(Problem(where, f"{file!r} is larger than 1 MiB"))
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = raw[: exc.start]
+        line, col = before.count(b"\n") + 1, exc.start - (before.rfind(b"\n") + 1) + 1
+        raise UserError(Problem(Location(file, line, col), "not UTF-8 text")) from None
+
+
+def load_yaml(path: Path | str, where: Location | None = None, what: str = "file") -> Any:
+    """Check, read and parse a YAML file; any fault is a ``UserError``. ``where`` is the
+    place that named the file (blamed when it cannot be read), by default its own start."""
+    where = where or Location(str(path), 1, 1)
+    path = checked_file(path, where, what)
+    return parse_yaml(read_text(path, where), str(path))
 
 
 # -- YAML data files as pydantic models ---------------------------------------------------
@@ -137,13 +333,20 @@ def locate(data: Any, path: tuple[Any, ...], default: Location, value: bool = Fa
     key, or with ``value`` the value written after the key."""
     where = location_of(data, default)
     for part in path:
-        if isinstance(data, YamlMap) and part in data:
+        if isinstance(data, YamlMap) and _has(data, part):
             where, data = (data.value_at(part) if value else data.at(part)), data[part]
         elif isinstance(data, YamlList) and isinstance(part, int) and 0 <= part < len(data):
             where, data = data.at(part), data[part]
         else:
             break
     return where
+
+
+def _has(mapping: dict, key: Any) -> bool:
+    try:
+        return key in mapping
+    except TypeError:  # an unhashable part
+        return False
 
 
 class FieldError(ValueError):
@@ -159,33 +362,75 @@ class FieldError(ValueError):
         self.faults = faults
 
 
-def problems_of(error: ValidationError, data: Any, file: str) -> list[Problem]:
-    """One ``Problem`` per pydantic error (per fault of a ``FieldError``), at the YAML place
-    the error's path leads to."""
+def problems_of(
+    error: ValidationError, data: Any, where: Location, model: type[BaseModel] | None = None
+) -> list[Problem]:
+    """The one converter of pydantic errors to problems: one per error (per fault of a
+    ``FieldError``), at the YAML place its path leads to (the key at fault, or ``where``
+    when the data has no place). With ``model``, an unknown key lists the known ones.
+
+    Messages name the path (``starts[2].x: ...``) and never repeat the value, so an error in
+    a file that is not what it was read as shows none of its contents.
+    """
     problems = []
-    for item in error.errors(include_url=False):
+    for item in error.errors(include_url=False, include_input=False):
         cause = item.get("ctx", {}).get("error")
         faults = cause.faults if isinstance(cause, FieldError) else [((), item["msg"])]
         for path, message in faults:
             path = (*item["loc"], *path)
             message = message.removeprefix("Value error, ")
-            where = locate(data, path, Location(file, 1, 1))
-            dotted = _dotted(path)
-            problems.append(Problem(where, f"{dotted}: {message}" if dotted else message))
+            dotted = dotted_path(path)
+            if item["type"] == "extra_forbidden":
+                known = _known_keys(model, path[:-1])
+                listed = f" (known: {', '.join(known)})" if known else ""
+                message = f"unknown key {dotted!r}{listed}"
+            elif item["type"] == "missing":
+                message = f"missing key {dotted!r}"
+            elif dotted:
+                message = f"{dotted}: {message}"
+            problems.append(Problem(locate(data, path, where), message))
     return problems
 
 
-def _dotted(path: tuple[Any, ...]) -> str:
+def dotted_path(path: tuple[Any, ...]) -> str:
+    """``("starts", 2, "x")`` as ``starts[2].x``."""
     return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in path).lstrip(".")
 
 
-def load_model(model: type[Model], path: Path | str) -> Model:
-    """Read ``path`` and validate it as ``model``; raise ``UserError`` listing every problem."""
+def _known_keys(model: type[BaseModel] | None, path: tuple[Any, ...]) -> list[str]:
+    """The field names of the model found along ``path`` inside ``model``."""
+    for part in path:
+        if model is None:
+            return []
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        model = _model_in(field.annotation) if field is not None else None
+    return list(model.model_fields) if model is not None else []
+
+
+def _model_in(annotation: Any) -> type[BaseModel] | None:
+    """The pydantic model inside an annotation (``list[Element]``, ``Border | None``)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def load_model(model: type[Model], path: Path | str, what: str = "file") -> Model:
+    """Read ``path`` and validate it as ``model`` (a ``what`` file: world, robot, ...);
+    raise ``UserError`` listing every problem. A mapping with none of the model's keys is
+    refused as a whole: it is some other file, and its contents are not repeated."""
     file = str(path)
-    data = load_yaml(path)
-    if not isinstance(data, dict):
-        raise UserError(Problem(Location(file, 1, 1), "expected a mapping at the top level"))
+    top = Location(file, 1, 1)
+    data = load_yaml(path, what=f"{what} file")
+    if not isinstance(data, dict) or not any(_has(data, key) for key in model.model_fields):
+        fields = ", ".join(f for f, info in model.model_fields.items() if info.is_required())
+        raise UserError(Problem(top, f"not a {what} file: expected a mapping with {fields}"))
     try:
         return model.model_validate(data)
     except ValidationError as error:
-        raise UserError(problems_of(error, data, file)) from None
+        raise UserError(problems_of(error, data, top, model)) from None
