@@ -1,10 +1,24 @@
-"""Where the bundled graphs and robot/world files live, in a checkout or an installed wheel."""
+"""Where files are: the bundled graphs, sweeps and worlds (in a checkout or an installed
+wheel), the one resolver of the names a user gives for them, and output paths checked
+before anything is written to them."""
 
 from __future__ import annotations
 
+import difflib
+import os
 from pathlib import Path
 
+from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
+from appraisal_flow.core.yamlio import SUFFIXES, checked_file
+
 _PACKAGE = Path(__file__).resolve().parent
+
+# kind -> (bundled folder, subfolder, how a bundled name is written)
+KINDS = {
+    "graph": ("graphs", "", "{}"),
+    "sweep": ("graphs", "sweeps", "sweeps/{}"),
+    "world": ("sims", "worlds", "{}"),
+}
 
 
 def data_dir(name: str) -> Path:
@@ -19,8 +33,10 @@ def bundled(name: str, folder: str, suffix: str = ".yaml") -> Path | None:
     """The bundled file called ``name`` in ``folder``: by file name, or by the ``name:``
     it declares (``exp1`` is ``graphs/exp1_reflex_association.yaml``)."""
     root = data_dir(folder)
+    if "\0" in name or ".." in Path(name).parts:
+        return None
     for path in (root / name, root / f"{name}{suffix}"):
-        if path.is_file():
+        if path.suffix in SUFFIXES and path.is_file():
             return path
     return bundled_names(folder, suffix).get(name)
 
@@ -34,3 +50,91 @@ def bundled_names(folder: str, suffix: str = ".yaml") -> dict[str, Path]:
                 names[line.partition(":")[2].strip().strip("'\"")] = path
                 break
     return names
+
+
+def bundled_of(kind: str) -> dict[str, Path]:
+    """The bundled files of a kind (``graph``, ``sweep``, ``world``) by every name that finds
+    them: the file's stem and the ``name:`` it declares."""
+    folder, sub, written = KINDS[kind]
+    root = data_dir(folder) / sub if sub else data_dir(folder)
+    found = {}
+    for path in sorted(root.glob("*.yaml")):
+        found[written.format(path.stem)] = path
+    if not sub:
+        found.update(bundled_names(folder))
+    return found
+
+
+def resolve(
+    name: object,
+    kind: str | tuple[str, ...],
+    where: Location = COMMAND_LINE,
+    beside: Path | None = None,
+) -> Path:
+    """The file a user means by ``name``: the name of a bundled ``kind`` (``exp1``,
+    ``sweeps/fig3``, ``city``; a tuple of kinds takes any of them) or a path, first beside
+    the file ``beside`` when given, then from the working directory. Else a ``UserError``
+    at ``where`` that lists what is bundled and says which name was perhaps meant."""
+    kinds = (kind,) if isinstance(kind, str) else kind
+    what = " or ".join(kinds)
+    if not isinstance(name, str) or not name.strip():
+        raise UserError(Problem(where, f"expected a {what}: a file or a bundled name"))
+    listed: dict[str, Path] = {}
+    for k in kinds:
+        listed.update({n: p for n, p in bundled_of(k).items() if n not in listed})
+    known = dict(listed)  # and sweeps/fig3 as fig3 too, unless a graph has that name
+    for n, p in listed.items():
+        known.setdefault(n.removeprefix("sweeps/"), p)
+    bare = "/" not in name and os.sep not in name and Path(name).suffix not in SUFFIXES
+    if bare and name in known:
+        return known[name]
+    candidates = [beside.parent / name] if beside is not None else []
+    for candidate in [*candidates, Path(name)]:
+        if _exists(candidate):
+            return checked_file(str(candidate), where, f"{what} file")
+    if name in known:
+        return known[name]
+    if not bare:
+        return checked_file(name, where, f"{what} file")  # says why: not found, too long, ...
+    near = difflib.get_close_matches(name, list(known), n=1)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
+    message = f"no {what} file or bundled {what} {name!r}{hint} (bundled: {', '.join(listed)})"
+    raise UserError(Problem(where, message))
+
+
+def _exists(path: Path) -> bool:
+    try:
+        return path.exists()
+    except (OSError, ValueError):  # a name too long, a NUL: checked_file says which
+        return False
+
+
+def output_path(text: object, flag: str, folder: bool = False) -> Path:
+    """An output path from the command line, checked before anything is written: not a
+    folder where a file goes (nor a file where a folder goes), and its nearest existing
+    folder writable. A ``UserError`` naming ``flag`` otherwise."""
+    where = COMMAND_LINE
+    name = str(text)
+    if not name.strip() or "\0" in name:
+        raise UserError(Problem(where, f"{flag}: expected a path"))
+    try:
+        encoded = os.fsencode(name)
+    except UnicodeError:
+        raise UserError(Problem(where, f"{flag} {name!r}: not a valid path")) from None
+    if len(encoded) > 4096 or any(len(part) > 255 for part in encoded.split(b"/")):
+        raise UserError(Problem(where, f"{flag}: path too long"))
+    path = Path(name)
+    if folder and path.exists() and not path.is_dir():
+        raise UserError(Problem(where, f"{flag} {name}: is a file, not a folder"))
+    if not folder and path.is_dir():
+        raise UserError(Problem(where, f"{flag} {name}: is a folder, not a file"))
+    parent = path if folder else path.parent
+    while not parent.exists() and parent != parent.parent:
+        if not folder:
+            raise UserError(Problem(where, f"{flag} {name}: no folder {str(parent)!r}"))
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UserError(Problem(where, f"{flag} {name}: {str(parent)!r} is not a folder"))
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UserError(Problem(where, f"{flag} {name}: cannot write in {str(parent)!r}"))
+    return path

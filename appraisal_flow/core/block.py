@@ -37,9 +37,10 @@ from appraisal_flow.core.state import (
 
 
 class BlockParams(BaseModel):
-    """Base of every block's ``Params``: frozen, unknown params rejected."""
+    """Base of every block's ``Params``: frozen, unknown params rejected, numbers finite
+    (a block that means infinity by a param says so with its own ``model_config``)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class In:
@@ -247,8 +248,9 @@ def block_class(type_name: str) -> type[Block]:
         module_name, _, attr = type_name.partition(":")
         try:
             module = importlib.import_module(module_name)
-        except Exception as exc:  # an import error in user code is the user's to see
-            raise UnknownBlockType(f"cannot import module {module_name!r}: {exc}") from None
+        except (Exception, SystemExit) as exc:  # the user's code failing is theirs to see
+            why = f"{type(exc).__name__}: {exc}" if isinstance(exc, SystemExit) else exc
+            raise UnknownBlockType(f"cannot import module {module_name!r}: {why}") from None
         cls = getattr(module, attr, None)
         if not (isinstance(cls, type) and issubclass(cls, Block)):
             raise UnknownBlockType(f"{type_name!r} is not a Block class")

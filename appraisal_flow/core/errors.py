@@ -19,6 +19,9 @@ class Location:
         return f"{self.file}:{self.line}:{self.col}"
 
 
+COMMAND_LINE = Location("<command line>")  # where an argument's problem is
+
+
 @dataclass(frozen=True)
 class Problem:
     """One thing wrong with a user's input, printed as ``FILE:LINE:COL: message``."""

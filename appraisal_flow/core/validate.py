@@ -27,7 +27,7 @@ from appraisal_flow.core.overrides import apply_overrides
 from appraisal_flow.core.ports import NUMPY_DTYPES, PortType, compatible
 from appraisal_flow.core.spec import BlockSpec, Connection, GraphSpec
 from appraisal_flow.core.state import ResolvedState
-from appraisal_flow.core.yamlio import locate
+from appraisal_flow.core.yamlio import dotted_path, locate, problems_of
 
 MAX_EVERY = 1_000_000
 
@@ -195,42 +195,15 @@ def _rate(name: str, spec: BlockSpec, problems: Problems) -> tuple[int, int] | N
 
 def _param_problems(name, cls, block_spec: BlockSpec, exc: ValidationError, problems) -> None:
     """One problem per param path, at the YAML place of the nested key at fault."""
-    by_path: dict[tuple, list[str]] = {}
-    for error in exc.errors():
-        loc = tuple(error["loc"])
-        if loc and error["type"] != "extra_forbidden":
-            loc = _trim_union(loc, block_spec.params)
-        by_path.setdefault(loc, []).append(_param_message(cls, loc, error))
-    for loc, messages in by_path.items():
-        message = " or ".join(dict.fromkeys(messages))
-        problems.add(_param_where(block_spec, loc), f"block {name!r}: {message}")
-
-
-def _trim_union(loc: tuple, params: dict) -> tuple:
-    """The path of the value at fault, without pydantic's union member tags
-    (``value.list[float].2`` is ``value[2]``)."""
-    out: list[Any] = []
-    value: Any = params
-    for part in loc:
-        if isinstance(value, dict) and part in value:
-            out.append(part)
-            value = value[part]
-        elif isinstance(value, list) and isinstance(part, int) and 0 <= part < len(value):
-            out.append(part)
-            value = value[part]
-        elif isinstance(part, str) and _is_union_tag(part):
-            continue
-        else:
-            out.append(part)
-            break
-    return tuple(out)
-
-
-def _is_union_tag(part: str) -> bool:
-    return part in UNION_TAGS or part[:1].isupper() or any(c in part for c in "[(-")
-
-
-UNION_TAGS = {"float", "int", "str", "bool", "none", "list", "dict", "tuple"}
+    found = problems_of(
+        exc,
+        block_spec.params,
+        block_spec.where,
+        at=lambda loc: _param_where(block_spec, loc),
+        describe=lambda error, loc, message: _param_message(cls, loc, error, message),
+    )
+    for problem in found:
+        problems.add(problem.location, f"block {name!r}: {problem.message}")
 
 
 def _param_where(block_spec: BlockSpec, loc: tuple) -> Location:
@@ -242,8 +215,8 @@ def _param_where(block_spec: BlockSpec, loc: tuple) -> Location:
     return locate(block_spec.params.get(loc[0]), loc[1:], where)
 
 
-def _param_message(cls, loc: tuple, error: dict) -> str:
-    dotted = _dotted(loc)
+def _param_message(cls, loc: tuple, error: dict, message: str) -> str:
+    dotted = dotted_path(loc)
     if error["type"] == "extra_forbidden":
         if len(loc) > 1:
             return f"param {dotted!r}: unknown key {str(loc[-1])!r}"
@@ -251,17 +224,12 @@ def _param_message(cls, loc: tuple, error: dict) -> str:
         return f"unknown param {dotted!r} (params of {cls.type_name}: {known})"
     if error["type"] == "missing":
         return f"param {dotted!r} is required"
-    message = error["msg"].removeprefix("Value error, ")
     if not loc:
         return message
     shown = repr(error.get("input"))
     if len(shown) > 80:
         shown = shown[:77] + "..."
     return f"param {dotted!r}: {message} (got {shown})"
-
-
-def _dotted(loc: tuple) -> str:
-    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc).lstrip(".")
 
 
 # -- wire ---------------------------------------------------------------------------

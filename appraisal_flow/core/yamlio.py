@@ -21,11 +21,12 @@ from __future__ import annotations
 
 import os
 import stat
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
 import yaml
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, PrivateAttr, ValidationError
 
 from appraisal_flow.core.errors import Location, Problem, Problems, UserError
 
@@ -104,8 +105,7 @@ class _Builder:
         self.file, self.problems = file, problems
         self.nodes = 0
         self.open: set[int] = set()  # the mappings and lists being built: an alias to one loops
-        self.seen: set[int] = set()  # nodes built once: meeting one again is an alias
-        self.alias: yaml.Node | None = None  # the outermost alias being expanded
+        self.built: dict[int, tuple[Any, int]] = {}  # node -> (its value, the values in it)
         self.stopped = False  # a bound was reached: the rest is not built
 
     def mark(self, node: yaml.Node) -> Location:
@@ -118,13 +118,19 @@ class _Builder:
     def build(self, node: yaml.Node, depth: int = 0) -> Any:
         if self.stopped:
             return None
+        if id(node) in self.built:  # an alias: the same value, as PyYAML gives it, counted again
+            value, size = self.built[id(node)]
+            self.nodes += size
+            if self.nodes > MAX_NODES:  # an alias's node is its anchor's: blame the anchor
+                self.stop(
+                    node,
+                    f"more than {MAX_NODES:,} values once the aliases to this anchor are expanded",
+                )
+                return None
+            return value
         self.nodes += 1
         if self.nodes > MAX_NODES:
-            # an alias's node is its anchor's: blame the anchor of the outermost alias
-            message = f"more than {MAX_NODES:,} values"
-            if self.alias is not None:
-                message += " once the aliases to this anchor are expanded"
-            self.stop(self.alias or node, message)
+            self.stop(node, f"more than {MAX_NODES:,} values")
             return None
         if depth > MAX_DEPTH:
             self.stop(node, f"mappings and lists nested more than {MAX_DEPTH} deep")
@@ -138,19 +144,17 @@ class _Builder:
         if node.tag != expected:
             self.problems.add(self.mark(node), _refused(node.tag))
             return None
-        outermost = self.alias is None and id(node) in self.seen
-        if outermost:
-            self.alias = node
-        self.seen.add(id(node))
+        before = self.nodes
         self.open.add(id(node))
         try:
             if isinstance(node, yaml.MappingNode):
-                return self.mapping(node, depth)
-            return self.sequence(node, depth)
+                value = self.mapping(node, depth)
+            else:
+                value = self.sequence(node, depth)
         finally:
             self.open.discard(id(node))
-            if outermost:
-                self.alias = None
+        self.built[id(node)] = (value, self.nodes - before + 1)
+        return value
 
     def mapping(self, node: yaml.MappingNode, depth: int) -> YamlMap:
         out = YamlMap()
@@ -363,33 +367,74 @@ class FieldError(ValueError):
 
 
 def problems_of(
-    error: ValidationError, data: Any, where: Location, model: type[BaseModel] | None = None
+    error: ValidationError,
+    data: Any,
+    where: Location,
+    model: type[BaseModel] | None = None,
+    at: Callable[[tuple[Any, ...]], Location] | None = None,
+    describe: Callable[[dict[str, Any], tuple[Any, ...], str], str] | None = None,
 ) -> list[Problem]:
-    """The one converter of pydantic errors to problems: one per error (per fault of a
-    ``FieldError``), at the YAML place its path leads to (the key at fault, or ``where``
-    when the data has no place). With ``model``, an unknown key lists the known ones.
+    """The one converter of pydantic errors to problems, for every file kind and for block
+    params: one problem per path at fault (a ``FieldError`` names several), the messages of
+    a union's members joined by "or", each at the YAML place its path leads to (``at``; by
+    default the key at fault in ``data``, or ``where``).
 
-    Messages name the path (``starts[2].x: ...``) and never repeat the value, so an error in
-    a file that is not what it was read as shows none of its contents.
+    ``describe(error, path, message)`` words each message; by default it names the path
+    (``starts[2].x: ...``, ``unknown key 'colour' (known: ...)`` with ``model``'s fields,
+    ``missing key 'size'``) and never repeats the value, so an error in a file that is not
+    what it was read as shows none of its contents.
     """
-    problems = []
-    for item in error.errors(include_url=False, include_input=False):
+    at = at or (lambda path: locate(data, path, where))
+    describe = describe or (lambda item, path, message: _describe(item, path, message, model))
+    by_path: dict[tuple[Any, ...], list[str]] = {}
+    for item in error.errors(include_url=False):
         cause = item.get("ctx", {}).get("error")
         faults = cause.faults if isinstance(cause, FieldError) else [((), item["msg"])]
-        for path, message in faults:
-            path = (*item["loc"], *path)
-            message = message.removeprefix("Value error, ")
-            dotted = dotted_path(path)
-            if item["type"] == "extra_forbidden":
-                known = _known_keys(model, path[:-1])
-                listed = f" (known: {', '.join(known)})" if known else ""
-                message = f"unknown key {dotted!r}{listed}"
-            elif item["type"] == "missing":
-                message = f"missing key {dotted!r}"
-            elif dotted:
-                message = f"{dotted}: {message}"
-            problems.append(Problem(locate(data, path, where), message))
-    return problems
+        loc = tuple(item["loc"])
+        if item["type"] != "extra_forbidden":
+            loc = _without_union_tags(loc, data)
+        for inner, message in faults:
+            path = (*loc, *inner)
+            message = describe(item, path, message.removeprefix("Value error, "))
+            by_path.setdefault(path, []).append(message)
+    return [Problem(at(path), " or ".join(dict.fromkeys(m))) for path, m in by_path.items()]
+
+
+def _describe(item: dict[str, Any], path: tuple[Any, ...], message: str, model) -> str:
+    dotted = dotted_path(path)
+    if item["type"] == "extra_forbidden":
+        known = _known_keys(model, path[:-1])
+        return f"unknown key {dotted!r}" + (f" (known: {', '.join(known)})" if known else "")
+    if item["type"] == "missing":
+        return f"missing key {dotted!r}"
+    return f"{dotted}: {message}" if dotted else message
+
+
+def _without_union_tags(loc: tuple[Any, ...], data: Any) -> tuple[Any, ...]:
+    """The path of the value at fault, without pydantic's union member tags
+    (``value.list[float].2`` is ``value[2]``, ``start.int`` is ``start``)."""
+    out: list[Any] = []
+    value = data
+    for part in loc:
+        if isinstance(value, dict) and _has(value, part):
+            out.append(part)
+            value = value[part]
+        elif isinstance(value, list) and isinstance(part, int) and 0 <= part < len(value):
+            out.append(part)
+            value = value[part]
+        elif isinstance(part, str) and _is_union_tag(part):
+            continue
+        else:
+            out.append(part)
+            break
+    return tuple(out)
+
+
+def _is_union_tag(part: str) -> bool:
+    return part in UNION_TAGS or part[:1].isupper() or any(c in part for c in "[(-")
+
+
+UNION_TAGS = {"float", "int", "str", "bool", "none", "list", "dict", "tuple"}
 
 
 def dotted_path(path: tuple[Any, ...]) -> str:
@@ -420,6 +465,24 @@ def _model_in(annotation: Any) -> type[BaseModel] | None:
     return None
 
 
+class Located(BaseModel):
+    """A model read from a YAML file (by ``load_model``) that can say where each of its
+    fields was written, so a problem found later (a start pose inside a solid) is reported
+    at its line. Equality and hashing ignore where a model came from."""
+
+    _source: Any = PrivateAttr(None)  # (the YAML data, the file)
+
+    def where(self, *path: Any) -> Location:
+        """The place of the field at ``path`` (``where("starts", 2)``) in the model's file."""
+        if self._source is None:
+            return Location("<python>")
+        data, file = self._source
+        return locate(data, path, Location(file, 1, 1))
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and self.__dict__ == other.__dict__
+
+
 def load_model(model: type[Model], path: Path | str, what: str = "file") -> Model:
     """Read ``path`` and validate it as ``model`` (a ``what`` file: world, robot, ...);
     raise ``UserError`` listing every problem. A mapping with none of the model's keys is
@@ -431,6 +494,9 @@ def load_model(model: type[Model], path: Path | str, what: str = "file") -> Mode
         fields = ", ".join(f for f, info in model.model_fields.items() if info.is_required())
         raise UserError(Problem(top, f"not a {what} file: expected a mapping with {fields}"))
     try:
-        return model.model_validate(data)
+        loaded = model.model_validate(data)
     except ValidationError as error:
         raise UserError(problems_of(error, data, top, model)) from None
+    if isinstance(loaded, Located):
+        loaded._source = (data, file)
+    return loaded

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.errors import Problem, UserError
 from appraisal_flow.core.ports import PortType
 from appraisal_flow.sim.raycast import Solids
 from appraisal_flow.sim.robot import RobotSpec, load_robot
@@ -62,6 +62,7 @@ with _quiet_c_output():
 # rays and the robot (group 2) does not: the robot's rays never hit its own body.
 OBSTACLE = 1
 ROBOT = 2
+MAX_SUBSTEPS = 1000  # physics steps in one control step
 RAY_BACKOFF = 0.002  # m: rays start this far behind each sensor, inside the hull, so a
 # sensor pressed against a face still sees it (a ray starting inside a solid misses it)
 JOINTS = [0, 1, 2]  # the planar chain: x slide, y slide, z turn
@@ -124,6 +125,15 @@ class KheperaEnvironment:
         self.dt = dt
         finest = self.spec.control.period_s / self.spec.control.substeps
         self.substeps = max(1, math.ceil(dt / finest - 1e-9))
+        if self.substeps > MAX_SUBSTEPS:
+            raise UserError(
+                Problem(
+                    self.spec.where("control", "substeps"),
+                    f"a control step of {dt:g} s takes {self.substeps:,} physics steps at "
+                    f"{finest:g} s each (at most {MAX_SUBSTEPS:,}): lengthen control.period_s "
+                    "or take fewer substeps",
+                )
+            )
         self._constants()
         with _quiet_c_output():
             self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
@@ -328,8 +338,10 @@ class KheperaEnvironment:
         if len(self._solids.center) and self._solids.gaps(np.array([x, y, 0.0])).min() < (
             self.spec.radius
         ):
-            where = Location(self.world.name)
-            raise UserError(Problem(where, f"start ({x}, {y}) puts the robot inside a solid"))
+            start = self.world.start
+            where = self.world.where(*(("starts", start) if isinstance(start, int) else ("start",)))
+            message = f"start ({x:g}, {y:g}) puts the robot inside a solid"
+            raise UserError(Problem(where, message))
         self._add_robot(x, y, theta)
         self._pose = (x, y, theta)
         self.supervisor.reset(x, y)

@@ -8,54 +8,74 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from appraisal_flow.core.ports import Array, Event, PortType, Scalar, Vector
-from appraisal_flow.core.yamlio import FieldError, load_model
+from appraisal_flow.core.yamlio import FieldError, Located, load_model
 from appraisal_flow.data import data_dir
+
+# Sane ranges for a small wheeled robot: each a generous bound on what a real one has, so
+# a mistyped number is refused at its line rather than met by PyBullet mid-run.
+Millimetres = Annotated[float, Field(ge=0.01, le=10_000)]  # 10 micrometres to 10 m
+Offset = Annotated[float, Field(ge=-10_000, le=10_000)]  # mm from the robot's centre
+Angle = Annotated[float, Field(ge=-360, le=360)]  # degrees
+MAX_PIXELS = 1024  # camera width and height
 
 
 class Spec(BaseModel):
-    """Base for the file's sections: unknown keys are errors, not silently ignored."""
+    """Base for the file's sections: unknown keys are errors, numbers finite."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Body(Spec):
-    diameter_mm: float = Field(gt=0)
-    height_mm: float = Field(gt=0)
-    mass_kg: float = Field(gt=0)
-    ground_clearance_mm: float = Field(ge=0, description="gap between floor and body shell")
+    diameter_mm: Millimetres
+    height_mm: Millimetres
+    mass_kg: float = Field(ge=0.001, le=1000)
+    ground_clearance_mm: float = Field(
+        ge=0, le=10_000, description="gap between floor and body shell"
+    )
 
 
 class Wheels(Spec):
-    radius_mm: float = Field(gt=0)
-    base_mm: float = Field(gt=0, description="distance between the two wheels")
+    radius_mm: Millimetres
+    base_mm: Millimetres = Field(description="distance between the two wheels")
 
 
 class Motors(Spec):
-    command_min: int
-    command_max: int
-    mm_per_s_per_unit: float = Field(gt=0, description="wheel surface speed per command unit")
+    command_min: int = Field(ge=-1_000_000, le=1_000_000)
+    command_max: int = Field(ge=-1_000_000, le=1_000_000)
+    mm_per_s_per_unit: float = Field(
+        gt=0, le=10_000, description="wheel surface speed per command unit"
+    )
+
+    @model_validator(mode="after")
+    def _range(self) -> Motors:
+        if self.command_min >= self.command_max:
+            raise FieldError([(("command_max",), "must be above command_min")])
+        return self
 
 
 class ResponsePoint(Spec):
-    distance_mm: float = Field(ge=0)
-    value: float
+    distance_mm: float = Field(ge=0, le=100_000)
+    value: float = Field(ge=-1e9, le=1e9)
 
 
 class NoisePoint(Spec):
-    distance_mm: float = Field(ge=0)
-    relative_sd: float = Field(ge=0)
+    distance_mm: float = Field(ge=0, le=100_000)
+    relative_sd: float = Field(ge=0, le=10)
 
 
 class Sensor(Spec):
-    name: str = Field(min_length=1, description="names the sensor's entry in the IR vector")
-    x_mm: float
-    y_mm: float
-    heading_deg: float
+    name: str = Field(
+        min_length=1, max_length=100, description="names the sensor's entry in the IR vector"
+    )
+    x_mm: Offset
+    y_mm: Offset
+    heading_deg: Angle
 
 
 def _not_increasing(points: list, what: str) -> list[tuple[tuple, str]]:
@@ -71,11 +91,11 @@ def _not_increasing(points: list, what: str) -> list[tuple[tuple, str]]:
 
 
 class Infrared(Spec):
-    height_mm: float = Field(gt=0)
-    range_mm: float = Field(gt=0)
-    response: list[ResponsePoint] = Field(min_length=2)
-    noise: list[NoisePoint] = Field(min_length=1)
-    sensors: list[Sensor] = Field(min_length=1)
+    height_mm: Millimetres
+    range_mm: Millimetres
+    response: list[ResponsePoint] = Field(min_length=2, max_length=1000)
+    noise: list[NoisePoint] = Field(min_length=1, max_length=1000)
+    sensors: list[Sensor] = Field(min_length=1, max_length=64)
     rays_per_sensor: int = Field(1, ge=1, le=15)
     aperture_deg: float = Field(0.0, ge=0, le=120)
 
@@ -97,28 +117,28 @@ class Infrared(Spec):
 
 
 class Camera(Spec):
-    x_mm: float
-    y_mm: float
-    height_mm: float = Field(gt=0)
-    tilt_deg: float = Field(description="downwards from horizontal")
+    x_mm: Offset
+    y_mm: Offset
+    height_mm: Millimetres
+    tilt_deg: float = Field(ge=-90, le=90, description="downwards from horizontal")
     fov_deg: float = Field(gt=0, lt=180, description="vertical field of view")
-    width: int = Field(ge=1)
-    height: int = Field(ge=1)
-    max_range_mm: float = Field(gt=0)
+    width: int = Field(ge=1, le=MAX_PIXELS)
+    height: int = Field(ge=1, le=MAX_PIXELS)
+    max_range_mm: float = Field(gt=0, le=1_000_000)
 
 
 class Control(Spec):
-    period_s: float = Field(gt=0)
-    substeps: int = Field(ge=1)
+    period_s: float = Field(ge=0.0001, le=10)
+    substeps: int = Field(ge=1, le=1000)
 
 
 class Physics(Spec):
-    contact_tolerance_mm: float = Field(ge=0)
-    motor_force_n: float = Field(gt=0)
-    friction: float = Field(ge=0)
+    contact_tolerance_mm: float = Field(ge=0, le=1000)
+    motor_force_n: float = Field(gt=0, le=10_000)
+    friction: float = Field(ge=0, le=100)
 
 
-class RobotSpec(Spec):
+class RobotSpec(Spec, Located):
     """A differential-drive robot with IR rangers and a forward camera."""
 
     name: str
@@ -193,4 +213,4 @@ class RobotSpec(Spec):
 
 def load_robot(path: Path | str | None = None) -> RobotSpec:
     """The robot file at ``path``, by default the bundled ``sims/khepera.yaml``."""
-    return load_model(RobotSpec, path or data_dir("sims") / "khepera.yaml")
+    return load_model(RobotSpec, path or data_dir("sims") / "khepera.yaml", "robot")

@@ -16,9 +16,9 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
-from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.yamlio import FieldError, load_model
-from appraisal_flow.data import data_dir
+from appraisal_flow.core.errors import Problem, UserError
+from appraisal_flow.core.yamlio import FieldError, Located, load_model
+from appraisal_flow.data import data_dir, resolve
 
 SOLID_KINDS = ("wall", "box", "building", "cylinder", "plate")
 FLOOR_KINDS = ("street", "river", "green")
@@ -39,6 +39,11 @@ def _parse_color(value: object) -> object:
     return value
 
 
+MAX_ELEMENTS = 1_000  # elements of a world (and its starts)
+Length = Annotated[float, Field(ge=0.001, le=1000)]  # m: a millimetre to a kilometre
+Coordinate = Annotated[float, Field(ge=-1000, le=1000)]  # m from the floor's centre
+Angle = Annotated[float, Field(ge=-360, le=360)]  # degrees
+
 Color = Annotated[
     tuple[
         Annotated[float, Field(ge=0, le=1)],
@@ -47,24 +52,31 @@ Color = Annotated[
     ],
     BeforeValidator(_parse_color),
 ]
-Point = tuple[float, float]
-Size = tuple[Annotated[float, Field(gt=0)], Annotated[float, Field(gt=0)]]
+Point = tuple[Coordinate, Coordinate]
+Size = tuple[Length, Length]
+FloorSize = tuple[
+    Annotated[float, Field(ge=0.1, le=100)], Annotated[float, Field(ge=0.1, le=100)]
+]  # m: from 10 cm to 100 m a side
 
 
 class Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """Base of the file's sections: unknown keys are errors, numbers finite."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Element(Spec):
     """One thing in the world: a box-shaped or cylindrical solid, or a floor rectangle."""
 
     kind: Literal["wall", "box", "building", "cylinder", "plate", "street", "river", "green"]
-    name: str | None = None
+    name: str | None = Field(None, max_length=200)
     center: Point
     size: Size | None = Field(None, description="footprint [length x, width y], m; not cylinder")
-    radius: float | None = Field(None, gt=0, description="cylinder only, m")
-    height: float | None = Field(None, gt=0, description="solids only, m; default by kind")
-    yaw_deg: float = 0.0
+    radius: Length | None = Field(None, description="cylinder only, m")
+    height: Annotated[float, Field(ge=0.001, le=100)] | None = Field(
+        None, description="solids only, m; default by kind"
+    )
+    yaw_deg: Angle = 0.0
     color: Color
 
     @model_validator(mode="after")
@@ -122,27 +134,27 @@ class Element(Spec):
 class Border(Spec):
     """Walls around the floor, their inner faces on its edges."""
 
-    height: float = Field(0.05, gt=0)
-    thickness: float = Field(0.02, gt=0)
+    height: float = Field(0.05, ge=0.001, le=100)
+    thickness: float = Field(0.02, ge=0.001, le=100)
     color: Color = (0.55, 0.55, 0.55)
 
 
 class Start(Spec):
-    x: float
-    y: float
-    theta_deg: float = 0.0
+    x: Coordinate
+    y: Coordinate
+    theta_deg: Angle = 0.0
 
 
-class World(Spec):
+class World(Spec, Located):
     """A floor, its border, its elements and where the robot may start."""
 
-    name: str
+    name: str = Field(min_length=1, max_length=200)
     description: str = ""
-    size: Size = Field(description="floor [x, y] extent, m, centred on the origin")
+    size: FloorSize = Field(description="floor [x, y] extent, m, centred on the origin")
     floor_color: Color = (0.75, 0.75, 0.75)
     border: Border | None = Border()
-    elements: list[Element] = []
-    starts: list[Start] = Field(min_length=1)
+    elements: list[Element] = Field([], max_length=MAX_ELEMENTS)
+    starts: list[Start] = Field(min_length=1, max_length=MAX_ELEMENTS)
     start: int | Literal["random"] = Field(0, description="index into starts, or 'random'")
 
     @model_validator(mode="after")
@@ -218,12 +230,19 @@ class World(Spec):
         if self.start != "random":
             s = self.starts[self.start]
             return s.x, s.y, math.radians(s.theta_deg)
-        for _ in range(10_000):
+        for _ in range(RANDOM_TRIES):
             x = rng.uniform(-self.size[0] / 2, self.size[0] / 2)
             y = rng.uniform(-self.size[1] / 2, self.size[1] / 2)
             if self.free(x, y, clearance):
                 return x, y, rng.uniform(-math.pi, math.pi)
-        raise RuntimeError(f"world {self.name!r} has no free start pose")
+        message = (
+            f"start: random, but {RANDOM_TRIES:,} random places found no free one (on the "
+            "floor, clear of solids and forbidden zones): free some space or list starts"
+        )
+        raise UserError(Problem(self.where("start"), message))
+
+
+RANDOM_TRIES = 10_000  # places tried for a random start
 
 
 def worlds_dir() -> Path:
@@ -237,17 +256,9 @@ def bundled_worlds() -> list[str]:
 
 def world_path(name_or_path: str | Path) -> Path:
     """A world file by bundled name (``city``) or by path; unknown names are a ``UserError``."""
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    for candidate in (worlds_dir() / str(name_or_path), worlds_dir() / f"{name_or_path}.yaml"):
-        if candidate.is_file():
-            return candidate
-    names = ", ".join(bundled_worlds())
-    message = f"no world file or bundled world {str(name_or_path)!r} (bundled: {names})"
-    raise UserError(Problem(Location(str(name_or_path)), message))
+    return resolve(str(name_or_path), "world")
 
 
 def load_world(name_or_path: str | Path) -> World:
     """Load and validate a world file; every problem is reported with its file:line."""
-    return load_model(World, world_path(name_or_path))
+    return load_model(World, world_path(name_or_path), "world")

@@ -104,7 +104,7 @@ def test_repeated_or_missing_sensor_names_are_errors_at_their_line(tmp_path):
     )
     with pytest.raises(UserError) as caught:
         load_robot(unnamed)
-    assert f"{unnamed}:{line + 4}:7: ir.sensors[3].name: Field required" == str(caught.value)
+    assert f"{unnamed}:{line + 4}:7: missing key 'ir.sensors[3].name'" == str(caught.value)
 
 
 def test_a_bad_robot_file_stops_the_command_line_with_its_line_and_no_traceback(tmp_path):
