@@ -1,44 +1,51 @@
-"""The ``appraisal-flow`` command: validate, render, blocks, run, world.
+"""The ``appraisal-flow`` command: validate, render, blocks, run, world, sweep.
 
-Exit codes: 0 ok, 1 the run failed, 2 bad input (graph, world, arguments), 130 interrupted
-(Ctrl-C, SIGTERM). Anything a user can cause is reported as ``FILE:LINE:COL: message``,
-never as a traceback.
+Exit codes (``appraisal_flow.exits``): 0 ok, 1 the run failed, 2 bad input (graph, world,
+arguments), 130 interrupted (Ctrl-C, SIGTERM), 141 the output pipe closed. Anything a user
+can cause is reported as ``FILE:LINE:COL: message`` (``<command line>: message`` for an
+argument), never as a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
+import re
 import sys
 from pathlib import Path
 from types import UnionType
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
-import yaml
+from appraisal_flow import exits
+from appraisal_flow.core.errors import COMMAND_LINE, Problem, UserError
 
-from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.overrides import split_assignment
-from appraisal_flow.core.spec import GraphSpec, load_graph
-from appraisal_flow.core.validate import Graph, validate
-from appraisal_flow.data import bundled, bundled_names
+# Only the standard library above: what a command needs is imported inside it, under
+# ``exits.command``, so a Ctrl-C during start-up is an exit 130 and not a traceback.
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
-COMMAND_LINE = "<command line>"
-EXIT_OF_STATUS = {"completed": EXIT_OK, "interrupted": EXIT_INTERRUPTED, "failed": EXIT_FAILED}
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = (
+    exits.OK,
+    exits.FAILED,
+    exits.BAD_INPUT,
+    exits.INTERRUPTED,
+)
+DEFAULT_STEPS = 1000
+MAX_STEPS = 10**12  # control steps of one run (a million simulated years at 32 ms)
+MAX_SEED = 2**63 - 1  # seeds are whole numbers that fit in 64 bits
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line; returns the exit code."""
+    return exits.command(lambda: _main(argv))
+
+
+def _main(argv: list[str] | None) -> int:
     parser = _parser()
-    args = parser.parse_args(argv)
     try:
-        return args.func(args)
-    except UserError as exc:
-        for problem in exc.problems:
-            print(problem, file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a bad argument (argparse said why)
+        return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
+    return args.func(args)
 
 
 # -- graphs ---------------------------------------------------------------------------
@@ -46,66 +53,55 @@ def main(argv: list[str] | None = None) -> int:
 
 def graph_path(name: str) -> Path:
     """A graph file path, or the name of a bundled graph (``exp1``)."""
-    path = Path(name)
-    if path.is_file():
-        return path
-    found = bundled(name, "graphs")
-    if found is not None:
-        return found
-    names = sorted(bundled_names("graphs"))
-    raise UserError(
-        Problem(
-            Location(name), f"no graph file or bundled graph {name!r} (bundled: {', '.join(names)})"
-        )
-    )
+    from appraisal_flow.data import resolve
+
+    return resolve(name, "graph")
 
 
-def parse_set(items: list[str]) -> list[tuple[str, Any]]:
-    """``block.param[.key...]=value`` pairs; the value is read as YAML (numbers, lists, ...)."""
-    pairs = []
-    for item in items:
-        key, text = split_assignment(item)
-        try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError:
-            value = text
-        pairs.append((key, value))
-    return pairs
-
-
-def load(name: str, sets: list[str] | None = None) -> tuple[GraphSpec, Graph]:
-    """Load, override and validate a graph.
+def load(name: str, sets: list[str] | None = None):
+    """Load, override and validate a graph: (spec, graph).
 
     Blocks named by import path (``my_blocks:Leaky``) are found beside the graph file
     or in the current directory, as a user who keeps both together expects.
     """
+    from appraisal_flow.core.overrides import parse_set
+    from appraisal_flow.core.spec import load_graph
+    from appraisal_flow.core.validate import validate
+
     path = graph_path(name)
     for folder in (str(path.resolve().parent), str(Path.cwd())):
         if folder not in sys.path:
             sys.path.append(folder)
     spec = load_graph(path)
-    spec.set_params((key, value, Location(COMMAND_LINE)) for key, value in parse_set(sets or []))
+    spec.set_params((key, value, COMMAND_LINE) for key, value in parse_set(sets or []))
     return spec, validate(spec)
+
+
+def check(name: str, world: str | None = None, sets: list[str] | None = None):
+    """Everything ``run`` checks before its first step: the graph with its overrides, its
+    metrics against the simulator's own columns, the world file and the start pose.
+    Returns (spec, graph)."""
+    from appraisal_flow.run import check_run_metrics, open_environment
+
+    spec, graph = load(name, sets)
+    env = open_environment(spec, graph, world)
+    try:
+        check_run_metrics(spec, graph, env)
+    finally:
+        if env is not None:
+            env.close()
+    return spec, graph
 
 
 # -- commands -------------------------------------------------------------------------
 
 
 def cmd_validate(args) -> int:
-    """Everything ``run`` would check before its first step: the graph, its metrics against
-    the simulator's own columns, the world file and the start pose."""
-    from appraisal_flow.run import check_run_metrics, open_environment
-
+    """Every graph given, checked as ``run`` would; all problems of all of them reported."""
     problems: list[Problem] = []
     for name in args.graphs:
         try:
-            spec, graph = load(name)
-            env = open_environment(spec, graph, args.world)
-            try:
-                check_run_metrics(spec, graph, env)
-            finally:
-                if env is not None:
-                    env.close()
+            spec, graph = check(name, args.world, args.set)
             print(f"{name}: ok ({len(graph.blocks)} blocks, {len(spec.connections)} connections)")
         except UserError as exc:
             problems += exc.problems
@@ -115,12 +111,14 @@ def cmd_validate(args) -> int:
 
 
 def cmd_render(args) -> int:
+    from appraisal_flow.data import output_path
     from appraisal_flow.render import RENDERERS
 
+    target = output_path(args.output, "-o") if args.output else None
     _, graph = load(args.graph)
     text = RENDERERS[args.format](graph)
-    if args.output:
-        Path(args.output).write_text(text, encoding="utf-8")
+    if target is not None:
+        target.write_text(text, encoding="utf-8")
     else:
         sys.stdout.write(text)
     return EXIT_OK
@@ -203,16 +201,18 @@ def _type_name(annotation: Any) -> str:
 
 
 def cmd_run(args) -> int:
+    from appraisal_flow.core.overrides import parse_set
+    from appraisal_flow.data import output_path
     from appraisal_flow.run import RunSettings, resume_run, run_graph
 
-    where = Location(COMMAND_LINE)
-    for option in ("steps", "checkpoint_every"):
+    where = COMMAND_LINE
+    for option, high in (("steps", MAX_STEPS), ("checkpoint_every", MAX_STEPS)):
         value = getattr(args, option)
-        if value is not None and value < 1:
+        if value is not None and not 1 <= value <= high:
             flag = "--" + option.replace("_", "-")
-            raise UserError(Problem(where, f"{flag} must be >= 1, got {value}"))
-    if args.seed < 0:
-        raise UserError(Problem(where, f"--seed must be >= 0, got {args.seed}"))
+            raise UserError(Problem(where, f"{flag} must be in 1..{high:,}, got {value}"))
+    if not 0 <= args.seed <= MAX_SEED:
+        raise UserError(Problem(where, f"--seed must be in 0..2**63-1, got {args.seed}"))
     if args.resume is not None:
         given = [
             flag
@@ -241,12 +241,17 @@ def cmd_run(args) -> int:
     else:
         if args.graph is None:
             raise UserError(Problem(where, "run needs a GRAPH (or --resume DIR)"))
+        out = output_path(args.out, "--out", folder=True) if args.out is not None else None
         spec, graph = load(args.graph, args.set)
+        unknown = [e for e in args.record or [] if graph.endpoint(e) is None]
+        if unknown:
+            names = ", ".join(unknown)
+            raise UserError(Problem(where, f"--record {names}: not an output port of the graph"))
         settings = RunSettings(
             steps=args.steps or DEFAULT_STEPS,
             seed=args.seed,
             world=args.world,
-            out=args.out,
+            out=out,
             gui=args.gui,
             debug=args.debug,
             record=args.record or [],
@@ -257,41 +262,88 @@ def cmd_run(args) -> int:
         )
         result = run_graph(spec, graph, settings)
     print(result.summary)
-    return EXIT_OF_STATUS[result.status]
-
-
-DEFAULT_STEPS = 1000
+    if result.status == "completed" and result.signalled:
+        return EXIT_INTERRUPTED  # a signal during the last writes: they ended, then it counts
+    return exits.OF_STATUS[result.status]
 
 
 def cmd_world_show(args) -> int:
+    from appraisal_flow.data import output_path
     from appraisal_flow.sim.maps import save_world_map
     from appraisal_flow.sim.world import load_world
 
+    target = output_path(args.output, "-o")
     world = load_world(args.world)
-    save_world_map(world, Path(args.output))
+    save_world_map(world, target)
     print(f"wrote {args.output}")
     return EXIT_OK
 
 
+class _Help(argparse.HelpFormatter):
+    """Help that shows each option's default, where it has one worth showing."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        shown = default not in (None, False, [], argparse.SUPPRESS)
+        if shown and "default" not in text and action.option_strings:
+            text += " (default: %(default)s)"
+        return text
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with defaults in --help and a "did you mean" for a mistyped choice."""
+
+    def __init__(self, *args: Any, **kwargs: Any):
+        kwargs.setdefault("formatter_class", _Help)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):
+        found = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if found:
+            choices = re.findall(r"'([^']*)'", found[2])
+            near = difflib.get_close_matches(found[1], choices, n=1)
+            if near:
+                message += f"; did you mean {near[0]!r}?"
+        super().error(message)
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("appraisal-flow")
+    except PackageNotFoundError:
+        return "unknown"
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="appraisal-flow", description="Emotion-based controllers as dataflow graphs."
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument("--version", action="version", version=f"appraisal-flow {_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("validate", help="check graphs; print FILE:LINE:COL for every problem")
     p.add_argument("graphs", nargs="+", metavar="GRAPH")
     p.add_argument("--world", metavar="NAME|FILE", help="check against this world instead")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="BLOCK.PARAM=VALUE",
+        default=[],
+        help="check with this override, as run --set applies it",
+    )
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("render", help="draw a graph as mermaid, dot or svg")
     p.add_argument("graph", metavar="GRAPH")
     p.add_argument("--format", choices=["mermaid", "dot", "svg"], default="mermaid")
-    p.add_argument("-o", "--output", metavar="FILE")
+    p.add_argument("-o", "--output", metavar="FILE", help="write here instead of to stdout")
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("blocks", help="list every registered block with ports and params")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="as JSON")
     p.set_defaults(func=cmd_blocks)
 
     p = sub.add_parser("run", help="run one episode and write a run directory")
@@ -304,15 +356,21 @@ def _parser() -> argparse.ArgumentParser:
         type=int,
         help=f"control steps (default {DEFAULT_STEPS}; with --resume: the total to reach)",
     )
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE", default=[])
+    p.add_argument("--seed", type=int, default=0, help="the run's random seed")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="BLOCK.PARAM=VALUE",
+        default=[],
+        help="override a param (nested: block.param.key=value)",
+    )
     p.add_argument(
         "--record",
         action="append",
         metavar="BLOCK.PORT",
         help="also record this output port in the trace",
     )
-    p.add_argument("--out", type=Path, metavar="DIR")
+    p.add_argument("--out", type=Path, metavar="DIR", help="default: runs/<graph>-<time>-s<seed>")
     p.add_argument("--gui", action="store_true", help="show the PyBullet window")
     p.add_argument("--debug", action="store_true", help="check every value against its port type")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -337,10 +395,10 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("world", help="worlds: show a top-down map")
-    world_sub = p.add_subparsers(dest="world_command", required=True)
+    world_sub = p.add_subparsers(dest="world_command", required=True, parser_class=_Parser)
     show = world_sub.add_parser("show", help="draw a world from above")
     show.add_argument("world", metavar="NAME|FILE")
-    show.add_argument("-o", "--output", default="map.png")
+    show.add_argument("-o", "--output", default="map.png", help="the PNG to write")
     show.set_defaults(func=cmd_world_show)
 
     from appraisal_flow.sweep import add_sweep_commands

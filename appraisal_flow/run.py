@@ -6,14 +6,20 @@ whole run state every ``checkpoint_every`` steps, and ``run.json`` carries a hea
 first Ctrl-C or SIGTERM stops the run at the end of the step under way and it is finished
 as ``interrupted`` with a final checkpoint, so ``resume_run`` continues it to the same
 result, bit for bit, as if it had never stopped.
+
+A run directory is never left lying: every file is written under a temporary name and
+renamed; while files are written, signals wait (``exits.Signals.held``) and then stop the
+run; before the directory exists a signal stops the command at once. However a run ends,
+``run.json`` says completed, interrupted or failed (with the error: a block raising, or a
+write failing on a full disk), or it says running with the pid and heartbeat of a process
+that is gone (``run_is_live`` tells).
 """
 
 from __future__ import annotations
 
 import os
-import signal
+import shutil
 import socket
-import threading
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -28,10 +34,12 @@ from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
+from appraisal_flow.exits import Signals, describe
 from appraisal_flow.reports.metrics import check_metrics, metric_sources, window_metrics
 
 FLUSH_EVERY = 10_000  # steps between pieces of the trace (memory stays flat on long runs)
 STALE_AFTER_S = 120.0  # a "running" run whose heartbeat is older than this is not running
+HEARTBEAT_S = 20.0  # the longest a running run goes without a heartbeat in run.json
 
 
 @dataclass
@@ -57,22 +65,20 @@ class RunResult:
     wall_time: float
     metrics: Any  # pandas DataFrame
     summary: str
+    signalled: bool = False  # a signal came (during the last writes of a completed run, say)
 
 
 def run_graph(spec: GraphSpec, graph: Graph, settings: RunSettings) -> RunResult:
     """Run ``graph`` for ``settings.steps`` steps and leave a complete run directory."""
     out = rundir.run_dir_path(settings.out, spec, settings.seed)
-    env = open_environment(spec, graph, settings.world, settings.gui)
-    try:
-        run = _Run(spec, graph, env, settings, out)
+
+    def prepare(run: _Run) -> tuple[dict[str, Any], int | None]:
         run.runner.reset(settings.seed)
         if settings.initial_state is not None:
             _load_blocks(run.runner, settings.initial_state)
-        run.start(_new_info(spec, settings, env))
-        return run.go()
-    finally:
-        if env is not None:
-            env.close()
+        return _new_info(spec, settings, run.env), None
+
+    return _launch(spec, graph, settings, out, prepare)
 
 
 def resume_run(directory: Path, settings: RunSettings) -> RunResult:
@@ -107,9 +113,9 @@ def resume_run(directory: Path, settings: RunSettings) -> RunResult:
                 f"(it was asked for {info['steps']:,})",
             )
         )
-    env = open_environment(spec, graph, settings.world, settings.gui)
-    try:
-        if env is not None and meta.get("identity") != env.identity():
+
+    def prepare(run: _Run) -> tuple[dict[str, Any], int | None]:
+        if run.env is not None and meta.get("identity") != run.env.identity():
             raise UserError(
                 Problem(
                     Location(str(checkpoint)),
@@ -117,7 +123,6 @@ def resume_run(directory: Path, settings: RunSettings) -> RunResult:
                     f"({settings.world}): it cannot be continued",
                 )
             )
-        run = _Run(spec, graph, env, settings, directory)
         run.runner.reset(settings.seed)
         try:
             run.runner.restore(arrays, meta)
@@ -126,11 +131,33 @@ def resume_run(directory: Path, settings: RunSettings) -> RunResult:
         run.trace.cut(run.runner.steps_done)
         run.flushed = run.runner.steps_done
         info.update(steps=target, checkpoint_every=settings.checkpoint_every)
-        run.start(info, resumed_from=run.runner.steps_done)
-        return run.go()
-    finally:
-        if env is not None:
-            env.close()
+        return info, run.runner.steps_done
+
+    return _launch(spec, graph, settings, directory, prepare)
+
+
+def _launch(spec, graph, settings: RunSettings, out: Path, prepare) -> RunResult:
+    """Build the environment and the run, ``prepare`` it (reset, restore: it gives run.json's
+    content and the step resumed from), write its start, step it and finish it.
+
+    Until the run's first files are written a signal stops the command at once (there is
+    nothing to leave valid); from then on the first stops the run at the end of the step
+    under way, a second cuts that step short, and while files are written signals wait.
+    """
+    env = None
+    with Signals() as signals:
+        try:
+            env = open_environment(spec, graph, settings.world, settings.gui)
+            run = _Run(spec, graph, env, settings, out, signals)
+            info, resumed_from = prepare(run)
+            with signals.held():
+                signals.stop_with(run.runner.request_stop)
+                run.start(info, resumed_from)
+            return run.go()
+        finally:
+            if env is not None:
+                with signals.held():
+                    env.close()
 
 
 def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool = False):
@@ -257,8 +284,9 @@ def _load_blocks(runner: Runner, path: Path) -> None:
 class _Run:
     """One run directory being written: the runner, its environment, trace and run.json."""
 
-    def __init__(self, spec, graph, env, settings: RunSettings, out: Path):
+    def __init__(self, spec, graph, env, settings: RunSettings, out: Path, signals: Signals):
         self.spec, self.graph, self.env, self.settings, self.out = spec, graph, env, settings, out
+        self.signals = signals
         self.metrics = check_run_metrics(spec, graph, env)
         record = [*spec.record, *settings.record]
         record += [s for s in metric_sources(self.metrics) if s in graph.port_types]
@@ -267,12 +295,16 @@ class _Run:
         self.flushed = 0  # steps written to the trace so far
         self.info: dict[str, Any] = {}
         self.wall_before = 0.0
+        self.beat = time.monotonic()  # when the last heartbeat was written
 
     # -- writing -------------------------------------------------------------------------
     def start(self, info: dict[str, Any], resumed_from: int | None = None) -> None:
+        """The directory, the resolved graph and a first checkpoint, then run.json saying
+        running (last, so a run.json that says running always has a checkpoint beside it)."""
         rundir.make_run_dir(self.out)
         if resumed_from is None:
-            (self.out / "graph.yaml").write_text(self.spec.to_yaml(), encoding="utf-8")
+            rundir.write_text(self.out / "graph.yaml", self.spec.to_yaml())
+            self._checkpoint()  # a run killed before its first checkpoint resumes from here
         else:
             info.setdefault("resumed", []).append(
                 {"from_step": resumed_from, "at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
@@ -284,12 +316,11 @@ class _Run:
         info.pop("error", None)
         self.info = info
         self._heartbeat()
-        if resumed_from is None:
-            self._checkpoint()  # a run killed before its first checkpoint resumes from here
 
     def _heartbeat(self) -> None:
         self.info.update(heartbeat=time.time(), steps_done=self.runner.steps_done)
         rundir.write_json(self.out / "run.json", self.info)
+        self.beat = time.monotonic()
 
     def _flush(self) -> None:
         """The steps since the last flush, from the runner and the supervisor, into a piece
@@ -321,24 +352,26 @@ class _Run:
     def go(self) -> RunResult:
         status, error, whole = "completed", None, True
         start = time.perf_counter()
-        with _Signals(self.runner) as signals:
-            try:
-                self._step_all()
-            except KeyboardInterrupt:  # a second signal: the step under way is cut short
-                status, whole = "interrupted", False
-            except BlockFailure as exc:
-                status, error, whole = "failed", str(exc), False
-            except Exception as exc:  # a bug or a simulator failure: keep what ran
-                status, whole = "failed", False
-                error = f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"
-            if status == "completed" and self.runner.steps_done < self.settings.steps:
-                status = "interrupted"
-            signals.defer()  # from now on a signal waits until every file is written
-            wall = time.perf_counter() - start
-            table = self._finish(status, error, whole, wall)
+        try:
+            self._step_all()
+        except KeyboardInterrupt:  # a second signal: the step under way is cut short
+            status, whole = "interrupted", False
+        except BlockFailure as exc:
+            status, error, whole = "failed", str(exc), False
+        except OSError as exc:  # a piece of the trace or a checkpoint could not be written
+            status, error, whole = "failed", f"cannot write the run: {describe(exc)}", False
+        except Exception as exc:  # a bug or a simulator failure: keep what ran
+            status, whole = "failed", False
+            error = f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"
+        if status == "completed" and self.runner.steps_done < self.settings.steps:
+            status = "interrupted"
+        wall = time.perf_counter() - start
+        with self.signals.held():  # from now on a signal waits until every file is written
+            table, status, error = self._finish(status, error, whole, wall)
         steps = self.runner.steps_done
         summary = _summary(self.spec, status, steps, wall, table, self.out, error, self.metrics)
-        return RunResult(self.out, status, steps, wall, table, summary)
+        signalled = self.signals.count > 0
+        return RunResult(self.out, status, steps, wall, table, summary, signalled)
 
     def _step_all(self) -> None:
         runner, target = self.runner, self.settings.steps
@@ -354,27 +387,38 @@ class _Run:
                 runner.run(min(marks) - done, chunk=FLUSH_EVERY)
                 done = runner.steps_done
                 due = bool(every) and done % every == 0 and done < target
-                if due or done % FLUSH_EVERY == 0:
-                    self._flush()
-                    if due and not runner.stopped:
-                        self._checkpoint()
-                    self._heartbeat()
+                with self.signals.held():
+                    if due or done % FLUSH_EVERY == 0:
+                        self._flush()
+                        if due and not runner.stopped:
+                            self._checkpoint()
+                        self._heartbeat()
+                    elif time.monotonic() - self.beat > HEARTBEAT_S:
+                        self._heartbeat()
                 progress.update(done)
 
     def _finish(self, status: str, error: str | None, whole: bool, wall: float):
-        """Write everything a finished run leaves: trace, checkpoint, state, metrics, plots."""
-        self._flush()
-        if whole:  # every step ran to its end: the state is one a run can go on from
-            self._checkpoint()
-        rundir.write_state(self.out / "state.npz", self.runner.state_dict())
-        self.trace.finish()
+        """Write everything a finished run leaves: trace, checkpoint, state, metrics, plots,
+        then run.json with how the run ended. A write that fails (a full disk) or a fault
+        while summarising makes the run failed, with the reason, and leaves what was
+        written before as it was. Returns (metrics table or None, status, error)."""
+        table = None
         steps = self.runner.steps_done
-        series = self._series()
-        table = window_metrics(series, self.metrics, steps)
-        tmp = self.out / "metrics.csv.tmp"
-        table.to_csv(tmp, index=False)
-        tmp.replace(self.out / "metrics.csv")
-        _plots(self.out, table, self.metrics, self.spec, self.env, series, steps)
+        try:
+            self._flush()
+            if whole:  # every step ran to its end: the state is one a run can go on from
+                self._checkpoint()
+            rundir.write_state(self.out / "state.npz", self.runner.state_dict())
+            self.trace.finish()
+            series = self._series()
+            table = window_metrics(series, self.metrics, steps)
+            rundir.write_csv(self.out / "metrics.csv", table)
+            _plots(self.out, table, self.metrics, self.spec, self.env, series, steps)
+        except OSError as exc:
+            status, error = "failed", f"cannot write the run: {describe(exc)}"
+        except Exception as exc:  # a bug: the run is still recorded, as failed
+            status = "failed"
+            error = f"finishing: {type(exc).__name__}: {exc}\n{traceback.format_exc()}"
         total = self.wall_before + wall
         self.info.update(
             status=status,
@@ -385,8 +429,8 @@ class _Run:
         )
         if error:
             self.info["error"] = error
-        rundir.write_json(self.out / "run.json", self.info)
-        return table
+        rundir.write_json(self.out / "run.json", self.info)  # may raise: the disk is full
+        return table, status, error
 
     def _series(self) -> dict[str, np.ndarray]:
         """The metric sources (and the supervisor's columns), whole, from the merged trace."""
@@ -406,37 +450,6 @@ class _Run:
             else:
                 series[port] = np.zeros((steps, *shape))
         return series
-
-
-class _Signals:
-    """SIGINT/SIGTERM while a run steps: the first stops it at the end of the step under
-    way, a second cuts that step short; while its files are written, signals wait."""
-
-    def __init__(self, runner: Runner):
-        self.runner, self.count, self.deferring = runner, 0, False
-        self.previous: dict[int, Any] = {}
-
-    def __enter__(self) -> _Signals:
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                self.previous[sig] = signal.signal(sig, self._handle)
-        return self
-
-    def _handle(self, signum, frame) -> None:
-        self.count += 1
-        if self.deferring:
-            return
-        if self.count == 1:
-            self.runner.request_stop()
-        else:
-            raise KeyboardInterrupt
-
-    def defer(self) -> None:
-        self.deferring = True
-
-    def __exit__(self, *exc) -> None:
-        for sig, handler in self.previous.items():
-            signal.signal(sig, handler)
 
 
 class _Progress:
@@ -475,23 +488,34 @@ class _Progress:
 
 
 def _plots(out, table, metrics, spec, env, series, steps) -> None:
+    """The metric plots and the trajectory, drawn in a temporary folder and renamed into
+    plots/ one by one (a reader never meets half a picture)."""
     from appraisal_flow.reports.plots import save_metric_plots
 
-    save_metric_plots(table, metrics, out / "plots", spec.dt)
-    if env is not None and steps:
-        records = {
-            k.removeprefix("supervisor."): v
-            for k, v in series.items()
-            if k.startswith("supervisor.")
-        }
-        env.save_trajectory(records, out / "plots" / "trajectory.png")
+    drawing = out / "plots.tmp"
+    shutil.rmtree(drawing, ignore_errors=True)
+    drawing.mkdir()
+    try:
+        save_metric_plots(table, metrics, drawing, spec.dt)
+        if env is not None and steps:
+            records = {
+                k.removeprefix("supervisor."): v
+                for k, v in series.items()
+                if k.startswith("supervisor.")
+            }
+            env.save_trajectory(records, drawing / "trajectory.png")
+        (out / "plots").mkdir(exist_ok=True)
+        for picture in sorted(drawing.iterdir()):
+            picture.replace(out / "plots" / picture.name)
+    finally:
+        shutil.rmtree(drawing, ignore_errors=True)
 
 
 def _summary(spec, status, steps, wall, table, out, error, metrics) -> str:
     rate = steps / wall if wall > 0 else 0.0
     parts = [f"{spec.name}: {status}, {steps:,} steps in {wall:.1f} s ({rate:,.0f} steps/s)"]
-    summary_columns = [c for c in metrics.get("summary", []) if c in table]
-    if len(table) and summary_columns:
+    summary_columns = [c for c in metrics.get("summary", []) if table is not None and c in table]
+    if table is not None and len(table) and summary_columns:
         first, last = table.iloc[0], table.iloc[-1]
         parts += [
             f"{c}: first window {first[c]:g}, last window {last[c]:g}" for c in summary_columns

@@ -13,11 +13,13 @@ state.npz       every block's final state (association matrix, ...), for --load-
 plots/*.png     metric plots, and the trajectory for simulator runs
 
 Every file is written under a temporary name and renamed, so a reader (or a kill) never
-meets half a file.
+meets half a file; a write that fails (a full disk) removes its temporary file and leaves
+the file it was to replace as it was.
 """
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
@@ -26,9 +28,10 @@ import shutil
 import time
 import zipfile
 import zlib
+from collections.abc import Callable
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -69,11 +72,45 @@ def versions() -> dict[str, str]:
     return found
 
 
-def write_json(path: Path, data: dict[str, Any]) -> None:
-    """Write atomically, so a reader never sees half a file."""
+def atomic(path: Path, write: Callable[[IO[bytes]], None]) -> None:
+    """``write`` the file's bytes to a temporary name beside it, then rename it into place;
+    if anything fails the temporary file is removed and ``path`` is left as it was."""
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=_plain) + "\n", encoding="utf-8")
-    tmp.replace(path)
+    try:
+        with open(tmp, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        tmp.replace(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_text(path: Path, text: str) -> None:
+    atomic(path, lambda f: f.write(text.encode("utf-8")))
+
+
+def write_csv(path: Path, table: Any) -> None:
+    """A pandas table as CSV, written then renamed."""
+    atomic(path, lambda f: f.write(table.to_csv(index=False).encode("utf-8")))
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    """Write atomically, so a reader never sees half a file. On a full disk an existing
+    file (run.json, a few hundred bytes) is overwritten in place instead, in the blocks it
+    already has, so a run can still say how it ended."""
+    text = (json.dumps(data, indent=2, default=_plain) + "\n").encode("utf-8")
+    try:
+        atomic(path, lambda f: f.write(text))
+    except OSError as exc:
+        if exc.errno not in (errno.ENOSPC, errno.EDQUOT) or not path.is_file():
+            raise
+        with open(path, "r+b") as f:
+            f.write(text)
+            f.truncate()
+            f.flush()
+            os.fsync(f.fileno())
 
 
 def read_json(path: Path) -> dict[str, Any]:
@@ -91,15 +128,10 @@ def read_json(path: Path) -> dict[str, Any]:
 def write_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any] | None = None):
     """Named arrays (and JSON metadata) as one compressed .npz, written then renamed: an
     interrupted write leaves the previous file as it was."""
-    tmp = path.with_name(path.name + ".tmp")
     content = dict(arrays)
     if meta is not None:
         content[META] = np.frombuffer(json.dumps(meta, default=_plain).encode(), np.uint8)
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, **content)
-        f.flush()
-        os.fsync(f.fileno())
-    tmp.replace(path)
+    atomic(path, lambda f: np.savez_compressed(f, **content))
 
 
 def read_arrays(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
@@ -155,10 +187,7 @@ class Trace:
             return
         self.parts.mkdir(exist_ok=True)
         table = pa.table({"step": np.arange(start, start + n), **columns})
-        target = self.parts / f"{start:012d}.parquet"
-        tmp = target.with_name(target.name + ".tmp")
-        pq.write_table(table, tmp)
-        tmp.replace(target)
+        atomic(self.parts / f"{start:012d}.parquet", lambda f: pq.write_table(table, f))
 
     def rows(self) -> int:
         """Steps in ``trace.parquet`` (0 when there is none)."""
@@ -175,9 +204,7 @@ class Trace:
 
         if self.rows() > step:
             table = pq.read_table(self.path).slice(0, step)
-            tmp = self.path.with_name(self.path.name + ".tmp")
-            pq.write_table(table, tmp)
-            tmp.replace(self.path)
+            atomic(self.path, lambda f: pq.write_table(table, f))
         merged = self.rows()
         for part in self._pieces():
             start = int(part.stem)
@@ -185,9 +212,8 @@ class Trace:
             if start < merged or start >= step:
                 part.unlink()  # already in trace.parquet, or past the checkpoint
             elif start + n > step:
-                tmp = part.with_name(part.name + ".tmp")
-                pq.write_table(pq.read_table(part).slice(0, step - start), tmp)
-                tmp.replace(part)
+                piece = pq.read_table(part).slice(0, step - start)
+                atomic(part, lambda f, piece=piece: pq.write_table(piece, f))
 
     def finish(self) -> None:
         """Merge ``trace.parquet`` and the pieces, in step order, into ``trace.parquet``."""
@@ -197,18 +223,20 @@ class Trace:
         if not pieces:
             return
         sources = ([self.path] if self.path.exists() else []) + pieces
-        tmp = self.path.with_name(self.path.name + ".tmp")
-        writer = None
-        try:
-            for source in sources:
-                table = pq.read_table(source)
-                if writer is None:
-                    writer = pq.ParquetWriter(tmp, table.schema)
-                writer.write_table(table)
-        finally:
-            if writer is not None:
-                writer.close()
-        tmp.replace(self.path)
+
+        def merge(f: IO[bytes]) -> None:
+            writer = None
+            try:
+                for source in sources:
+                    table = pq.read_table(source)
+                    if writer is None:
+                        writer = pq.ParquetWriter(f, table.schema)
+                    writer.write_table(table)
+            finally:
+                if writer is not None:
+                    writer.close()
+
+        atomic(self.path, merge)
         shutil.rmtree(self.parts, ignore_errors=True)
 
     def read(self, columns: list[str] | None = None) -> dict[str, np.ndarray]:

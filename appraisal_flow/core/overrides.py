@@ -20,9 +20,16 @@ from typing import Annotated, Any
 from pydantic import BaseModel, TypeAdapter, ValidationError
 
 from appraisal_flow.core.block import UnknownBlockType, block_class
-from appraisal_flow.core.errors import GraphError, Location, Problem, Problems, UserError
+from appraisal_flow.core.errors import (
+    COMMAND_LINE,
+    GraphError,
+    Location,
+    Problem,
+    Problems,
+    UserError,
+)
+from appraisal_flow.core.yamlio import parse_yaml
 
-COMMAND_LINE = Location("<command line>")
 FORM = "expected block.param=value (or block.param.key=value for a nested value)"
 
 
@@ -59,6 +66,27 @@ def split_assignment(item: str) -> tuple[str, str]:
     if not sep or _parts(key) is None:
         raise UserError(Problem(COMMAND_LINE, f"--set {item!r}: {FORM}"))
     return key.strip(), text
+
+
+def parse_value(text: str, item: str) -> Any:
+    """A ``--set`` value, read as YAML (numbers, lists, ...) by the one bounded reader, so a
+    value on the command line has the limits and plain tags of a file; ``item`` is the
+    whole ``--set`` argument, named in a problem."""
+    try:
+        return parse_yaml(text, "<value>")
+    except UserError as exc:
+        reason = exc.problems[0].message
+        message = f"--set {item!r}: cannot read the value: {reason}"
+        raise UserError(Problem(COMMAND_LINE, message)) from None
+
+
+def parse_set(items: list[str]) -> list[tuple[str, Any]]:
+    """``run --set`` arguments, ``block.param[.key...]=value``, to (key, value) pairs."""
+    pairs = []
+    for item in items:
+        key, text = split_assignment(item)
+        pairs.append((key, parse_value(text, item)))
+    return pairs
 
 
 def _parts(text: str) -> tuple[str, ...] | None:

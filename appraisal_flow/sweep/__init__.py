@@ -16,18 +16,19 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
-import signal
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from appraisal_flow import rundir
+from appraisal_flow import exits, rundir
 from appraisal_flow.core.errors import Problem, UserError
+from appraisal_flow.data import output_path
 from appraisal_flow.sweep.execute import Tally, Task, read_json, run_local, run_ray
 from appraisal_flow.sweep.spec import (
     HERE,
+    MAX_STEPS,
     Sweep,
     build_graph,
     combine,
@@ -38,8 +39,8 @@ from appraisal_flow.sweep.spec import (
     resolve_target,
 )
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_STEPS = 1000
+MAX_WORKERS = 256  # parallel members on one machine
 
 __all__ = ["Sweep", "add_sweep_commands", "load_sweep", "run_sweep"]
 
@@ -52,11 +53,12 @@ def run_sweep(
     quiet: bool = False,
     band: str = "sd",
 ) -> int:
-    """Run every member not yet completed, then write the report. 0 all completed, else 1."""
+    """Run every member not yet completed, then write the report. Returns the exit code:
+    0 all completed, 1 some member failed, 130 interrupted (Ctrl-C, SIGTERM)."""
     name = sweep.name or sweep.graph.stem
     out = sweep.out or Path("sweeps") / name
+    members = sweep.members()  # bounded and checked, like every variant, before anything runs
     expected = _expected(sweep)
-    members = sweep.members()
     out.mkdir(parents=True, exist_ok=True)
     rundir.write_json(out / "sweep.json", sweep.to_dict())
     tasks = []
@@ -90,31 +92,34 @@ def run_sweep(
             },
         )
     workers = workers or os.cpu_count() or 1
+    resumed = sum(task.resume for task in tasks)
     print(
         f"{name}: {len(members)} members ({len(sweep.variants)} variant(s) x "
         f"{len(sweep.seeds)} seed(s)), {len(members) - len(tasks)} already completed, "
-        f"{len(tasks)} to run ({executor}, {workers} workers) -> {out}"
+        f"{len(tasks)} to run{f' ({resumed} from their checkpoints)' if resumed else ''} "
+        f"({executor}, {workers} workers) -> {out}"
     )
 
-    interrupted = False
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        with _progress(len(tasks), quiet) as tally:
-            if executor == "ray":
-                run_ray(tasks, workers, address, tally)
-            elif tasks:
-                run_local(tasks, workers, tally)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    from appraisal_flow.sweep.report import describe, write_report  # pandas, matplotlib
+    # The first signal stops the sweep (running members end as interrupted); further
+    # signals wait until the members have written their directories and the report is out.
+    with exits.Signals() as signals:
+        try:
+            with _progress(len(tasks), quiet) as tally:
+                if executor == "ray":
+                    run_ray(tasks, workers, address, tally, signals)
+                elif tasks:
+                    run_local(tasks, workers, tally, signals)
+        except KeyboardInterrupt:
+            pass
+        with signals.held():
+            from appraisal_flow.sweep.report import describe, write_report  # pandas, matplotlib
 
-    summary = write_report(out, band)
+            summary = write_report(out, band)
     print(describe(summary, out))
-    if interrupted:
+    if signals.count:
         print("interrupted: run the same command again to resume", file=sys.stderr)
-    return EXIT_OK if not interrupted and (summary["status"] == "completed").all() else EXIT_FAILED
+        return exits.INTERRUPTED
+    return exits.OK if (summary["status"] == "completed").all() else exits.FAILED
 
 
 def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
@@ -201,10 +206,6 @@ def _progress(total: int, quiet: bool) -> Iterator[Tally]:
         yield Tally(total, update)
 
 
-def _terminate(signum, frame):
-    raise KeyboardInterrupt
-
-
 # -- command line ---------------------------------------------------------------------------
 
 
@@ -215,9 +216,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         sweep = load_sweep(target, cli_grid)
     else:
         sweep = Sweep(target, DEFAULT_STEPS, [0], combine([], cli_grid))
+    for flag, value, high in (
+        ("--steps", args.steps, MAX_STEPS),
+        ("--checkpoint-every", args.checkpoint_every, MAX_STEPS),
+        ("--workers", args.workers, MAX_WORKERS),
+    ):
+        if value is not None and not 1 <= value <= high:
+            raise UserError(Problem(HERE, f"{flag} must be in 1..{high:,}, got {value}"))
     if args.steps is not None:
-        if args.steps < 1:
-            raise UserError(Problem(HERE, f"--steps must be >= 1, got {args.steps}"))
         sweep.steps = args.steps
     if args.seeds is not None:
         try:
@@ -225,17 +231,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise UserError(Problem(HERE, f"--seeds: {exc}")) from None
     if args.checkpoint_every is not None:
-        if args.checkpoint_every < 1:
-            raise UserError(
-                Problem(HERE, f"--checkpoint-every must be >= 1, got {args.checkpoint_every}")
-            )
         sweep.checkpoint_every = args.checkpoint_every
-    if args.workers is not None and args.workers < 1:
-        raise UserError(Problem(HERE, f"--workers must be >= 1, got {args.workers}"))
     if args.address and args.executor != "ray":
         raise UserError(Problem(HERE, "--address names a Ray cluster: use it with --executor ray"))
     sweep.world = args.world or sweep.world
-    sweep.out = args.out or sweep.out
+    if args.out is not None:
+        sweep.out = output_path(args.out, "--out", folder=True)
+    elif sweep.out is not None:
+        sweep.out = output_path(sweep.out, "out", folder=True)
     return run_sweep(sweep, args.executor, args.workers, args.address, args.quiet, args.band)
 
 
@@ -244,7 +247,7 @@ def cmd_sweep_report(args: argparse.Namespace) -> int:
 
     summary = write_report(args.directory, args.band)
     print(describe(summary, args.directory))
-    return EXIT_OK
+    return exits.OK
 
 
 def add_sweep_commands(subparsers: Any) -> None:

@@ -12,22 +12,25 @@ member whose worker process dies is retried up to ``RETRIES`` times.
 from __future__ import annotations
 
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
 import sys
+import threading
 import time
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from appraisal_flow import rundir
 from appraisal_flow.core.errors import Problem, UserError
+from appraisal_flow.exits import Signals
 from appraisal_flow.sweep.spec import HERE, Variant, build_graph
 
 RETRIES = 2  # extra attempts for a member whose worker died
@@ -140,19 +143,24 @@ class Tally:
 # -- local ---------------------------------------------------------------------------------
 
 _stop: Any = None  # in a worker: the sweep's stop event
+_member = threading.Event()  # in a worker: set while it runs a member
+_orphaned = threading.Event()  # in a worker: set once the sweep's process is gone
+ORPHAN_GRACE_S = 300.0  # how long an orphaned worker lets its member finish its files
 
 
-def run_local(tasks: list[Task], workers: int, tally: Tally) -> None:
-    """Run tasks in a pool of ``spawn``ed processes; Ctrl-C interrupts running members."""
+def run_local(tasks: list[Task], workers: int, tally: Tally, signals=None) -> None:
+    """Run tasks in a pool of ``spawn``ed processes; Ctrl-C interrupts running members.
+    ``signals`` (``exits.Signals``) holds further signals while the pool shuts down."""
     context = multiprocessing.get_context("spawn")
     stop = context.Event()
     todo, tries = list(tasks), Counter()
     with _environ(SINGLE_THREAD):  # what spawned workers start with
-        _run_pools(todo, tries, workers, context, stop, tally)
+        _run_pools(todo, tries, workers, context, stop, tally, signals)
 
 
-def _run_pools(todo, tries, workers, context, stop, tally) -> None:
+def _run_pools(todo, tries, workers, context, stop, tally, signals) -> None:
     """Pools until every task has ended; a broken pool (a dead worker) is replaced."""
+    held = signals.held if signals is not None else nullcontext
     while todo:
         pool = ProcessPoolExecutor(
             min(workers, len(todo)), mp_context=context, initializer=_init_worker, initargs=(stop,)
@@ -176,14 +184,16 @@ def _run_pools(todo, tries, workers, context, stop, tally) -> None:
                             tally.finished(mark_ended(task, "failed", "the worker process died"))
                 tally.set_running(min(len(pending), workers))
         except KeyboardInterrupt:
-            stop.set()
-            for future in futures:
-                future.cancel()
-            _interrupt(pool)
-            pool.shutdown(wait=True)  # running members write their interrupted directories
+            with held():  # a second Ctrl-C must not cut the members' last writes short
+                stop.set()
+                for future in futures:
+                    future.cancel()
+                _interrupt(pool)
+                pool.shutdown(wait=True)  # running members write their interrupted directories
             raise
         finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+            with held():
+                pool.shutdown(wait=True, cancel_futures=True)
 
 
 @contextmanager
@@ -201,27 +211,43 @@ def _init_worker(stop) -> None:
     global _stop
     _stop = stop
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # an idle worker must not die on Ctrl-C
+    threading.Thread(target=_watch_parent, daemon=True, name="watch-sweep").start()
+
+
+def _watch_parent() -> None:
+    """Leave when the sweep's process dies (SIGKILL, a crash): the member under way stops
+    as on Ctrl-C and writes its interrupted directory (so the sweep, run again, resumes
+    it), then the worker exits instead of idling for good."""
+    parent = multiprocessing.parent_process()
+    if parent is None:
+        return
+    multiprocessing.connection.wait([parent.sentinel])
+    _orphaned.set()
+    if _member.is_set():
+        os.kill(os.getpid(), signal.SIGTERM)  # the run's own handler stops it at a step's end
+        deadline = time.monotonic() + ORPHAN_GRACE_S
+        while _member.is_set() and time.monotonic() < deadline:
+            time.sleep(0.1)
+    os._exit(130)
 
 
 def _local_member(task: Task) -> dict[str, Any]:
     if _stop is not None and _stop.is_set():
         return {"member": task.member, "status": "cancelled"}
-    signal.signal(signal.SIGINT, _interrupt_once)
-    signal.signal(signal.SIGTERM, _interrupt_once)
+    _member.set()
+    result = None
     try:
-        return run_member(task)
-    except KeyboardInterrupt:  # before or after run_graph's own handling
-        return mark_ended(task, "interrupted")
+        with Signals():  # a signal before run_graph takes them over, or after: interrupted
+            result = run_member(task)
+    except KeyboardInterrupt:
+        pass
     finally:
+        _member.clear()
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
-def _interrupt_once(signum, frame):
-    """The first signal interrupts the run; a second must not break its final writes."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    raise KeyboardInterrupt
+        if _orphaned.is_set():
+            os._exit(130)  # the directory is written; nobody waits for the result
+    return result if result is not None else mark_ended(task, "interrupted")
 
 
 def _interrupt(pool: ProcessPoolExecutor) -> None:
@@ -260,7 +286,7 @@ def start_ray(workers: int, address: str | None = None) -> None:
     )
 
 
-def run_ray(tasks: list[Task], workers: int, address: str | None, tally: Tally) -> None:
+def run_ray(tasks: list[Task], workers: int, address: str | None, tally: Tally, signals=None):
     """One Ray task per member; results stream back as members end (``ray.wait``)."""
     try:
         import ray
@@ -294,9 +320,10 @@ def run_ray(tasks: list[Task], workers: int, address: str | None, tally: Tally) 
                         tally.finished(mark_ended(task, "failed", f"the worker died: {exc}"))
             tally.set_running(min(len(refs), capacity))
     except KeyboardInterrupt:
-        for ref in refs:
-            ray.cancel(ref)  # a running member gets KeyboardInterrupt: an interrupted directory
-        ray.wait(list(refs), num_returns=len(refs), timeout=30)
+        with signals.held() if signals is not None else nullcontext():
+            for ref in refs:
+                ray.cancel(ref)  # a running member gets KeyboardInterrupt: interrupted
+            ray.wait(list(refs), num_returns=len(refs), timeout=30)
         raise
     finally:
         if started:

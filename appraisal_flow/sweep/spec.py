@@ -22,25 +22,28 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.overrides import parse_key, split_assignment
+from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
+from appraisal_flow.core.overrides import parse_key, parse_value, split_assignment
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
-from appraisal_flow.core.yamlio import YamlMap, load_yaml, locate
-from appraisal_flow.data import bundled, data_dir
+from appraisal_flow.core.yamlio import YamlMap, load_yaml, problems_of
+from appraisal_flow.data import resolve
 
-COMMAND_LINE = "<command line>"
-HERE = Location(COMMAND_LINE)
+HERE = COMMAND_LINE
 SAFE = re.compile(r"[^A-Za-z0-9._=,+-]")
 DEFAULT_CHECKPOINT_EVERY = 10_000  # steps between a member's checkpoints
+MAX_MEMBERS = 10_000  # members of one sweep (variants x seeds), checked before any runs
+MAX_SEED = 2**63 - 1  # seeds are whole numbers that fit in 64 bits
+MAX_STEPS = 10**12  # steps of one member, as for one run
 
 
 # -- the sweep file schema ----------------------------------------------------------
@@ -49,7 +52,9 @@ DEFAULT_CHECKPOINT_EVERY = 10_000  # steps between a member's checkpoints
 class VariantModel(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    name: str = Field(min_length=1, description="the variant's label in tables and plots")
+    name: str = Field(
+        min_length=1, max_length=200, description="the variant's label in tables and plots"
+    )
     set: dict[str, Any] = Field(default_factory=dict, description="block.param -> value")
 
 
@@ -61,12 +66,12 @@ class SweepFile(BaseModel):
     graph: str = Field(description="a bundled graph name or a path relative to the sweep file")
     description: str = ""
     world: str | None = None
-    steps: int = Field(ge=1)
+    steps: int = Field(ge=1, le=MAX_STEPS)
     seeds: list[int] = Field(default_factory=lambda: [0])
     grid: dict[str, list[Any]] = Field(default_factory=dict)
-    variants: list[VariantModel] = Field(default_factory=list)
+    variants: list[VariantModel] = Field(default_factory=list, max_length=MAX_MEMBERS)
     out: str | None = None
-    checkpoint_every: int = Field(DEFAULT_CHECKPOINT_EVERY, ge=1, le=10**9)
+    checkpoint_every: int = Field(DEFAULT_CHECKPOINT_EVERY, ge=1, le=MAX_STEPS)
 
     @field_validator("seeds", mode="before")
     @classmethod
@@ -110,23 +115,31 @@ class Sweep:
     variants: list[Variant]
     world: str | None = None
     out: Path | None = None
-    source: str = COMMAND_LINE
+    source: str = COMMAND_LINE.file
     name: str = ""  # the sweep file's stem or the graph's: the default DIR is sweeps/<name>
     checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY
 
+    @property
+    def where(self) -> Location:
+        """Where the sweep was defined: its file, or the command line."""
+        return COMMAND_LINE if self.source == COMMAND_LINE.file else Location(self.source, 1, 1)
+
     def members(self) -> list[Member]:
+        """Every (variant, seed); at most ``MAX_MEMBERS``, each id once."""
+        count = len(self.variants) * len(self.seeds)
+        if count > MAX_MEMBERS:
+            raise UserError(Problem(self.where, _too_many(count, "variants x seeds")))
         members = [
             Member(member_id(v, s), v.label, v.overrides, s)
             for v in self.variants
             for s in self.seeds
         ]
-        ids = [m.id for m in members]
-        twice = sorted({i for i in ids if ids.count(i) > 1})
+        twice = sorted(i for i, n in Counter(m.id for m in members).items() if n > 1)
         if twice:
             raise UserError(
                 Problem(
-                    Location(self.source),
-                    f"members repeat: {', '.join(twice)} "
+                    self.where,
+                    f"members repeat: {', '.join(twice[:10])} "
                     "(a grid or variant lists the same overrides twice)",
                 )
             )
@@ -169,30 +182,44 @@ def build_graph(graph_file: Path, variant: Variant) -> tuple[GraphSpec, Graph]:
 
 
 def parse_seeds(value: Any) -> list[int]:
-    """``3``, ``[0, 1, 2]``, ``"0-9"`` or ``"0-4,8"`` to a list of distinct seeds >= 0."""
+    """``3``, ``[0, 1, 2]``, ``"0-9"`` or ``"0-4,8"`` to a list of distinct seeds in
+    0..2**63-1, at most ``MAX_MEMBERS`` of them (counted before any range is expanded)."""
     if isinstance(value, str):
-        seeds = []
+        ranges = []
         for part in value.split(","):
             low, sep, high = part.strip().partition("-")
-            if not (low.isdigit() and (not sep or high.isdigit())):
+            if not (low.isdigit() and (not sep or high.isdigit())) or len(part) > 50:
                 raise ValueError(f"seeds {value!r}: expected a range like 0-9 or a list 0,3,7")
-            seeds += range(int(low), int(high if sep else low) + 1)
+            ranges.append((int(low), int(high if sep else low)))
+        for low, high in ranges:
+            if high > MAX_SEED:
+                raise ValueError(f"seed {high} is out of range (0..2**63-1)")
+            if high < low:
+                raise ValueError(f"seeds {low}-{high}: a range runs from low to high")
+        count = sum(high - low + 1 for low, high in ranges)
+        if count > MAX_MEMBERS:
+            raise ValueError(_too_many(count, "seeds"))
+        seeds = [seed for low, high in ranges for seed in range(low, high + 1)]
     elif isinstance(value, int) and not isinstance(value, bool):
         seeds = [value]
     elif isinstance(value, list):
+        if len(value) > MAX_MEMBERS:
+            raise ValueError(_too_many(len(value), "seeds"))
         seeds = list(value)
     else:
-        raise ValueError(
-            f"seeds must be a list of whole numbers or a range like 0-9, got {value!r}"
-        )
+        raise ValueError("seeds must be a list of whole numbers or a range like 0-9")
     if not seeds:
-        raise ValueError(f"seeds {value!r} names no seed")
+        raise ValueError("seeds names no seed")
     for seed in seeds:
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ValueError(f"seed {seed!r} must be a whole number >= 0")
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+            raise ValueError(f"seed {seed!r} must be a whole number in 0..2**63-1")
     if len(set(seeds)) != len(seeds):
-        raise ValueError(f"seeds {value!r} repeat a seed")
+        raise ValueError("seeds repeat a seed")
     return seeds
+
+
+def _too_many(count: int, what: str) -> str:
+    return f"{count:,} members ({what}): a sweep has at most {MAX_MEMBERS:,}"
 
 
 def parse_set_values(items: list[str]) -> dict[str, list[Any]]:
@@ -211,10 +238,7 @@ def parse_set_values(items: list[str]) -> dict[str, list[Any]]:
         for piece in split_values(text):
             if not piece.strip():
                 raise UserError(Problem(HERE, f"--set {item!r}: an empty value"))
-            try:
-                values.append(yaml.safe_load(piece))
-            except yaml.YAMLError:
-                raise UserError(Problem(HERE, f"--set {item!r}: cannot read {piece!r}")) from None
+            values.append(parse_value(piece, item))
         grid[key] = values
     return grid
 
@@ -242,9 +266,7 @@ def split_values(text: str) -> list[str]:
 
 def is_sweep_file(path: Path) -> bool:
     """A YAML file whose top level has ``graph:`` and ``seeds:``, ``grid:`` or ``variants:``."""
-    if path.suffix not in (".yaml", ".yml") or not path.is_file():
-        return False
-    data = load_yaml(path)
+    data = load_yaml(path, what="graph or sweep file")
     return (
         isinstance(data, dict)
         and "graph" in data
@@ -254,26 +276,13 @@ def is_sweep_file(path: Path) -> bool:
 
 def resolve_target(name: str) -> Path:
     """A file path, or the name of a bundled graph or sweep (``demo``, ``sweeps/fig3``)."""
-    if Path(name).is_file():
-        return Path(name)
-    for found in (bundled(name, "graphs"), bundled(f"sweeps/{name}", "graphs")):
-        if found is not None:
-            return found
-    root = data_dir("graphs")
-    names = sorted(p.stem for p in root.glob("*.yaml"))
-    sweeps = sorted(f"sweeps/{p.stem}" for p in root.glob("sweeps/*.yaml"))
-    raise UserError(
-        Problem(
-            Location(name),
-            f"no graph or sweep file {name!r} (bundled: {', '.join(names + sweeps)})",
-        )
-    )
+    return resolve(name, ("graph", "sweep"))
 
 
 def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Sweep:
     """Read and check a sweep file; ``cli_grid`` (from ``--set``) adds or replaces grid axes."""
-    data = load_yaml(path)
     file = str(path)
+    data = load_yaml(path, what="sweep file")
     if not isinstance(data, YamlMap):
         raise UserError(
             Problem(
@@ -283,8 +292,8 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     try:
         model = SweepFile.model_validate(dict(data))
     except ValidationError as exc:
-        raise UserError([_problem(data, error, file) for error in exc.errors()]) from None
-    graph = _graph_file(path, model.graph, data.value_at("graph"))
+        raise UserError(problems_of(exc, data, Location(file, 1, 1), SweepFile)) from None
+    graph = resolve(model.graph, "graph", data.value_at("graph"), beside=path)
     named = [
         Variant(v.name, dict(v.set), _locations(data["variants"][i].get("set")))
         for i, v in enumerate(model.variants)
@@ -293,7 +302,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     where = _locations(data.get("grid"))
     _check_keys(named, grid, where, data)
     out = Path(model.out) if model.out else None
-    variants = combine(named, grid, where)
+    variants = combine(named, grid, where, Location(file, 1, 1))
     return Sweep(
         graph,
         model.steps,
@@ -308,10 +317,17 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
 
 
 def combine(
-    named: list[Variant], grid: dict[str, list[Any]], where: dict[str, Location] | None = None
+    named: list[Variant],
+    grid: dict[str, list[Any]],
+    where: dict[str, Location] | None = None,
+    source: Location = COMMAND_LINE,
 ) -> list[Variant]:
-    """Each named variant (or none) with each point of the grid's cartesian product."""
+    """Each named variant (or none) with each point of the grid's cartesian product; at most
+    ``MAX_MEMBERS`` of them (counted before any is made), else a ``UserError`` at ``source``."""
     where = where or {}
+    count = max(len(named), 1) * math.prod(len(values) for values in grid.values())
+    if count > MAX_MEMBERS:
+        raise UserError(Problem(source, _too_many(count, "variants x grid points")))
     variants = []
     for base in named or [Variant("", {})]:
         for point in itertools.product(*grid.values()):
@@ -326,22 +342,6 @@ def combine(
                 )
             )
     return variants
-
-
-def _graph_file(sweep_file: Path, graph: str, where: Location) -> Path:
-    candidate = sweep_file.parent / graph
-    if candidate.is_file():
-        return candidate
-    found = bundled(graph, "graphs")
-    if found is None:
-        raise UserError(
-            Problem(
-                where,
-                f"graph {graph!r}: no such file beside the sweep file, "
-                "and no bundled graph of that name",
-            )
-        )
-    return found
 
 
 def _check_keys(named, grid, where, data) -> None:
@@ -371,21 +371,6 @@ def _bad_keys(keys, where: dict[str, Location], section: str) -> list[Problem]:
 
 def _locations(mapping: Any) -> dict[str, Location]:
     return {k: mapping.value_at(k) for k in mapping} if isinstance(mapping, YamlMap) else {}
-
-
-def _problem(data: YamlMap, error: dict[str, Any], file: str) -> Problem:
-    """A pydantic error at the line and column of the key or value it is about."""
-    key_error = error["type"] == "extra_forbidden"
-    where = locate(data, tuple(error["loc"]), data.where, value=not key_error)
-    path = ".".join(str(k) for k in error["loc"])
-    message = error["msg"].removeprefix("Value error, ")
-    if error["type"] == "extra_forbidden":
-        message = f"unknown key {path!r} (known: {', '.join(SweepFile.model_fields)})"
-    elif error["type"] == "missing":
-        message = f"missing key {path!r}"
-    else:
-        message = f"{path}: {message}"
-    return Problem(where if where.file == file else Location(file, 1, 1), message)
 
 
 def _text(value: Any) -> str:

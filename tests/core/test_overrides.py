@@ -10,9 +10,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pydantic import BaseModel, ConfigDict, Field
 
-from appraisal_flow.cli import load, main, parse_set
+from appraisal_flow.cli import load, main
 from appraisal_flow.core.block import Block, BlockParams, Out
 from appraisal_flow.core.errors import Location, UserError
+from appraisal_flow.core.overrides import parse_set
 from appraisal_flow.core.ports import Scalar
 from appraisal_flow.core.spec import GraphSpec, load_graph, parse_graph
 from appraisal_flow.core.validate import validate

@@ -205,7 +205,7 @@ def test_ctrl_c_keeps_finished_members_writes_the_summary_and_the_sweep_resumes(
         time.sleep(0.1)
     os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
     _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 1, stderr
+    assert process.returncode == 130, stderr  # interrupted, as every command
     assert "Traceback" not in stderr
     summary = pd.read_csv(out / "summary.csv")
     assert len(summary) == 4
@@ -317,7 +317,7 @@ def test_bad_input_through_the_command_line_prints_no_traceback(tmp_path):
     path.write_text("graph: demo\nsteps: ten\nseeds: 0\n")
     result = cli("sweep", path, "--out", tmp_path / "out")
     assert result.returncode == 2 and "Traceback" not in result.stderr
-    assert result.stderr.startswith(f"{path}:2:8: steps")
+    assert result.stderr.startswith(f"{path}:2:1: steps")
     result = cli("sweep", "demo", "--set", "leak.k=fast", "--out", tmp_path / "out")
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert result.stderr.startswith("<command line>")
