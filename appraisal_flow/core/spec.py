@@ -54,6 +54,7 @@ from appraisal_flow.core.yamlio import (
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 ENDPOINT = re.compile(r"^\s*([A-Za-z_][\w.]*)\.([A-Za-z_]\w*)\s*$")
 ARROW = re.compile(r"^(.*?)->(.*)$")
+PORT = re.compile(r"^[A-Za-z_]\w*$")
 TOP_KEYS = {
     "name", "description", "dt", "world", "extends", "blocks", "connections",
     "inputs", "outputs", "record", "metrics",
@@ -662,6 +663,9 @@ def _read_exposed(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
             problems.add(data.value_at(key), f"{key} must map a port name to block.port")
             continue
         for port, target in mapping.items():
+            if not isinstance(port, str) or not PORT.match(port):
+                problems.add(mapping.at(port), f"{key}: port name {port!r} must be an identifier")
+                continue
             targets = target if isinstance(target, list) else [target]
             if not all(isinstance(t, str) and ENDPOINT.match(t) for t in targets) or (
                 key == "outputs" and len(targets) != 1

@@ -295,8 +295,9 @@ def checked_file(name: Any, where: Location, what: str = "file", suffixes=SUFFIX
         raise UserError(Problem(where, f"{name!r} is a folder, not a {what}"))
     if not stat.S_ISREG(info.st_mode):
         raise UserError(Problem(where, f"{name!r} is not a regular file"))
-    if info.st_size > MAX_FILE_BYTES:
-        raise UserError(Problem(where, f"{name!r} is larger than a {what} may be (1 MiB)"))
+    if info.st_size > MAX_FILE_BYTES:  # about the file's content: said at its start
+        message = f"larger than a {what} may be (1 MiB)"
+        raise UserError(Problem(Location(name, 1, 1), message))
     return path
 
 
@@ -309,8 +310,8 @@ def read_text(path: Path, where: Location | None = None) -> str:
             raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise UserError(Problem(where, f"cannot read {file!r}: {exc.strerror}")) from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise UserError(Problem(where, f"{file!r} is larger than 1 MiB"))
+    if len(raw) > MAX_FILE_BYTES:  # it grew since it was checked
+        raise UserError(Problem(Location(file, 1, 1), "larger than 1 MiB"))
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:

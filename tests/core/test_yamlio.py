@@ -120,7 +120,11 @@ def test_a_file_is_checked_before_it_is_read(tmp_path):
     assert "file not found" in refused(str(tmp_path / "none.yaml"))
     (tmp_path / "dir.yaml").mkdir()
     assert "is a folder" in refused(str(tmp_path / "dir.yaml"))
-    assert "larger than" in refused(str(big))
+    with pytest.raises(UserError) as caught:
+        checked_file(str(big), where, "graph file")
+    assert [str(p) for p in caught.value.problems] == [
+        f"{big}:1:1: larger than a graph file may be (1 MiB)"  # at the file: its content
+    ]
     assert "expected the name of a graph file" in refused(3)
 
 
