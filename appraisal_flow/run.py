@@ -20,6 +20,7 @@ from __future__ import annotations
 import os
 import shutil
 import socket
+import sys
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -30,10 +31,12 @@ import numpy as np
 
 from appraisal_flow import rundir
 from appraisal_flow.core.environment import Environment, make_environment
-from appraisal_flow.core.errors import Location, Problem, UserError
+from appraisal_flow.core.errors import GraphError, Location, Problem, UserError
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
+from appraisal_flow.core.yamlio import YamlList, YamlMap
+from appraisal_flow.data import resolve
 from appraisal_flow.exits import Signals, describe
 from appraisal_flow.reports.metrics import check_metrics, metric_sources, window_metrics
 
@@ -164,7 +167,7 @@ def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool
     """The simulator the graph's blocks need, on ``world`` (else the graph's own), or None."""
     if graph.environment is None:
         return None
-    world = world or spec.world
+    given, world = world, world or spec.world
     if world is None:
         raise UserError(
             Problem(
@@ -172,17 +175,74 @@ def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool
                 "the graph uses simulator blocks but names no world: add 'world:' or pass --world",
             )
         )
-    return make_environment(graph.environment, world, dt=spec.dt, gui=gui)
+    # a world the graph names is found (or not) at the graph's line; --world's, as given
+    where = spec.where.get("world", Location(spec.source, 1, 1)) if given is None else None
+    path = resolve(world, "world", where) if where is not None else resolve(world, "world")
+    return make_environment(graph.environment, str(path), dt=spec.dt, gui=gui)
 
 
 def check_run_metrics(spec: GraphSpec, graph: Graph, env: Environment | None) -> dict[str, Any]:
     """The graph's metrics, checked and resolved, with the backend's own added."""
+    _names_are_text(spec)
     types = dict(graph.port_types)
     defaults = {}
     if env is not None:
         types.update({f"supervisor.{k}": t for k, t in env.records().items()})
         defaults = env.default_metrics()
-    return check_metrics(spec.metrics, types, spec.source, graph.endpoint, defaults)
+    metrics = check_metrics(spec.metrics, types, spec.source, graph.endpoint, defaults)
+    _plotted_columns_are_scalar(spec, metrics)
+    return metrics
+
+
+# The two checks below belong in appraisal_flow.reports.metrics.check_metrics, whose
+# results they complete; until it makes them, run and validate make them here.
+
+
+def _names_are_text(spec: GraphSpec) -> None:
+    """The column names a metrics section lists (plots' ``columns``, ``summary``) are text,
+    each at its line (``check_metrics`` looks each name up: a list there would raise)."""
+    metrics = spec.metrics
+    where = spec.where.get("metrics", Location(spec.source, 1, 1))
+    lists = [("summary", metrics.get("summary"))]
+    plots = metrics.get("plots")
+    if isinstance(plots, dict):
+        lists += [
+            (f"plot {name!r}: columns", plot.get("columns"))
+            for name, plot in plots.items()
+            if isinstance(plot, dict)
+        ]
+    problems = [
+        Problem(
+            items.at(i) if isinstance(items, YamlList) else where,
+            f"{what}: {item!r} is not a column name",
+        )
+        for what, items in lists
+        if isinstance(items, list)
+        for i, item in enumerate(items)
+        if not isinstance(item, str)
+    ]
+    if problems:
+        raise GraphError(problems)
+
+
+def _plotted_columns_are_scalar(spec: GraphSpec, metrics: dict[str, Any]) -> None:
+    """A plot draws one line per column: a column of a vector port (``--set`` made a
+    constant a vector, say) gives one column per entry, which the plot must name."""
+    plots = spec.metrics.get("plots")
+    if not isinstance(plots, YamlMap):
+        return
+    problems = []
+    for name, plot in plots.items():
+        for column in plot.get("columns") or [] if isinstance(plot, dict) else []:
+            names = metrics["columns"].get(column, {}).get("names")
+            if names:
+                message = (
+                    f"plot {name!r}: column {column!r} is a vector ({', '.join(names)}): "
+                    "pick an entry with 'index' for a line"
+                )
+                problems.append(Problem(plots.at(name), message))
+    if problems:
+        raise GraphError(problems)
 
 
 def graph_of_run(directory: Path, info: dict[str, Any]) -> tuple[GraphSpec, Graph]:
@@ -249,7 +309,22 @@ def _resumable(directory: Path) -> dict[str, Any]:
     for key, kind in (("seed", int), ("steps", int), ("graph_file", str)):
         if not isinstance(info.get(key), kind):
             raise UserError(Problem(where, f"run.json has no valid {key!r}"))
+    if info.get("status") == "running":  # and not live: its process is gone
+        print(f"{directory}: {killed(info)}; it goes on from its last checkpoint", file=sys.stderr)
     return info
+
+
+def killed(info: dict[str, Any]) -> str:
+    """How a run.json that says running, of a process that is gone, reads to a user."""
+    beat, done = info.get("heartbeat"), info.get("steps_done")
+    when = "never"
+    if isinstance(beat, (int, float)) and 0 <= beat < 2**40:
+        when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(beat))
+    at = f", at step {done:,}" if isinstance(done, int) else ""
+    return (
+        f"the run was killed (pid {info.get('pid')} on {info.get('host')} is gone; "
+        f"last heartbeat {when}{at})"
+    )
 
 
 def _new_info(spec: GraphSpec, settings: RunSettings, env) -> dict[str, Any]:
