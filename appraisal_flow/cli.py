@@ -285,7 +285,8 @@ class _Help(argparse.HelpFormatter):
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
         default = action.default
-        shown = default not in (None, False, [], argparse.SUPPRESS)
+        shown = not (default is None or default is False or default == [])
+        shown = shown and default is not argparse.SUPPRESS
         if shown and "default" not in text and action.option_strings:
             text += " (default: %(default)s)"
         return text

@@ -52,17 +52,18 @@ def bundled_names(folder: str, suffix: str = ".yaml") -> dict[str, Path]:
     return names
 
 
-def bundled_of(kind: str) -> dict[str, Path]:
+def bundled_of(kind: str, listed: bool = False) -> dict[str, Path]:
     """The bundled files of a kind (``graph``, ``sweep``, ``world``) by every name that finds
-    them: the file's stem and the ``name:`` it declares."""
+    them: the file's stem and the ``name:`` it declares (with ``listed``, only the names
+    a user is shown: the declared one where there is one)."""
     folder, sub, written = KINDS[kind]
     root = data_dir(folder) / sub if sub else data_dir(folder)
-    found = {}
-    for path in sorted(root.glob("*.yaml")):
-        found[written.format(path.stem)] = path
-    if not sub:
-        found.update(bundled_names(folder))
-    return found
+    declared = {} if sub else bundled_names(folder)
+    named = set(declared.values())
+    found = {written.format(p.stem): p for p in sorted(root.glob("*.yaml"))}
+    if listed:
+        found = {n: p for n, p in found.items() if p not in named}
+    return {**found, **declared}
 
 
 def resolve(
@@ -80,10 +81,11 @@ def resolve(
     if not isinstance(name, str) or not name.strip():
         raise UserError(Problem(where, f"expected a {what}: a file or a bundled name"))
     listed: dict[str, Path] = {}
+    known: dict[str, Path] = {}
     for k in kinds:
-        listed.update({n: p for n, p in bundled_of(k).items() if n not in listed})
-    known = dict(listed)  # and sweeps/fig3 as fig3 too, unless a graph has that name
-    for n, p in listed.items():
+        listed.update({n: p for n, p in bundled_of(k, listed=True).items() if n not in listed})
+        known.update({n: p for n, p in bundled_of(k).items() if n not in known})
+    for n, p in list(known.items()):  # sweeps/fig3 as fig3 too, unless a graph is called so
         known.setdefault(n.removeprefix("sweeps/"), p)
     bare = "/" not in name and os.sep not in name and Path(name).suffix not in SUFFIXES
     if bare and name in known:
@@ -98,7 +100,8 @@ def resolve(
         return checked_file(name, where, f"{what} file")  # says why: not found, too long, ...
     near = difflib.get_close_matches(name, list(known), n=1)
     hint = f"; did you mean {near[0]!r}?" if near else ""
-    message = f"no {what} file or bundled {what} {name!r}{hint} (bundled: {', '.join(listed)})"
+    shown = ", ".join(sorted(listed))
+    message = f"no {what} file or bundled {what} {name!r}{hint} (bundled: {shown})"
     raise UserError(Problem(where, message))
 
 

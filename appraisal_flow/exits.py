@@ -61,15 +61,16 @@ def describe(exc: OSError) -> str:
 
 @contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM acts as Ctrl-C (``KeyboardInterrupt``) for the whole command."""
+    """Ctrl-C, and SIGTERM as Ctrl-C, raise ``KeyboardInterrupt`` for the whole command."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    previous = {sig: signal.signal(sig, signal.default_int_handler) for sig in SIGNALS}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _stdout_to_devnull() -> None:
