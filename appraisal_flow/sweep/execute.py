@@ -19,6 +19,7 @@ import sys
 import threading
 import time
 import traceback
+import warnings
 from collections import Counter
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
@@ -151,11 +152,41 @@ ORPHAN_GRACE_S = 300.0  # how long an orphaned worker lets its member finish its
 def run_local(tasks: list[Task], workers: int, tally: Tally, signals=None) -> None:
     """Run tasks in a pool of ``spawn``ed processes; Ctrl-C interrupts running members.
     ``signals`` (``exits.Signals``) holds further signals while the pool shuts down."""
+    _quiet_resource_tracker()
     context = multiprocessing.get_context("spawn")
     stop = context.Event()
     todo, tries = list(tasks), Counter()
     with _environ(SINGLE_THREAD):  # what spawned workers start with
         _run_pools(todo, tries, workers, context, stop, tally, signals)
+
+
+def _quiet_resource_tracker() -> None:
+    """multiprocessing's resource tracker (a helper process the pool's locks need) prints
+    tracebacks of its own if it is killed and started again: start it with its output sent
+    nowhere, and without the warning that it was started again. Its work is the same."""
+    from multiprocessing import resource_tracker
+
+    tracker = getattr(resource_tracker, "_resource_tracker", None)
+    if tracker is None or getattr(tracker, "quiet", False):
+        return
+    start = tracker.ensure_running
+
+    def ensure_running() -> None:
+        sys.stderr.flush()
+        saved = os.dup(2)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, 2)
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message="resource_tracker: process died")
+                start()
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            os.close(devnull)
+
+    tracker.ensure_running = ensure_running
+    tracker.quiet = True
 
 
 def _run_pools(todo, tries, workers, context, stop, tally, signals) -> None:

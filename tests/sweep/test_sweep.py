@@ -13,6 +13,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from appraisal_flow import rundir
 from appraisal_flow.core.errors import UserError
 from appraisal_flow.sweep.spec import load_sweep, parse_seeds, parse_set_values
 from tests.support import cli
@@ -149,7 +150,9 @@ def test_resume_skips_completed_members_and_redoes_failed_and_interrupted_ones(
     )
 
 
-def test_a_member_whose_worker_process_dies_is_retried(tmp_path, sweep, noisy):
+def test_a_member_whose_worker_process_dies_is_retried_without_a_traceback(
+    tmp_path, sweep, noisy, capfd
+):
     out, flag = tmp_path / "sw", tmp_path / "crashed-once"
     code = sweep(
         "sweep",
@@ -168,6 +171,7 @@ def test_a_member_whose_worker_process_dies_is_retried(tmp_path, sweep, noisy):
     )
     assert code == 0 and flag.exists()
     assert (pd.read_csv(out / "summary.csv")["status"] == "completed").all()
+    assert "Traceback" not in capfd.readouterr().err  # nor from the pool, nor its helpers
 
 
 def test_ctrl_c_keeps_finished_members_writes_the_summary_and_the_sweep_resumes(
@@ -363,3 +367,87 @@ def test_the_bundled_fig3_sweep_is_the_first_model_at_threshold_50_over_10_seeds
     assert sweep.graph.name == "exp1_reflex_association.yaml"
     assert sweep.steps == 1_000_000 and sweep.seeds == list(range(10))
     assert [v.overrides["selector.threshold"] for v in sweep.variants] == [50]
+
+
+# -- the pool: no stray output, no orphaned workers ---------------------------------------------
+
+
+def children_of(pid: int) -> list[int]:
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rpartition(")")[2].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def gone(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+    except OSError:
+        return True
+    return state == "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_workers_leave_when_the_sweep_is_killed_and_their_members_resume(tmp_path, noisy, env):
+    out = tmp_path / "sw"
+    args = ["sweep", str(noisy), "--seeds", "0-1", "--set", "boom.sleep_s=0.005",
+            "--steps", "800", "--checkpoint-every", "100", "--workers", "2",
+            "--out", str(out), "--quiet"]  # fmt: skip
+    process = subprocess.Popen(
+        [sys.executable, "-m", "appraisal_flow", *args], cwd=ROOT, env=env,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    member = out / "runs" / "boom.sleep_s=0.005-s{}"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not all(
+        rundir.read_json(Path(str(member).format(s)) / "run.json").get("steps_done", 0) >= 100
+        for s in (0, 1)
+    ):
+        time.sleep(0.1)
+    workers = children_of(process.pid)
+    assert workers, "no worker processes"
+    process.kill()  # SIGKILL: the sweep cannot tell its workers anything
+    process.wait()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not all(gone(pid) for pid in workers):
+        time.sleep(0.2)
+    assert all(gone(pid) for pid in workers), "workers outlived the sweep"
+    for seed in (0, 1):
+        info = rundir.read_json(Path(str(member).format(seed)) / "run.json")
+        assert info["status"] == "interrupted", info  # told, not left running
+    resumed = subprocess.run(
+        [sys.executable, "-m", "appraisal_flow", *args], cwd=ROOT, env=env,
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert resumed.returncode == 0, resumed.stderr
+    assert "from their checkpoints" in resumed.stdout
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_killing_a_worker_and_the_pools_helper_prints_no_traceback(tmp_path, noisy, env):
+    out = tmp_path / "sw"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "appraisal_flow", "sweep", str(noisy), "--seeds", "0-2",
+         "--set", "boom.sleep_s=0.005", "--steps", "600", "--workers", "2",
+         "--out", str(out), "--quiet"],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(out.glob("runs/*/checkpoint.npz")):
+        time.sleep(0.1)
+    time.sleep(0.5)
+    helpers = children_of(process.pid)
+    tracker = [p for p in helpers if b"resource_tracker" in Path(f"/proc/{p}/cmdline").read_bytes()]
+    worker = [p for p in helpers if p not in tracker]
+    assert tracker and worker
+    for pid in (tracker[0], worker[0]):
+        os.kill(pid, signal.SIGKILL)
+        time.sleep(0.5)
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 0, stderr
+    assert "Traceback" not in stderr and "Warning" not in stderr, stderr
