@@ -339,7 +339,9 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="draw a graph as mermaid, dot or svg")
     p.add_argument("graph", metavar="GRAPH")
-    p.add_argument("--format", choices=["mermaid", "dot", "svg"], default="mermaid")
+    p.add_argument(
+        "--format", choices=["mermaid", "dot", "svg"], default="mermaid", help="what to draw"
+    )
     p.add_argument("-o", "--output", metavar="FILE", help="write here instead of to stdout")
     p.set_defaults(func=cmd_render)
 

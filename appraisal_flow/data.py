@@ -87,7 +87,7 @@ def resolve(
         known.update({n: p for n, p in bundled_of(k).items() if n not in known})
     for n, p in list(known.items()):  # sweeps/fig3 as fig3 too, unless a graph is called so
         known.setdefault(n.removeprefix("sweeps/"), p)
-    bare = "/" not in name and os.sep not in name and Path(name).suffix not in SUFFIXES
+    bare = Path(name).suffix.lower() not in SUFFIXES  # a name, unless it is a file
     if bare and name in known:
         return known[name]
     candidates = [beside.parent / name] if beside is not None else []

@@ -275,7 +275,12 @@ def add_sweep_commands(subparsers: Any) -> None:
         help="each member checkpoints every N steps, so a stopped sweep resumes members "
         "where they were (default 10000)",
     )
-    p.add_argument("--executor", choices=["local", "ray"], default="local")
+    p.add_argument(
+        "--executor",
+        choices=["local", "ray"],
+        default="local",
+        help="local processes, or Ray tasks (pip install 'appraisal-flow[ray]')",
+    )
     p.add_argument("--workers", type=int, metavar="K", help="parallel members (default: cores)")
     p.add_argument("--address", metavar="ADDR", help="an existing Ray cluster (--executor ray)")
     p.add_argument("--out", type=Path, metavar="DIR", help="default: sweeps/<graph or sweep>")
@@ -290,5 +295,7 @@ def add_sweep_commands(subparsers: Any) -> None:
 
     p = subparsers.add_parser("sweep-report", help="rebuild a sweep's tables and plots from DIR")
     p.add_argument("directory", type=Path, metavar="DIR")
-    p.add_argument("--band", choices=["sd", "minmax"], default="sd")
+    p.add_argument(
+        "--band", choices=["sd", "minmax"], default="sd", help="plot band: +- 1 sd or min to max"
+    )
     p.set_defaults(func=cmd_sweep_report)
