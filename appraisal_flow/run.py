@@ -38,7 +38,13 @@ from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.core.yamlio import YamlList, YamlMap
 from appraisal_flow.data import resolve
 from appraisal_flow.exits import Signals, describe
-from appraisal_flow.reports.metrics import check_metrics, metric_sources, window_metrics
+from appraisal_flow.reports.metrics import (
+    check_metrics,
+    column_info,
+    metric_sources,
+    value_labels,
+    window_metrics,
+)
 
 FLUSH_EVERY = 10_000  # steps between pieces of the trace (memory stays flat on long runs)
 STALE_AFTER_S = 120.0  # a "running" run whose heartbeat is older than this is not running
@@ -58,6 +64,7 @@ class RunSettings:
     initial_state: Path | None = None  # a state.npz to start the blocks from
     checkpoint_every: int | None = None  # steps between checkpoints (None: at the end only)
     overrides: dict[str, Any] = field(default_factory=dict)  # --set, kept in run.json
+    report: bool = True  # write report.html, the run explorer, at the end (--no-report: not)
 
 
 @dataclass
@@ -102,6 +109,7 @@ def resume_run(directory: Path, settings: RunSettings) -> RunResult:
         progress=settings.progress,
         checkpoint_every=settings.checkpoint_every or info.get("checkpoint_every"),
         overrides=dict(info.get("overrides") or {}),
+        report=settings.report,
     )
     checkpoint = directory / "checkpoint.npz"
     arrays, meta = rundir.read_arrays(checkpoint)
@@ -184,14 +192,19 @@ def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool
 def check_run_metrics(spec: GraphSpec, graph: Graph, env: Environment | None) -> dict[str, Any]:
     """The graph's metrics, checked and resolved, with the backend's own added."""
     _names_are_text(spec)
-    types = dict(graph.port_types)
-    defaults = {}
-    if env is not None:
-        types.update({f"supervisor.{k}": t for k, t in env.records().items()})
-        defaults = env.default_metrics()
+    defaults = env.default_metrics() if env is not None else {}
+    types = series_types(graph, env)
     metrics = check_metrics(spec.metrics, types, spec.source, graph.endpoint, defaults)
     _plotted_columns_are_scalar(spec, metrics)
     return metrics
+
+
+def series_types(graph: Graph, env: Environment | None) -> dict[str, Any]:
+    """Every series a run can record: the graph's output ports and the supervisor's columns."""
+    types = dict(graph.port_types)
+    if env is not None:
+        types.update({f"supervisor.{k}": t for k, t in env.records().items()})
+    return types
 
 
 # The two checks below belong in appraisal_flow.reports.metrics.check_metrics, whose
@@ -388,6 +401,10 @@ class _Run:
         if self.env is not None:
             info["identity"] = self.env.identity()
         info.update(status="running", pid=os.getpid(), host=socket.gethostname())
+        # what the reports need to read the run without its graph: columns, plots, labels
+        labels = value_labels(series_types(self.graph, self.env))
+        ports = {p: self.graph.port_types[p].column_names(p) for p in self.runner.record}
+        info.update(metrics=column_info(self.metrics), labels=labels, trace_ports=ports)
         info.pop("error", None)
         self.info = info
         self._heartbeat()
@@ -443,6 +460,8 @@ class _Run:
         wall = time.perf_counter() - start
         with self.signals.held():  # from now on a signal waits until every file is written
             table, status, error = self._finish(status, error, whole, wall)
+        if self.settings.report:
+            self._report()
         steps = self.runner.steps_done
         summary = _summary(self.spec, status, steps, wall, table, self.out, error, self.metrics)
         signalled = self.signals.count > 0
@@ -489,6 +508,7 @@ class _Run:
             table = window_metrics(series, self.metrics, steps)
             rundir.write_csv(self.out / "metrics.csv", table)
             _plots(self.out, table, self.metrics, self.spec, self.env, series, steps)
+            self._exports(series)
         except OSError as exc:
             status, error = "failed", f"cannot write the run: {describe(exc)}"
         except Exception as exc:  # a bug: the run is still recorded, as failed
@@ -506,6 +526,38 @@ class _Run:
             self.info["error"] = error
         rundir.write_json(self.out / "run.json", self.info)  # may raise: the disk is full
         return table, status, error
+
+    def _exports(self, series: dict[str, np.ndarray]) -> None:
+        """What blocks leave (``Block.export``) as ``<block>.json``, each step field named in
+        the block's ``places`` annotated with the supervisor's ground truth at that step."""
+        for name, block in self.runner.blocks.items():
+            records = block.export()
+            if records is None:
+                continue
+            for record in records:
+                for key in block.places:
+                    step = record.get(key)
+                    if self.env is not None and isinstance(step, int):
+                        record[f"{key}_place"] = _place(self.env, series, step)
+            rundir.write_json(self.out / f"{name}.json", {"block": name, "records": records})
+
+    def _report(self) -> None:
+        """report.html, the run explorer, once run.json says how the run ended. A run never
+        fails for its report: a fault, a full disk or a signal (which stops the report at
+        once rather than wait for it) leaves no report.html, and says how to write it."""
+        from appraisal_flow.reports.explorer import write_run_report
+
+        self.signals.on_first = None  # the run is written: a signal now stops the report
+        try:
+            write_run_report(self.out, self.env)
+        except (Exception, KeyboardInterrupt) as exc:
+            why = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+            why = describe(exc) if isinstance(exc, OSError) else why or type(exc).__name__
+            print(
+                f"{self.out}: report.html not written ({why}); "
+                f"'appraisal-flow report {self.out}' writes it",
+                file=sys.stderr,
+            )
 
     def _series(self) -> dict[str, np.ndarray]:
         """The metric sources (and the supervisor's columns), whole, from the merged trace."""
@@ -562,23 +614,24 @@ class _Progress:
             self.bar.__exit__(*exc)
 
 
+def _place(env, series: dict[str, np.ndarray], step: int) -> dict[str, Any] | None:
+    """Where the robot was at ``step`` (from the supervisor's records), and what was there."""
+    x, y, theta = (series.get(f"supervisor.{k}") for k in ("x", "y", "theta"))
+    if x is None or not 0 <= step < len(x):
+        return None
+    pose = (float(x[step]), float(y[step]), float(theta[step]))
+    return {"x": round(pose[0], 3), "y": round(pose[1], 3), **env.place(*pose)}
+
+
 def _plots(out, table, metrics, spec, env, series, steps) -> None:
-    """The metric plots and the trajectory, drawn in a temporary folder and renamed into
-    plots/ one by one (a reader never meets half a picture)."""
-    from appraisal_flow.reports.plots import save_metric_plots
+    """The plots, drawn in a temporary folder and renamed into plots/ one by one (a reader
+    never meets half a picture)."""
+    from appraisal_flow.reports.plots import save_plots
 
     drawing = out / "plots.tmp"
     shutil.rmtree(drawing, ignore_errors=True)
-    drawing.mkdir()
     try:
-        save_metric_plots(table, metrics, drawing, spec.dt)
-        if env is not None and steps:
-            records = {
-                k.removeprefix("supervisor."): v
-                for k, v in series.items()
-                if k.startswith("supervisor.")
-            }
-            env.save_trajectory(records, drawing / "trajectory.png")
+        save_plots(table, metrics, series, drawing, spec.dt, env if steps else None)
         (out / "plots").mkdir(exist_ok=True)
         for picture in sorted(drawing.iterdir()):
             picture.replace(out / "plots" / picture.name)

@@ -33,16 +33,23 @@ blocks:
     type: emotional_processes
     params:
       # tendency -1: an increase displeases (an obstacle closing in, the policeman's
-      # signal, wheels that turn without the robot moving); colours are neutral (0)
+      # signal, wheels that turn without the robot moving); colours are neutral (0).
+      # memory: how long a lasting change stays novel: an obstacle seen by the IR is news
+      # for half a second, the policeman's signal, a blocked wheel or a colour for two
       processes:
-        - {name: ir_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04}
-        - {name: ir_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04}
-        - {name: ir_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04}
-        - {name: ir_behind, source: ir, sensors: [rear_l, rear_r], side: behind, tendency: -1, threshold: 0.04}
-        - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1}
-        - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5}
-        - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3}
-  appraisal: {include: parts/sec.yaml, params: {novelty: {stride: 4}, coping: {threshold: 4}}}
+        - {name: ir_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04, memory: 16}
+        - {name: ir_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04, memory: 16}
+        - {name: ir_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04, memory: 16}
+        - {name: ir_behind, source: ir, sensors: [rear_l, rear_r], side: behind, tendency: -1, threshold: 0.04, memory: 16}
+        # near contact: the same sensors, only their nearest 60 % (about 30 mm): felt like pain
+        - {name: near_front, source: ir, sensors: [l15, r15], side: front, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
+        - {name: near_left, source: ir, sensors: [l90, l45], side: left, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
+        - {name: near_right, source: ir, sensors: [r90, r45], side: right, tendency: -1, threshold: 0.04, band: [0.4, 1], memory: 16}
+        - {name: colour, source: colour, side: position, tendency: 0, threshold: 0.1, memory: 64}
+        # teaches: the schematic level (in exp2) learns from these processes' displeasure
+        - {name: danger, source: danger, side: front, tendency: -1, threshold: 0.5, memory: 64, teaches: true}
+        - {name: movement, source: movement, side: front, tendency: -1, threshold: 0.3, memory: 64, teaches: true}
+  appraisal: {include: parts/sec.yaml, params: {coping: {threshold: 4}}}
   body:      {type: body_representation, params: {gain: 0.3, decay: 0.03}}
   state:     {type: internal_state, params: {smoothing: 0.1, displeasure: 0.5, normal: 0.2}}
   focus:
@@ -54,16 +61,17 @@ blocks:
         - {name: forward, expected: [0, 0, 0, 0], speed: [10, 10]}
         - {name: turn_left, expected: [1, 0, 0.25, 0], speed: [-8, 8]}
         - {name: turn_right, expected: [1, 0.25, 0, 0], speed: [8, -8]}
-        - {name: follow_left_wall, expected: [0, 0.5, 0, 0], speed: [9, 9]}
-        - {name: follow_right_wall, expected: [0, 0, 0.5, 0], speed: [9, 9]}
+        - {name: follow_left_wall, expected: [0, 0.25, 0, 0], speed: [9, 9]}
+        - {name: follow_right_wall, expected: [0, 0, 0.25, 0], speed: [9, 9]}
       default: 0
       min_dwell: 20
       hysteresis: 0.05
       coping: -0.3
   decision:
     type: goal_decision
-    params:  # wheel speeds per unit of unexpected pressure: the front dominates, the rear nudges
-      gains: {front: [-14, -14], left: [12, -12], right: [-12, 12], behind: [2, 2]}
+    params:  # wheel speeds per unit of unexpected pressure: the front dominates, a side turns
+      # away mostly by slowing the far wheel (less forward motion while turning), the rear nudges
+      gains: {front: [-14, -14], left: [8, -16], right: [-16, 8], behind: [2, 2]}
   motors:    {type: khepera_motors}
   hits:      {type: hit_detector, params: {threshold: 900}}   # for the metrics only
 connections:
@@ -77,6 +85,7 @@ connections:
   - processes.stimulus -> appraisal.stimulus
   - processes.threshold -> appraisal.threshold
   - processes.tendency -> appraisal.tendency
+  - processes.memory -> appraisal.memory
   - {from: focus.goal, to: appraisal.goal, delay: 1}
   - appraisal.significance -> body.significance
   - appraisal.pleasantness -> body.pleasantness
@@ -119,4 +128,22 @@ metrics:
       columns: [cells_visited, stuck_steps, danger_steps]
       title: Exploration (5 cm cells visited), stuck and in-zone steps
       ylabel: per window
+    inner:    # what each check said, and the goal it led to, before the run's end
+      kind: timeline
+      series: [state.state, body.pattern, focus.goal]
+      events:
+        - {of: supervisor.contact_onset, label: contact}
+        - {of: supervisor.zone_entry, label: zone entry}
+        - {of: state.strong_displeasure, label: strong displeasure}
+      last: 3000
+      title: "The last 3,000 steps: internal state, body representation, goal in focus"
+    goal_path:
+      kind: trajectory
+      color: focus.goal
+      events:
+        - {of: supervisor.contact_onset, label: contact}
+        - {of: supervisor.zone_entry, label: zone entry}
+        - {of: state.strong_displeasure, label: strong displeasure}
+      last: 20000
+      title: The path by the goal in focus
   summary: [hit_onsets, contacts_plate, danger_entries, cells_visited, goal_switches]

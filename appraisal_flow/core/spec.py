@@ -375,7 +375,17 @@ def _read_settings(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
         if not isinstance(data["metrics"], YamlMap):
             problems.add(data.value_at("metrics"), "metrics must be a mapping")
         else:
-            spec.metrics = merged(spec.metrics, data["metrics"])
+            spec.metrics = _merged_metrics(spec.metrics, data["metrics"])
+
+
+def _merged_metrics(base: dict, override: YamlMap) -> YamlMap:
+    """A derived graph's metrics over its base's: columns and plots merge by name (a
+    derived graph adds to them), the other keys replace."""
+    out = merged(base, override)
+    for key in ("columns", "plots"):
+        if isinstance(base.get(key), dict) and isinstance(override.get(key), YamlMap):
+            out[key] = merged(base[key], override[key])
+    return out
 
 
 def _read_blocks(data, spec, path, problems, chain) -> None:
@@ -663,7 +673,8 @@ def _read_exposed(data: YamlMap, spec: GraphSpec, problems: Problems) -> None:
             problems.add(data.value_at(key), f"{key} must map a port name to block.port")
             continue
         for port, target in mapping.items():
-            if not isinstance(port, str) or not PORT.match(port):
+            # a flattened graph exposes its subgraphs' ports too, dotted (high.in)
+            if not isinstance(port, str) or not NAME.match(port):
                 problems.add(mapping.at(port), f"{key}: port name {port!r} must be an identifier")
                 continue
             targets = target if isinstance(target, list) else [target]

@@ -59,6 +59,7 @@ def run_sweep(
     out = sweep.out or Path("sweeps") / name
     members = sweep.members()  # bounded and checked, like every variant, before anything runs
     expected = _expected(sweep)
+    graphs = {v.label: sweep.graph_of(v) for v in sweep.variants}
     out.mkdir(parents=True, exist_ok=True)
     rundir.write_json(out / "sweep.json", sweep.to_dict())
     tasks = []
@@ -71,7 +72,7 @@ def run_sweep(
             tasks.append(
                 Task(
                     member.id,
-                    str(sweep.graph.resolve()),
+                    str(graphs[member.variant].resolve()),
                     member.overrides,
                     member.seed,
                     sweep.steps,
@@ -128,7 +129,7 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
     expected = {}
     for variant in sweep.variants:
         try:
-            spec, graph = build_graph(sweep.graph, variant)
+            spec, graph = build_graph(sweep.graph_of(variant), variant)
         except UserError as exc:
             problems += [p for p in exc.problems if p not in problems]
             continue
@@ -137,7 +138,7 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
             problems.append(
                 Problem(
                     HERE,
-                    f"{sweep.graph}: the graph uses simulator blocks but "
+                    f"{sweep.graph_of(variant)}: the graph uses simulator blocks but "
                     "names no world: add 'world:' or pass --world",
                 )
             )
@@ -245,8 +246,17 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def cmd_sweep_report(args: argparse.Namespace) -> int:
     from appraisal_flow.sweep.report import describe, write_report
 
+    page = output_path(args.markdown, "--markdown") if args.markdown is not None else None
+    if not 1 <= args.golden_steps <= MAX_STEPS:
+        message = f"--golden-steps must be in 1..{MAX_STEPS:,}, got {args.golden_steps}"
+        raise UserError(Problem(HERE, message))
     summary = write_report(args.directory, args.band)
     print(describe(summary, args.directory))
+    if page is not None:
+        from appraisal_flow.sweep.report import write_markdown
+
+        write_markdown(args.directory, page, args.golden_steps)
+        print(f"-> {page}")
     return exits.OK
 
 
@@ -297,5 +307,18 @@ def add_sweep_commands(subparsers: Any) -> None:
     p.add_argument("directory", type=Path, metavar="DIR")
     p.add_argument(
         "--band", choices=["sd", "minmax"], default="sd", help="plot band: +- 1 sd or min to max"
+    )
+    p.add_argument(
+        "--markdown",
+        type=Path,
+        metavar="PAGE",
+        help="also write the sweep's tables and figure into PAGE (a reproduction page)",
+    )
+    p.add_argument(
+        "--golden-steps",
+        type=int,
+        default=100_000,
+        metavar="N",
+        help="steps of the first member the page states for the golden test",
     )
     p.set_defaults(func=cmd_sweep_report)

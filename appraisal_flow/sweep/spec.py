@@ -55,6 +55,9 @@ class VariantModel(BaseModel):
     name: str = Field(
         min_length=1, max_length=200, description="the variant's label in tables and plots"
     )
+    graph: str | None = Field(
+        None, description="its own graph (bundled name or path), else the sweep's graph"
+    )
     set: dict[str, Any] = Field(default_factory=dict, description="block.param -> value")
 
 
@@ -97,6 +100,7 @@ class Variant:
     label: str
     overrides: dict[str, Any]
     where: dict[str, Location] = field(default_factory=dict)
+    graph: Path | None = None  # the variant's own graph, else the sweep's
 
 
 @dataclass(frozen=True)
@@ -145,6 +149,10 @@ class Sweep:
             )
         return members
 
+    def graph_of(self, variant: Variant) -> Path:
+        """The graph a variant's members run."""
+        return variant.graph or self.graph
+
     def to_dict(self) -> dict[str, Any]:
         """What ``sweep.json`` records: the definition and its members."""
         return {
@@ -154,7 +162,10 @@ class Sweep:
             "checkpoint_every": self.checkpoint_every,
             "seeds": self.seeds,
             "source": self.source,
-            "variants": [{"label": v.label, "overrides": v.overrides} for v in self.variants],
+            "variants": [
+                {"label": v.label, "graph": str(self.graph_of(v)), "overrides": v.overrides}
+                for v in self.variants
+            ],
             "members": [
                 {"id": m.id, "variant": m.variant, "overrides": m.overrides, "seed": m.seed}
                 for m in self.members()
@@ -295,7 +306,14 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
         raise UserError(problems_of(exc, data, Location(file, 1, 1), SweepFile)) from None
     graph = resolve(model.graph, "graph", data.value_at("graph"), beside=path)
     named = [
-        Variant(v.name, dict(v.set), _locations(data["variants"][i].get("set")))
+        Variant(
+            v.name,
+            dict(v.set),
+            _locations(data["variants"][i].get("set")),
+            None
+            if v.graph is None
+            else resolve(v.graph, "graph", data["variants"][i].value_at("graph"), beside=path),
+        )
         for i, v in enumerate(model.variants)
     ]
     grid = {**model.grid, **(cli_grid or {})}
@@ -339,6 +357,7 @@ def combine(
                     ",".join(parts) or "base",
                     {**base.overrides, **values},
                     {**base.where, **{k: where.get(k, HERE) for k in values}},
+                    base.graph,
                 )
             )
     return variants

@@ -45,12 +45,14 @@ def quick_environments(monkeypatch):
     """One simulator per bundled world for ``validate``'s checks (building one costs more
     than validating a graph); other worlds are built as usual."""
     import appraisal_flow.run as run_module
+    from appraisal_flow.data import bundled_of
 
     built: dict = {}
     make = run_module.make_environment
+    bundled = {str(p) for p in bundled_of("world").values()}  # run passes worlds as paths
 
     def cached(kind, world, dt, gui=False):
-        if world not in ("arena", "city", "town"):
+        if world not in bundled:
             return make(kind, world, dt=dt, gui=gui)
         if (kind, world) not in built:
             env = make(kind, world, dt=dt, gui=gui)
