@@ -20,6 +20,10 @@ def run() -> None:
     code = main()
     _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
     _signal.signal(_signal.SIGTERM, _signal.SIG_IGN)
+    # CPython 3.11 remembers a Ctrl-C that hit exec'd text (a dataclass being made during an
+    # import) even once it was caught, and kills itself with SIGINT at exit (-2, not 130);
+    # running any text again clears that
+    exec("")
     sys.exit(code)
 
 

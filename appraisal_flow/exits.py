@@ -51,6 +51,21 @@ def command(run: Callable[[], int]) -> int:
     except OSError as exc:
         print(f"error: {describe(exc)}", file=sys.stderr)
         return BAD_INPUT if exc.errno in BAD_PATH else FAILED
+    except Exception as exc:
+        if not _interrupted(exc):
+            raise
+        print("interrupted", file=sys.stderr)
+        return INTERRUPTED
+
+
+def _interrupted(exc: BaseException | None) -> bool:
+    """Whether a Ctrl-C is behind ``exc``: Python 3.11 wraps one that hits a class being
+    made (an import under way) in a RuntimeError."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 def describe(exc: OSError) -> str:

@@ -146,6 +146,40 @@ def test_a_signal_during_start_up_stops_before_any_file_is_written(graph, tmp_pa
     assert not (out / "run.json").exists()
 
 
+def test_a_signal_during_an_import_exits_130_however_python_wraps_it(capsys):
+    """Python 3.11 wraps a Ctrl-C that hits a class being made in a RuntimeError."""
+    from appraisal_flow import exits
+
+    def importing():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise RuntimeError("Error calling __set_name__ on 'Field' instance") from exc
+
+    assert exits.command(importing) == 130
+    assert capsys.readouterr().err == "interrupted\n"
+
+
+def test_the_process_exits_130_after_a_ctrl_c_was_caught_in_exec_d_text(tmp_path):
+    """CPython 3.11 remembers a KeyboardInterrupt that left exec'd text (a dataclass made
+    during an import) and, run with -m, kills itself with SIGINT at exit unless the entry
+    clears that."""
+    (tmp_path / "entry.py").write_text(
+        "import appraisal_flow.cli as cli\n"
+        "def interrupted(argv=None):\n"
+        "    try:\n"
+        "        exec('raise KeyboardInterrupt')\n"
+        "    except KeyboardInterrupt:\n"
+        "        return 130\n"
+        "cli.main = interrupted\n"
+        "from appraisal_flow.__main__ import run\n"
+        "run()\n"
+    )
+    command = [sys.executable, "-m", "entry"]
+    done = subprocess.run(command, cwd=tmp_path, capture_output=True, timeout=60)
+    assert done.returncode == 130, done.stderr
+
+
 @pytest.mark.parametrize("signals", [1, 2])
 def test_signals_at_random_times_leave_a_valid_directory_and_exit_130(graph, tmp_path, signals):
     """Real processes, signals at random moments from start-up to the last writes."""
