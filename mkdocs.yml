@@ -56,6 +56,7 @@ nav:
   - Worlds: worlds.md
   - Sweeps: sweeps.md
   - The run explorer: explorer.md
+  - Guarantees: guarantees.md
   - "Reproduction: first experiment": reproduction/exp1.md
   - API reference: api.md
   - Benchmarks: benchmarks.md
