@@ -41,8 +41,11 @@ def graph(tmp_path, monkeypatch) -> Path:
     return path
 
 
-def settings(out: Path, steps: int = STEPS) -> RunSettings:
-    return RunSettings(steps=steps, seed=3, out=out, progress=False, checkpoint_every=EVERY)
+def settings(out: Path, steps: int = STEPS, report: bool = False) -> RunSettings:
+    """report.html only where a test is about it (it is the slowest write, and optional)."""
+    return RunSettings(
+        steps=steps, seed=3, out=out, progress=False, checkpoint_every=EVERY, report=report
+    )
 
 
 def writes(monkeypatch, on_write) -> list[str]:
@@ -129,6 +132,26 @@ def test_a_signal_at_every_write_leaves_a_valid_directory_that_resumes(
             assert resume_run(out, settings(out, 0)).status == "completed"
             assert_valid(out)
             same_trace(whole, out)
+
+
+def test_a_signal_while_report_html_is_written_stops_the_page_not_the_run(
+    graph, tmp_path, monkeypatch, capsys
+):
+    """The page comes after the final run.json: a signal then leaves no page and no
+    temporary file, the run as it ended, and a line saying how to write the page later."""
+    out = tmp_path / "run"
+
+    def on_write(n, path):
+        if Path(path).name == "report.html":
+            os.kill(os.getpid(), signal.SIGINT)
+
+    writes(monkeypatch, on_write)
+    spec, g = load(str(graph))
+    result = run_graph(spec, g, settings(out, report=True))
+    assert result.status == "completed" and result.signalled
+    assert assert_valid(out)["status"] == "completed"
+    assert not (out / "report.html").exists()
+    assert f"'appraisal-flow report {out}' writes it" in capsys.readouterr().err
 
 
 def test_a_signal_during_start_up_stops_before_any_file_is_written(graph, tmp_path, monkeypatch):

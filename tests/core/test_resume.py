@@ -33,7 +33,7 @@ def graph(tmp_path) -> Path:
 
 
 def run(*args) -> subprocess.CompletedProcess:
-    return cli("run", *args, "--quiet")
+    return cli("run", *args, "--quiet", "--no-report")
 
 
 def same_run(a: Path, b: Path) -> None:
@@ -68,7 +68,7 @@ def test_a_shorter_run_resumed_to_more_steps_equals_one_long_run(graph, tmp_path
 
 
 def start(graph: Path | str, out: Path, steps: int, every: int) -> subprocess.Popen:
-    command = [sys.executable, "-m", "appraisal_flow", "run", str(graph), "--quiet"]
+    command = [sys.executable, "-m", "appraisal_flow", "run", str(graph), "--quiet", "--no-report"]
     command += ["--steps", str(steps), "--checkpoint-every", str(every), "--out", str(out)]
     command += ["--seed", "2"]
     return subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)

@@ -130,7 +130,7 @@ def runs_50_steps(kind: str, path: Path, out: Path) -> None:
     else:
         world = str(path)
         spec, graph = check("braitenberg", world)
-    settings_ = RunSettings(steps=50, world=world, out=out, progress=False)
+    settings_ = RunSettings(steps=50, world=world, out=out, progress=False, report=False)
     result = run_graph(spec, graph, settings_)
     assert result.status == "completed", result.summary
 

@@ -126,9 +126,8 @@ def test_exp1_learning_makes_hits_fall(seed, tmp_path):
     for the three seeds; opt in with ``-m slow``)."""
     spec = load_graph(graph_path("exp1"))
     spec.metrics["window"] = 50_000
-    result = run_graph(
-        spec, validate(spec), RunSettings(steps=400_000, seed=seed, out=tmp_path, progress=False)
-    )
+    settings = RunSettings(steps=400_000, seed=seed, out=tmp_path, progress=False, report=False)
+    result = run_graph(spec, validate(spec), settings)
     hits = result.metrics["hit_onsets"]
     assert hits.iloc[-1] < 0.75 * hits.iloc[0], hits.tolist()
 
