@@ -150,13 +150,15 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems):
             problems.add(block_spec.type_where, f"block {name!r}: {exc}")
             continue
         block_spec = apply_overrides(block_spec, cls, problems)  # from --set and sweeps
+        named = [k for k in block_spec.params if not isinstance(k, str)]
+        if named:
+            message = f"block {name!r}: params: a param name must be text, got {named[0]!r}"
+            problems.add(block_spec.where, message)
+            continue
         try:
             params = cls.Params(**block_spec.params)
         except ValidationError as exc:
             _param_problems(name, cls, block_spec, exc, problems)
-            continue
-        except TypeError as exc:  # e.g. a param key that is not a string
-            problems.add(block_spec.where, f"block {name!r}: params: {exc}")
             continue
         try:
             blocks[name] = cls(params, name=name)
