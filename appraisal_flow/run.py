@@ -12,7 +12,8 @@ renamed; while files are written, signals wait (``exits.Signals.held``) and then
 run; before the directory exists a signal stops the command at once. However a run ends,
 ``run.json`` says completed, interrupted or failed (with the error: a block raising, or a
 write failing on a full disk), or it says running with the pid and heartbeat of a process
-that is gone (``run_is_live`` tells).
+that is gone (``run_is_live`` tells). ``report.html`` comes after the final ``run.json``:
+a signal then stops the page, not the run.
 """
 
 from __future__ import annotations
@@ -551,8 +552,12 @@ class _Run:
         try:
             write_run_report(self.out, self.env)
         except (Exception, KeyboardInterrupt) as exc:
-            why = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
-            why = describe(exc) if isinstance(exc, OSError) else why or type(exc).__name__
+            if isinstance(exc, KeyboardInterrupt):
+                why = "interrupted"
+            elif isinstance(exc, OSError):
+                why = describe(exc)
+            else:
+                why = str(exc) or type(exc).__name__
             print(
                 f"{self.out}: report.html not written ({why}); "
                 f"'appraisal-flow report {self.out}' writes it",
