@@ -31,11 +31,12 @@ from typing import Any
 import numpy as np
 
 from appraisal_flow import rundir
+from appraisal_flow.blocks.schemes import Schemes
 from appraisal_flow.core.environment import Environment, make_environment
 from appraisal_flow.core.errors import GraphError, Location, Problem, UserError
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
 from appraisal_flow.core.spec import GraphSpec, load_graph
-from appraisal_flow.core.validate import Graph, validate
+from appraisal_flow.core.validate import Graph, check_steps, validate
 from appraisal_flow.core.yamlio import YamlList, YamlMap
 from appraisal_flow.data import resolve
 from appraisal_flow.exits import Signals, describe
@@ -81,6 +82,7 @@ class RunResult:
 
 def run_graph(spec: GraphSpec, graph: Graph, settings: RunSettings) -> RunResult:
     """Run ``graph`` for ``settings.steps`` steps and leave a complete run directory."""
+    check_steps(graph, settings.steps)
     out = rundir.run_dir_path(settings.out, spec, settings.seed)
 
     def prepare(run: _Run) -> tuple[dict[str, Any], int | None]:
@@ -535,12 +537,24 @@ class _Run:
             records = block.export()
             if records is None:
                 continue
+
             for record in records:
                 for key in block.places:
                     step = record.get(key)
                     if self.env is not None and isinstance(step, int):
                         record[f"{key}_place"] = _place(self.env, series, step)
             rundir.write_json(self.out / f"{name}.json", {"block": name, "records": records})
+            if isinstance(block, Schemes):  # the store drawn: plots/<block>_kept.png
+                from appraisal_flow.reports.schemes import graph_colours, save_schemes_plot
+
+                colours = graph_colours(list(self.runner.blocks.values()))
+                picture = self.out / "plots" / f"{name}_kept.png"
+                drawing = picture.with_name(picture.name + ".tmp.png")  # then renamed
+                try:
+                    save_schemes_plot(records, drawing, colours)
+                    drawing.replace(picture)
+                finally:
+                    drawing.unlink(missing_ok=True)
 
     def _report(self) -> None:
         """report.html, the run explorer, once run.json says how the run ended. A run never

@@ -75,6 +75,9 @@ class SweepFile(BaseModel):
     variants: list[VariantModel] = Field(default_factory=list, max_length=MAX_MEMBERS)
     out: str | None = None
     checkpoint_every: int = Field(DEFAULT_CHECKPOINT_EVERY, ge=1, le=MAX_STEPS)
+    reference: str | None = Field(
+        None, description="the variant the others are compared with in the report's tables"
+    )
 
     @field_validator("seeds", mode="before")
     @classmethod
@@ -122,6 +125,7 @@ class Sweep:
     source: str = COMMAND_LINE.file
     name: str = ""  # the sweep file's stem or the graph's: the default DIR is sweeps/<name>
     checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY
+    reference: str | None = None  # the variant the report compares the others with
 
     @property
     def where(self) -> Location:
@@ -160,6 +164,7 @@ class Sweep:
             "world": self.world,
             "steps": self.steps,
             "checkpoint_every": self.checkpoint_every,
+            "reference": self.reference,
             "seeds": self.seeds,
             "source": self.source,
             "variants": [
@@ -321,6 +326,14 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     _check_keys(named, grid, where, data)
     out = Path(model.out) if model.out else None
     variants = combine(named, grid, where, Location(file, 1, 1))
+    labels = [v.label for v in variants]
+    if model.reference is not None and model.reference not in labels:
+        raise UserError(
+            Problem(
+                data.value_at("reference"),
+                f"reference {model.reference!r} is not a variant (variants: {', '.join(labels)})",
+            )
+        )
     return Sweep(
         graph,
         model.steps,
@@ -331,6 +344,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
         file,
         path.stem,
         model.checkpoint_every,
+        model.reference,
     )
 
 
