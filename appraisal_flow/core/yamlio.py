@@ -206,7 +206,7 @@ class _Builder:
             if kind == "float":
                 return constructor.construct_yaml_float(node)
             value = constructor.construct_yaml_int(node)
-        except (KeyError, ValueError, TypeError, OverflowError):
+        except (KeyError, ValueError, TypeError, OverflowError, IndexError):  # !!int of ''
             what = {"bool": "true or false", "float": "a number", "int": "a whole number"}[kind]
             self.problems.add(self.mark(node), f"{_shown(text)} is not {what}")
             return None

@@ -39,6 +39,8 @@ def test_a_date_and_an_equals_sign_stay_text():
         ("a: !!bool maybe\n", "'maybe' is not true or false"),
         ("a: !!int 1.5\n", "'1.5' is not a whole number"),
         ("a: !!float abc\n", "'abc' is not a number"),
+        ("a: !!int\n", "'' is not a whole number"),  # found by fuzzing: an IndexError
+        ("a: !!float\n", "'' is not a number"),
         ("a: !!timestamp 2024-01-01\n", "tag '!!timestamp' is not allowed"),
         ("a: !!binary aGVsbG8=\n", "tag '!!binary' is not allowed"),
         ("a: !!set {x}\n", "tag '!!set' is not allowed"),
