@@ -207,7 +207,7 @@ def _plot(name, plot, known, types, resolve, where, problems) -> dict[str, Any] 
         problems.add(where, f"plot {name!r} must be a mapping (columns, or kind: ...)")
         return None
     kind = plot.get("kind", "window")
-    if kind not in PLOT_KEYS:
+    if not isinstance(kind, str) or kind not in PLOT_KEYS:
         problems.add(where, f"plot {name!r}: kind must be one of {', '.join(PLOT_KEYS)}")
         return None
     ok = True
