@@ -77,12 +77,10 @@ class RunFiles:
 
     @property
     def status(self) -> str:
+        """How the run ended; "killed" for one that says running (a run writes its page
+        after its final status, and ``report`` refuses a run that is still live)."""
         status = self.info.get("status", "unknown")
-        return (
-            "killed"
-            if status == "running" and self.files[0].parent.name == "trace-parts"
-            else status
-        )
+        return "killed" if status == "running" else status
 
     def _trace_files(self) -> list[Path]:
         merged = self.directory / "trace.parquet"
@@ -207,9 +205,7 @@ def write_run_report(
     document.js_on_event(DocumentReady, cursor.ready)  # fill the panel at the last step
     page = file_html(document, INLINE, title=f"{info.get('graph', 'run')}: run report")
     target = out or files.directory / "report.html"
-    tmp = target.with_name(target.name + ".tmp")
-    tmp.write_text(page, encoding="utf-8")
-    tmp.replace(target)
+    rundir.write_text(target, page)
     return target
 
 
@@ -858,9 +854,7 @@ def write_sweep_page(
     )
     document = column(Div(text=text, sizing_mode="stretch_width", name="members"), *figures)
     target = out / "report.html"
-    tmp = target.with_name(target.name + ".tmp")
-    tmp.write_text(file_html(document, INLINE, title=f"{out.name}: sweep report"), encoding="utf-8")
-    tmp.replace(target)
+    rundir.write_text(target, file_html(document, INLINE, title=f"{out.name}: sweep report"))
     return target
 
 

@@ -16,19 +16,20 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
-import signal
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from appraisal_flow import rundir
+from appraisal_flow import exits, rundir
 from appraisal_flow.core.errors import Problem, UserError
 from appraisal_flow.core.validate import check_steps
+from appraisal_flow.data import output_path
 from appraisal_flow.sweep.execute import Tally, Task, read_json, run_local, run_ray
 from appraisal_flow.sweep.spec import (
     HERE,
+    MAX_STEPS,
     Sweep,
     build_graph,
     combine,
@@ -39,8 +40,8 @@ from appraisal_flow.sweep.spec import (
     resolve_target,
 )
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_STEPS = 1000
+MAX_WORKERS = 256  # parallel members on one machine
 
 __all__ = ["Sweep", "add_sweep_commands", "load_sweep", "run_sweep"]
 
@@ -53,11 +54,12 @@ def run_sweep(
     quiet: bool = False,
     band: str = "sd",
 ) -> int:
-    """Run every member not yet completed, then write the report. 0 all completed, else 1."""
+    """Run every member not yet completed, then write the report. Returns the exit code:
+    0 all completed, 1 some member failed, 130 interrupted (Ctrl-C, SIGTERM)."""
     name = sweep.name or sweep.graph.stem
     out = sweep.out or Path("sweeps") / name
+    members = sweep.members()  # bounded and checked, like every variant, before anything runs
     expected = _expected(sweep)
-    members = sweep.members()
     graphs = {v.label: sweep.graph_of(v) for v in sweep.variants}
     out.mkdir(parents=True, exist_ok=True)
     rundir.write_json(out / "sweep.json", sweep.to_dict())
@@ -92,31 +94,34 @@ def run_sweep(
             },
         )
     workers = workers or os.cpu_count() or 1
+    resumed = sum(task.resume for task in tasks)
     print(
         f"{name}: {len(members)} members ({len(sweep.variants)} variant(s) x "
         f"{len(sweep.seeds)} seed(s)), {len(members) - len(tasks)} already completed, "
-        f"{len(tasks)} to run ({executor}, {workers} workers) -> {out}"
+        f"{len(tasks)} to run{f' ({resumed} from their checkpoints)' if resumed else ''} "
+        f"({executor}, {workers} workers) -> {out}"
     )
 
-    interrupted = False
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        with _progress(len(tasks), quiet) as tally:
-            if executor == "ray":
-                run_ray(tasks, workers, address, tally)
-            elif tasks:
-                run_local(tasks, workers, tally)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    from appraisal_flow.sweep.report import describe, write_report  # pandas, matplotlib
+    # The first signal stops the sweep (running members end as interrupted); further
+    # signals wait until the members have written their directories and the report is out.
+    with exits.Signals() as signals:
+        try:
+            with _progress(len(tasks), quiet) as tally:
+                if executor == "ray":
+                    run_ray(tasks, workers, address, tally, signals)
+                elif tasks:
+                    run_local(tasks, workers, tally, signals)
+        except KeyboardInterrupt:
+            pass
+        with signals.held():
+            from appraisal_flow.sweep.report import describe, write_report  # pandas, matplotlib
 
-    summary = write_report(out, band)
+            summary = write_report(out, band)
     print(describe(summary, out))
-    if interrupted:
+    if signals.count:
         print("interrupted: run the same command again to resume", file=sys.stderr)
-    return EXIT_OK if not interrupted and (summary["status"] == "completed").all() else EXIT_FAILED
+        return exits.INTERRUPTED
+    return exits.OK if (summary["status"] == "completed").all() else exits.FAILED
 
 
 def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
@@ -204,10 +209,6 @@ def _progress(total: int, quiet: bool) -> Iterator[Tally]:
         yield Tally(total, update)
 
 
-def _terminate(signum, frame):
-    raise KeyboardInterrupt
-
-
 # -- command line ---------------------------------------------------------------------------
 
 
@@ -218,9 +219,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         sweep = load_sweep(target, cli_grid)
     else:
         sweep = Sweep(target, DEFAULT_STEPS, [0], combine([], cli_grid))
+    for flag, value, high in (
+        ("--steps", args.steps, MAX_STEPS),
+        ("--checkpoint-every", args.checkpoint_every, MAX_STEPS),
+        ("--workers", args.workers, MAX_WORKERS),
+    ):
+        if value is not None and not 1 <= value <= high:
+            raise UserError(Problem(HERE, f"{flag} must be in 1..{high:,}, got {value}"))
     if args.steps is not None:
-        if args.steps < 1:
-            raise UserError(Problem(HERE, f"--steps must be >= 1, got {args.steps}"))
         sweep.steps = args.steps
     if args.seeds is not None:
         try:
@@ -228,31 +234,32 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise UserError(Problem(HERE, f"--seeds: {exc}")) from None
     if args.checkpoint_every is not None:
-        if args.checkpoint_every < 1:
-            raise UserError(
-                Problem(HERE, f"--checkpoint-every must be >= 1, got {args.checkpoint_every}")
-            )
         sweep.checkpoint_every = args.checkpoint_every
-    if args.workers is not None and args.workers < 1:
-        raise UserError(Problem(HERE, f"--workers must be >= 1, got {args.workers}"))
     if args.address and args.executor != "ray":
         raise UserError(Problem(HERE, "--address names a Ray cluster: use it with --executor ray"))
     sweep.world = args.world or sweep.world
-    sweep.out = args.out or sweep.out
+    if args.out is not None:
+        sweep.out = output_path(args.out, "--out", folder=True)
+    elif sweep.out is not None:
+        sweep.out = output_path(sweep.out, "out", folder=True)
     return run_sweep(sweep, args.executor, args.workers, args.address, args.quiet, args.band)
 
 
 def cmd_sweep_report(args: argparse.Namespace) -> int:
     from appraisal_flow.sweep.report import describe, write_report
 
+    page = output_path(args.markdown, "--markdown") if args.markdown is not None else None
+    if not 1 <= args.golden_steps <= MAX_STEPS:
+        message = f"--golden-steps must be in 1..{MAX_STEPS:,}, got {args.golden_steps}"
+        raise UserError(Problem(HERE, message))
     summary = write_report(args.directory, args.band)
     print(describe(summary, args.directory))
-    if args.markdown:
+    if page is not None:
         from appraisal_flow.sweep.report import write_markdown
 
-        write_markdown(args.directory, args.markdown, args.golden_steps)
-        print(f"-> {args.markdown}")
-    return EXIT_OK
+        write_markdown(args.directory, page, args.golden_steps)
+        print(f"-> {page}")
+    return exits.OK
 
 
 def add_sweep_commands(subparsers: Any) -> None:
@@ -280,7 +287,12 @@ def add_sweep_commands(subparsers: Any) -> None:
         help="each member checkpoints every N steps, so a stopped sweep resumes members "
         "where they were (default 10000)",
     )
-    p.add_argument("--executor", choices=["local", "ray"], default="local")
+    p.add_argument(
+        "--executor",
+        choices=["local", "ray"],
+        default="local",
+        help="local processes, or Ray tasks (pip install 'appraisal-flow[ray]')",
+    )
     p.add_argument("--workers", type=int, metavar="K", help="parallel members (default: cores)")
     p.add_argument("--address", metavar="ADDR", help="an existing Ray cluster (--executor ray)")
     p.add_argument("--out", type=Path, metavar="DIR", help="default: sweeps/<graph or sweep>")
@@ -295,7 +307,9 @@ def add_sweep_commands(subparsers: Any) -> None:
 
     p = subparsers.add_parser("sweep-report", help="rebuild a sweep's tables and plots from DIR")
     p.add_argument("directory", type=Path, metavar="DIR")
-    p.add_argument("--band", choices=["sd", "minmax"], default="sd")
+    p.add_argument(
+        "--band", choices=["sd", "minmax"], default="sd", help="plot band: +- 1 sd or min to max"
+    )
     p.add_argument(
         "--markdown",
         type=Path,
@@ -307,6 +321,6 @@ def add_sweep_commands(subparsers: Any) -> None:
         type=int,
         default=100_000,
         metavar="N",
-        help="steps of the first member the page states for the golden test (default 100000)",
+        help="steps of the first member the page states for the golden test",
     )
     p.set_defaults(func=cmd_sweep_report)
