@@ -326,6 +326,8 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     _check_keys(named, grid, where, data)
     out = Path(model.out) if model.out else None
     variants = combine(named, grid, where, Location(file, 1, 1))
+    if model.world is not None:  # a world the file names is looked up at its line
+        resolve(model.world, "world", data.value_at("world"))
     labels = [v.label for v in variants]
     if model.reference is not None and model.reference not in labels:
         raise UserError(
