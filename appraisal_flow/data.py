@@ -9,7 +9,7 @@ import os
 from pathlib import Path
 
 from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
-from appraisal_flow.core.yamlio import SUFFIXES, checked_file
+from appraisal_flow.core.yamlio import SUFFIXES, check_path_name, checked_file
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -118,14 +118,9 @@ def output_path(text: object, flag: str, folder: bool = False) -> Path:
     folder writable. A ``UserError`` naming ``flag`` otherwise."""
     where = COMMAND_LINE
     name = str(text)
-    if not name.strip() or "\0" in name:
+    if not name.strip():
         raise UserError(Problem(where, f"{flag}: expected a path"))
-    try:
-        encoded = os.fsencode(name)
-    except UnicodeError:
-        raise UserError(Problem(where, f"{flag} {name!r}: not a valid path")) from None
-    if len(encoded) > 4096 or any(len(part) > 255 for part in encoded.split(b"/")):
-        raise UserError(Problem(where, f"{flag}: path too long"))
+    check_path_name(name, where, flag)
     path = Path(name)
     if folder and path.exists() and not path.is_dir():
         raise UserError(Problem(where, f"{flag} {name}: is a file, not a folder"))

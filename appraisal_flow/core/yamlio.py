@@ -266,14 +266,9 @@ def _position(text: str, index: int, file: str) -> Location:
     return Location(file, before.count("\n") + 1, index - (before.rfind("\n") + 1) + 1)
 
 
-def checked_file(name: Any, where: Location, what: str = "file", suffixes=SUFFIXES) -> Path:
-    """``name`` as the path of an existing regular file (ending in one of ``suffixes``, if
-    any, and of at most ``MAX_FILE_BYTES``); else a ``UserError`` at ``where``, the place
-    that named the file. ``what`` names the kind of file in messages."""
-    if isinstance(name, Path):
-        name = str(name)
-    if not isinstance(name, str) or not name.strip():
-        raise UserError(Problem(where, f"expected the name of a {what}"))
+def check_path_name(name: str, where: Location, what: str) -> None:
+    """Refuse a name no file system takes (a NUL, an unencodable character, too long), with
+    a ``UserError`` at ``where``; ``what`` names the kind of file in messages."""
     if "\0" in name:
         raise UserError(Problem(where, f"{what} name {name!r} holds a NUL character"))
     try:
@@ -282,6 +277,17 @@ def checked_file(name: Any, where: Location, what: str = "file", suffixes=SUFFIX
         raise UserError(Problem(where, f"{what} name {name!r} is not a valid file name")) from None
     if len(encoded) > 4096 or any(len(part) > 255 for part in encoded.split(b"/")):
         raise UserError(Problem(where, f"{what} name too long ({len(encoded):,} bytes)"))
+
+
+def checked_file(name: Any, where: Location, what: str = "file", suffixes=SUFFIXES) -> Path:
+    """``name`` as the path of an existing regular file (ending in one of ``suffixes``, if
+    any, and of at most ``MAX_FILE_BYTES``); else a ``UserError`` at ``where``, the place
+    that named the file. ``what`` names the kind of file in messages."""
+    if isinstance(name, Path):
+        name = str(name)
+    if not isinstance(name, str) or not name.strip():
+        raise UserError(Problem(where, f"expected the name of a {what}"))
+    check_path_name(name, where, what)
     path = Path(name)
     if suffixes and path.suffix.lower() not in suffixes:
         raise UserError(Problem(where, f"{what} {name!r} must end in {' or '.join(suffixes)}"))
