@@ -191,54 +191,54 @@ class EmotionalProcesses(Block):
         classes = list(inputs["density"].fields or ())
         expanded = self.expand(inputs)
         self.scale = 1.0 / (inputs["ir"].high or 1.0)
-        # per process: what it reads (plain Python: a few dozen entries cost less this way)
-        self.sources = [
-            (_KINDS.index(p.source), [sensors.index(n) for n in p.sensors] or classes.index(c))
-            if p.source in ("ir", "colour")
-            else (_KINDS.index(p.source), None)
-            for p, c in expanded
-        ]
+        # what each process reads, as gathers: one numpy call per source kind
+        slots = {
+            kind: [k for k, (p, _) in enumerate(expanded) if p.source == kind] for kind in _KINDS
+        }
+        ir = [sensors.index(n) for k in slots["ir"] for n in expanded[k][0].sensors]
+        group = np.cumsum([0] + [len(expanded[k][0].sensors) for k in slots["ir"]])[:-1]
+        self.ir_slots, self.ir_index, self.ir_groups = _at(slots["ir"]), np.array(ir, int), group
+        self.colour_slots = _at(slots["colour"])
+        self.colour_index = np.array([classes.index(expanded[k][1]) for k in slots["colour"]], int)
+        self.danger_slots, self.movement_slots = _at(slots["danger"]), _at(slots["movement"])
         self.fixed_side = np.array([_side(p.side) for p, _ in expanded])
-        self.by_position = [
-            (k, classes.index(c)) for k, (p, c) in enumerate(expanded) if p.side == "position"
-        ]
+        by_position = [k for k, (p, _) in enumerate(expanded) if p.side == "position"]
+        self.by_position = _at(by_position)
+        self.position_index = np.array([classes.index(expanded[k][1]) for k in by_position], int)
         self.tendencies = np.array([p.tendency for p, _ in expanded])
         self.thresholds = np.array([p.threshold for p, _ in expanded])
         self.memories = np.array([p.memory for p, _ in expanded], dtype=np.int64)
         self.teachers = np.array([p.teaches for p, _ in expanded], dtype=bool)
-        self.bands = [(p.band[0], 1.0 / (p.band[1] - p.band[0])) for p, _ in expanded]
+        self.band_low = np.array([p.band[0] for p, _ in expanded])
+        self.band_scale = np.array([1.0 / (p.band[1] - p.band[0]) for p, _ in expanded])
         self.banded = any(p.band != (0.0, 1.0) for p, _ in expanded)
         self.front, self.still = self.params.position_front, max(self.params.still, 1e-9)
 
     def step(self, ir, density, position, danger, travel, commanded):
-        readings, densities = ir.tolist(), density.tolist()
         wanted = abs(commanded[0]) + abs(commanded[1])
         if wanted > self.still:
             moved = abs(travel[0]) + abs(travel[1])
             self.stuck = min(max(1.0 - moved / wanted, 0.0), 1.0)
-        stuck = self.stuck
-        felt = 1.0 if danger else 0.0
-        stimulus = []
-        for kind, what in self.sources:
-            if kind == 0:
-                stimulus.append(min(max(readings[i] for i in what) * self.scale, 1.0))
-            elif kind == 1:
-                stimulus.append(densities[what])
-            else:
-                stimulus.append(felt if kind == 2 else stuck)
+        stimulus = np.empty(len(self.fixed_side))
+        if len(self.ir_index):  # the nearest of each process's sensors
+            nearest = np.maximum.reduceat(ir[self.ir_index], self.ir_groups) * self.scale
+            stimulus[self.ir_slots] = np.minimum(nearest, 1.0)
+        stimulus[self.colour_slots] = density[self.colour_index]
+        stimulus[self.danger_slots] = 1.0 if danger else 0.0
+        stimulus[self.movement_slots] = self.stuck
         if self.banded:
-            stimulus = [
-                min(max((x - low) * scale, 0.0), 1.0)
-                for x, (low, scale) in zip(stimulus, self.bands)
-            ]
+            stimulus = np.minimum(
+                np.maximum((stimulus - self.band_low) * self.band_scale, 0.0), 1.0
+            )
         side = self.fixed_side
-        if self.by_position:
+        if len(self.position_index):  # left of the front band 1, right of it 2, else front (0)
+            seen, front = position[self.position_index], self.front  # a few: plain Python
             side = self.fixed_side.copy()
-            seen, front = position.tolist(), self.front
-            for k, c in self.by_position:
-                side[k] = 1 if seen[c] < -front else 2 if seen[c] > front else 0
+            side[self.by_position] = [
+                1 if v < -front else 2 if v > front else 0 for v in seen.tolist()
+            ]
         return (
-            np.array(stimulus),
+            stimulus,
             side,
             self.tendencies,
             self.thresholds,
@@ -248,6 +248,13 @@ class EmotionalProcesses(Block):
 
 
 _KINDS = ("ir", "colour", "danger", "movement")
+
+
+def _at(slots: list[int]) -> slice | np.ndarray:
+    """Where these entries are in a vector: a slice when they follow each other."""
+    if slots and slots == list(range(slots[0], slots[-1] + 1)):
+        return slice(slots[0], slots[-1] + 1)
+    return np.array(slots, int)
 
 
 def _side(side: str) -> int:

@@ -160,7 +160,7 @@ class Schemes(Block):
         self.t = t + 1
         # the newest novel stimulus: what became visible, or (raw) everything seen
         seen = np.maximum(novelty, 0.0) if p.source == "novelty" else features
-        if (novelty > 0).any() and seen.sum() >= p.least:
+        if novelty.max() > 0 and seen.sum() >= p.least:
             self.newest, self.newest_at = seen.copy(), t
 
         matched, illusion, suggest, extinct = self._match(features, displeasure)
@@ -195,27 +195,24 @@ class Schemes(Block):
             return False, self.zero_pattern, -1, False
         patterns = store["pattern"]
         cover = np.minimum(patterns, features).sum(axis=1) / patterns.sum(axis=1)
-        hits = cover >= p.match
-        if not hits.any():
+        if cover.max() < p.match:
             return False, self.zero_pattern, -1, False
-        strength = store["strength"].copy()
+        hits = cover >= p.match
+        strength = store["strength"][hits]
         if displeasure:
-            strength[hits] = np.minimum(strength[hits] + p.reinforce, 1.0)
+            strength = np.minimum(strength + p.reinforce, 1.0)
         else:
-            strength[hits] = strength[hits] - p.fade
-        matches = store["matches"] + hits
-        best = int(np.argmax(np.where(hits, cover, -1.0)))
+            strength = strength - p.fade
         illusion, suggest = self.zero_pattern, -1
         if p.acts_on == "body":
             illusion = store["body"][hits].max(axis=0)
         else:
-            suggest = int(store["goal"][best])
-        rows = np.flatnonzero(hits)
-        store.set_many(rows, strength=strength[rows], matches=matches[rows])
-        alive = strength > p.extinct_below
-        extinct = not alive.all()
+            suggest = int(store["goal"][np.argmax(np.where(hits, cover, -1.0))])
+        store.set_many(hits, strength=strength, matches=store["matches"][hits] + 1)
+        strength = store["strength"]
+        extinct = strength.min() <= p.extinct_below
         if extinct:
-            store.keep(alive)
+            store.keep(strength > p.extinct_below)
         return True, illusion, suggest, extinct
 
     def _keep(self, goal: int) -> None:

@@ -125,8 +125,8 @@ class RecordList:
     """Records stored column by column: one numpy array per field, grown by doubling.
 
     ``len(records)``, ``records["field"]`` (a read-only view of the live rows, in order),
-    ``append(field=value, ...)``, ``set(i, field=value)``, ``set_many(indices, field=values)``,
-    ``remove(index)``, ``keep(mask)``, ``record(i)``.
+    ``append(field=value, ...)``, ``set(i, field=value)``, ``set_many(indices or mask,
+    field=values)``, ``remove(index)``, ``keep(mask)``, ``record(i)``.
     """
 
     def __init__(self, type: RecordsType, capacity: int = 8):
@@ -136,13 +136,16 @@ class RecordList:
             name: np.zeros((capacity, *t.shape), dtype=NUMPY_DTYPES[t.kind])
             for name, t in type.fields
         }
+        self._views: dict[str, np.ndarray] = {}  # read-only views of the live rows
 
     def __len__(self) -> int:
         return self._n
 
     def __getitem__(self, field: str) -> np.ndarray:
-        view = self._columns[field][: self._n]
-        view.flags.writeable = False
+        view = self._views.get(field)
+        if view is None:  # made once per length: a matcher reads every column every step
+            view = self._views[field] = self._columns[field][: self._n]
+            view.flags.writeable = False
         return view
 
     def append(self, **values: Any) -> int:
@@ -155,6 +158,7 @@ class RecordList:
         for name, value in values.items():
             self._columns[name][self._n] = value
         self._n += 1
+        self._views.clear()
         return self._n - 1
 
     def set(self, index: int, **values: Any) -> None:
@@ -165,8 +169,16 @@ class RecordList:
             self._columns[name][index] = value
 
     def set_many(self, indices: np.ndarray, **columns: np.ndarray) -> None:
-        """Change some fields of the records at ``indices``, one value per index."""
-        indices = np.asarray(indices, np.int64)
+        """Change some fields of the records at ``indices`` (or where a mask over the
+        records is true), one value per record changed."""
+        indices = np.asarray(indices)
+        if indices.dtype == bool:
+            if indices.shape != (self._n,):
+                raise IndexError(f"a mask of {indices.shape} over {self._n} records")
+            for name, values in columns.items():
+                self._columns[name][: self._n][indices] = values
+            return
+        indices = indices.astype(np.int64, copy=False)
         if len(indices) and not (0 <= indices.min() and indices.max() < self._n):
             raise IndexError(f"records {indices.tolist()} of {self._n}")
         for name, values in columns.items():
@@ -185,6 +197,7 @@ class RecordList:
             kept = column[: self._n][mask]
             column[: len(kept)] = kept
         self._n = int(mask.sum())
+        self._views.clear()
 
     def record(self, index: int) -> dict[str, Any]:
         """Record ``index`` as a dict of copies."""
@@ -203,6 +216,7 @@ class RecordList:
             fresh[:n] = arrays[name]
             self._columns[name] = fresh
         self._n = n
+        self._views.clear()
 
     def __repr__(self) -> str:
         return f"RecordList({self._n} records of {', '.join(self._columns)})"

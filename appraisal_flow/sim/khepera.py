@@ -334,6 +334,14 @@ class KheperaEnvironment:
         rays = forward + np.outer(across * tan_h, right) - down * tan_v * up
         self._row_dirs = rays / np.linalg.norm(rays, axis=1, keepdims=True)
         self._cam_range = cam.max_range_mm / 1000
+        # A turn about the vertical leaves each ray's slope as it is: so are these.
+        slope = -self._row_dirs[:, 2]
+        self._row_to_floor = np.where(
+            slope > 1e-9, self._cam_pos[2] / np.maximum(slope, 1e-9), np.inf
+        )
+        self._row_reach = min(float(self._row_to_floor.max()), self._cam_range)
+        self._row_sees_floor = self._row_to_floor <= self._cam_range
+        self._row_heading, self._row_turned = None, None
 
     # -- the Environment protocol ------------------------------------------------------------
 
@@ -691,17 +699,20 @@ class KheperaEnvironment:
         if self._row_cache is not None and self._row_cache[0] == self.steps:
             return self._row_cache[1]
         x, y, theta = self._pose
-        c, s = math.cos(theta), math.sin(theta)
-        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        eye = np.array([x, y, 0.0]) + rot @ self._cam_pos
-        dirs = self._row_dirs @ rot.T
-        down = -dirs[:, 2]
-        to_floor = np.where(down > 1e-9, eye[2] / np.maximum(down, 1e-9), np.inf)
-        reach = min(float(to_floor.max()), self._cam_range)
+        if theta != self._row_heading:  # the rays turn with the robot; straight, they do not
+            c, s = math.cos(theta), math.sin(theta)
+            rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            self._row_heading, self._row_turned = (
+                theta,
+                (rot @ self._cam_pos, self._row_dirs @ rot.T),
+            )
+        offset, dirs = self._row_turned
+        eye = np.array([x, y, 0.0]) + offset
+        to_floor, reach = self._row_to_floor, self._row_reach
         distance, index = self._solids.cast(eye, dirs, reach)
         row = np.zeros((len(dirs), 3), np.uint8)
         solid = (distance <= to_floor) & (distance <= self._cam_range)
-        floor = ~solid & (to_floor <= self._cam_range)
+        floor = ~solid & self._row_sees_floor
         row[solid] = self._solids.colors[index[solid]]
         landing = eye + dirs[floor] * to_floor[floor, None]
         row[floor] = self._floor_colors(landing[:, 0], landing[:, 1], eye, reach)

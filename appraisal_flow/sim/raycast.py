@@ -37,6 +37,12 @@ class Solids:
         self.cos, self.sin = np.cos(yaw), np.sin(yaw)
         self.radius = np.array([e.radius for e in self.cylinders])
         self._near: dict[tuple[int, int, float], np.ndarray] = {}
+        # boxes turned alike share their slabs' inverse steps, for as long as the rays
+        # (``dirs``, the same object while the robot does not turn) stay the same
+        turns = list(zip(self.cos.tolist(), self.sin.tolist()))
+        self._turn = [turns.index(t) for t in turns]
+        self._rays: np.ndarray | None = None
+        self._inverse: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def near(self, origin: np.ndarray, reach: float) -> np.ndarray:
         """Indices of the solids that may lie within ``reach`` (horizontally) of the origin:
@@ -62,7 +68,9 @@ class Solids:
         index = np.full(len(dirs), -1)
         if not len(candidates):
             return distance, index
-        inv_z = _safe_inverse(dirs[:, 2])
+        if dirs is not self._rays:
+            self._rays, self._inverse = dirs, {-1: _safe_inverse(dirs[:, 2])}
+        inv_z = self._inverse[-1]
         for i in candidates:  # a handful at most: the bottom row looks ~10 cm ahead
             t = (
                 self._box(i, origin, dirs)
@@ -92,10 +100,12 @@ class Solids:
         c, s = self.cos[i], self.sin[i]
         ox, oy = origin[0] - self.center[i, 0], origin[1] - self.center[i, 1]
         start = (c * ox + s * oy, -s * ox + c * oy)
-        step = (c * dirs[:, 0] + s * dirs[:, 1], -s * dirs[:, 0] + c * dirs[:, 1])
+        inverses = self._inverse.get(self._turn[i])
+        if inverses is None:
+            step = (c * dirs[:, 0] + s * dirs[:, 1], -s * dirs[:, 0] + c * dirs[:, 1])
+            inverses = self._inverse[self._turn[i]] = tuple(_safe_inverse(x) for x in step)
         near, far = -np.inf, np.inf
-        for axis in (0, 1):
-            inverse = _safe_inverse(step[axis])
+        for axis, inverse in enumerate(inverses):
             t1 = (-self.half[i, axis] - start[axis]) * inverse
             t2 = (self.half[i, axis] - start[axis]) * inverse
             near, far = np.maximum(near, np.minimum(t1, t2)), np.minimum(far, np.maximum(t1, t2))

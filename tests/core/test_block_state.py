@@ -77,6 +77,24 @@ def test_a_record_list_keeps_its_fields_in_order_through_removal():
     assert block.items.record(0) == {"value": 0.8, "step": 2}
 
 
+def test_a_record_list_changes_records_by_index_or_by_mask_and_its_views_follow():
+    block = build_block(Memory, {"capacity": 5, "level": 0.0})
+    block.reset(np.random.default_rng(0))
+    for x in (0.6, 0.1, 0.8):
+        block.step(x)
+    items = block.items
+    values = items["value"]
+    items.set_many(np.array([2]), value=np.array([0.5]))
+    items.set_many(np.array([True, False, True]), value=np.array([0.2, 0.3]))
+    assert values.tolist() == [0.2, 0.1, 0.3] and not values.flags.writeable
+    with pytest.raises(IndexError, match="a mask of"):
+        items.set_many(np.array([True, False]), value=np.array([1.0]))
+    block.step(0.7)  # appended: a fresh view holds the new record
+    assert items["value"].tolist() == [0.2, 0.1, 0.3, 0.7]
+    items.keep(np.array([False, True, True, True]))
+    assert items["value"].tolist() == [0.1, 0.3, 0.7] and items["step"].tolist() == [1, 2, 3]
+
+
 def test_state_dict_names_each_record_field_and_round_trips():
     block = build_block(Memory)
     block.reset(np.random.default_rng(0))
