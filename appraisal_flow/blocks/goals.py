@@ -52,14 +52,16 @@ class GoalFocus(Block):
     out speed:    float[2: left, right]   its wheel speeds
     out switched: bool                   the goal changed on this step
 
-    A goal is kept at least ``min_dwell`` steps. Then it changes when the internal state's
+    A suggestion (a control scheme's goal, every step its scheme matches) that is not the
+    goal in focus is taken at once: two controllers of one goal, which may fight. Otherwise
+    a goal is kept at least ``min_dwell`` steps; then it changes when the internal state's
     coping falls to ``coping`` or the second appraisal cannot cope with how the internal
-    state changes (any negative entry: the robot cannot cope, any other goal is better
-    than this one), when a suggestion comes, or when another goal's expectation fits the body better
-    by more than ``hysteresis`` (a body that contradicts the goal). Fit is the mean
-    absolute difference between the body and the expected representation. The paper warns
-    that such a system "either always remains on the same goal or it always changes its
-    mind": ``min_dwell`` and ``hysteresis`` are the two knobs between.
+    state changes (any negative entry: the robot cannot cope, any other goal is better than
+    this one), or when another goal's expectation fits the body better by more than
+    ``hysteresis`` (a body that contradicts the goal). Fit is the mean absolute difference
+    between the body and the expected representation. The paper warns that such a system
+    "either always remains on the same goal or it always changes its mind": ``min_dwell``
+    and ``hysteresis`` are the two knobs between.
     """
 
     class Params(BlockParams):
@@ -110,18 +112,19 @@ class GoalFocus(Block):
 
     def step(self, body, state, suggest, conceptual):
         self.dwell += 1
-        switched = False
-        if self.dwell >= self.min_dwell:
+        choice = self.current
+        if suggest >= 0 and suggest != choice:
+            choice = suggest
+        elif self.dwell >= self.min_dwell:
             cannot = state[3] <= self.coping or (conceptual.size and conceptual.min() < 0)
-            choice = self._choose(body, cannot, suggest)
-            if choice != self.current:
-                self.current, self.dwell, switched = choice, 0, True
+            choice = self._choose(body, cannot)
+        switched = choice != self.current
+        if switched:
+            self.current, self.dwell = choice, 0
         goal = self.current
         return goal, self.expected_rows[goal], self.speeds[goal], switched
 
-    def _choose(self, body, cannot_cope: bool, suggest: int) -> int:
-        if suggest >= 0:
-            return suggest
+    def _choose(self, body, cannot_cope: bool) -> int:
         felt = body.tolist()
         fit = [sum(abs(e - b) for e, b in zip(row, felt)) / len(felt) for row in self.expectations]
         if cannot_cope:  # with this goal: the best of the others

@@ -361,6 +361,21 @@ def test_a_suggested_goal_is_taken():
     assert block.step(np.zeros(4), np.zeros(4), 2, np.zeros(0))[0] == 2
 
 
+def test_a_suggestion_is_taken_at_once_and_the_body_may_take_the_goal_back():
+    """Two controllers of one goal: a suggestion overrides the dwell; once it is the goal,
+    the dwell and the body's fit rule again, so the two can fight (the paper's control
+    schemes)."""
+    block = focus(min_dwell=3, hysteresis=0.1)
+    turn_body, calm, none = np.array([1.0, 0.0, 0.6, 0.0]), np.zeros(4), np.zeros(0)
+    goals = [block.step(turn_body, calm, -1, none)[0] for _ in range(3)]
+    assert goals == [0, 0, 1]  # the body's fit chose turn_left after the dwell
+    goal, _, _, switched = block.step(turn_body, calm, 0, none)
+    assert (goal, switched) == (0, True)  # the suggestion, one step into the new dwell
+    goals = [block.step(turn_body, calm, 0, none)[0] for _ in range(3)]
+    assert goals == [0, 0, 1]  # suggested all along, yet the body takes it back
+    assert block.step(turn_body, calm, 0, none)[0] == 0  # and the suggestion again
+
+
 def test_the_goal_port_names_the_goals():
     t = focus().outputs["goal"]
     assert t.labels == ("forward", "turn_left", "turn_right") and t.label_value("turn_left") == 1
