@@ -125,8 +125,11 @@ class GoalFocus(Block):
         return goal, self.expected_rows[goal], self.speeds[goal], switched
 
     def _choose(self, body, cannot_cope: bool) -> int:
-        felt = body.tolist()
-        fit = [sum(abs(e - b) for e, b in zip(row, felt)) / len(felt) for row in self.expectations]
+        front, left, right, behind = body.tolist()
+        fit = [  # the mean absolute difference, summed left to right
+            (abs(ef - front) + abs(el - left) + abs(er - right) + abs(eb - behind)) / 4
+            for ef, el, er, eb in self.expectations
+        ]
         if cannot_cope:  # with this goal: the best of the others
             fit[self.current] = float("inf")
             return fit.index(min(fit))

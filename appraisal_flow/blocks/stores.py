@@ -78,7 +78,7 @@ class InternalState(Block):
 
     def step(self, novelty, pleasantness, significance, coping):
         means = (
-            _mean_said([abs(v) for v in novelty.tolist()]),
+            _mean_said(np.abs(novelty).tolist()),
             _mean_said(pleasantness.tolist()),
             _mean_said(significance.tolist()),
             _mean_said(coping.tolist()),
@@ -95,9 +95,9 @@ class InternalState(Block):
 
 
 def _mean_said(values: list[float]) -> float:
-    """The mean of the nonzero values, 0 when all are 0."""
-    said = [v for v in values if v != 0]
-    return sum(said) / len(said) if said else 0.0
+    """The mean of the nonzero values, 0 when all are 0 (zeros add nothing to the sum)."""
+    said = len(values) - values.count(0.0)
+    return sum(values) / said if said else 0.0
 
 
 @block("body_representation")

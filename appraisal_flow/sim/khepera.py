@@ -240,6 +240,7 @@ class KheperaEnvironment:
 
     def _add_robot(self, x: float, y: float, theta: float) -> None:
         """A fresh robot body (no contact caches from a previous run), at rest at the pose."""
+        self._sent = None  # the wheel velocities last sent to its motors
         if self._body is not None:
             self.client.removeBody(self._body)
         spec, c = self.spec, self.client
@@ -379,29 +380,33 @@ class KheperaEnvironment:
         if theta != self._rays_heading:  # the rays turn with the robot; straight, they do not
             self._rays_heading, self._rays_turned = theta, self._turn_rays(theta)
         z, length = self._ir_z, self._ir_length
-        starts, ends = [], []
-        for cu, sv, su, cv, ex, ey in self._rays_turned:
-            sx, sy = x + cu - sv, y + su + cv
-            starts.append((sx, sy, z))
-            ends.append((sx + ex, sy + ey, z))
-        hits = self._ray_batch(starts, ends, numThreads=1, collisionFilterMask=OBSTACLE)
+        rays = [(x + cu - sv, y + su + cv, ex, ey) for cu, sv, su, cv, ex, ey in self._rays_turned]
+        hits = self._ray_batch(
+            [(sx, sy, z) for sx, sy, _, _ in rays],
+            [(sx + ex, sy + ey, z) for sx, sy, ex, ey in rays],
+            numThreads=1,
+            collisionFilterMask=OBSTACLE,
+        )
         fraction = [hit[2] if hit[0] >= 0 else 1.0 for hit in hits]
         beam = self._ir_rays_per_sensor
         if beam > 1:  # each sensor reads the nearest of its beam's rays
             fraction = [min(fraction[k : k + beam]) for k in range(0, len(fraction), beam)]
-        response, noise, top = self._ir_response, self._ir_noise, self._ir_max
-        far_value, far_sd = self._ir_far  # what a ray that meets nothing reads
-        readings = []
         draws = self.rng.standard_normal(out=self._draws).tolist()  # n values, as before
-        for f, draw in zip(fraction, draws):
-            if f == 1.0:
-                reading = far_value + far_sd * draw
-            else:
-                distance_mm = max(f * length - RAY_BACKOFF, 0.0) * 1000
-                value = response(distance_mm)
-                reading = value + noise(distance_mm) * value * draw
-            readings.append(0.0 if reading < 0.0 else top if reading > top else reading)
-        self.ir = np.array(readings)
+        far_value, far_sd = self._ir_far  # what a ray that meets nothing reads
+        if max(fraction) == 1.0 and min(fraction) == 1.0:  # nothing in reach: the usual case
+            readings = [far_value + far_sd * draw for draw in draws]
+        else:
+            response, noise = self._ir_response, self._ir_noise
+            readings = []
+            for f, draw in zip(fraction, draws):
+                if f == 1.0:
+                    readings.append(far_value + far_sd * draw)
+                else:
+                    distance_mm = max(f * length - RAY_BACKOFF, 0.0) * 1000
+                    value = response(distance_mm)
+                    readings.append(value + noise(distance_mm) * value * draw)
+        top = self._ir_max
+        self.ir = np.array([0.0 if r < 0.0 else top if r > top else r for r in readings])
 
     def _turn_rays(self, theta: float) -> list[tuple[float, ...]]:
         """The IR rays turned by the heading theta: for each, the terms its start and end
@@ -448,7 +453,11 @@ class KheperaEnvironment:
             if turn or not k:  # going straight, every substep has the same velocity
                 mid = theta0 + turn * h * (k + 0.5)  # heading at mid-substep: arcs, not chords
                 velocity = [speed * math.cos(mid), speed * math.sin(mid), turn]
-            self._motors(body, JOINTS, VELOCITY, targetVelocities=velocity, forces=self._forces)
+                if velocity != self._sent:  # the motors hold what they were sent last
+                    self._motors(
+                        body, JOINTS, VELOCITY, targetVelocities=velocity, forces=self._forces
+                    )
+                    self._sent = velocity
             self._step()
         (x, *_), (y, *_), (theta, *_) = self._joint_states(body, JOINTS)
         if not math.isfinite(x + y + theta):
@@ -604,6 +613,7 @@ class KheperaEnvironment:
                     file.write(blob.tobytes())
                 with _quiet_c_output():
                     self.client.restoreState(fileName=path)
+                self._sent = None  # send the next velocities whatever PyBullet kept
             restored = tuple(s[0] for s in self._joint_states(self._body, JOINTS))
             if restored != pose:
                 raise ValueError(
