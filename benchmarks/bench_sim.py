@@ -5,7 +5,7 @@ the full 160x120 frame. Graphs (braitenberg, exp1, exp2-no-schemes, and exp2 hol
 schemes, its capacity): steps/s and the graph's share of a step (time in the graph /
 total), then where a step's time goes: PyBullet's calls, the backend's Python glue around
 them, the supervisor's recording, the graph's plan (the framework's own share) and the
-blocks' steps (the model). Last,
+blocks' steps (the model), measured by replaying recorded calls (``step_split``). Last,
 the peak RSS of a 100k-step ``exp1`` run in its own process. Each figure is the median of
 the repeats, all measured in this one run.
 
@@ -21,6 +21,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from functools import partial
 
 import numpy as np
 
@@ -86,13 +87,7 @@ def fill_schemes(runner: Runner, n: int) -> None:
     stores = [b for b in runner.blocks.values() if isinstance(b, Schemes)]
     if not stores or n == 0:
         return
-    spec = runner.graph.spec
-    env = make_environment(spec.world, spec.dt)
-    wander = Runner(runner.graph, env, record=["colour.density"])
-    wander.reset(1)
-    wander.run(4000)
-    seen = wander.trace()["colour.density"]
-    env.close()
+    seen = wandered(runner.graph)
     rng = np.random.default_rng(0)
     for block in stores:
         for row in seen[rng.choice(len(seen), n, replace=False)]:
@@ -106,108 +101,157 @@ def fill_schemes(runner: Runner, n: int) -> None:
             )
 
 
+WANDERS: dict[str, np.ndarray] = {}
+
+
+def wandered(graph) -> np.ndarray:
+    """The colour features the robot saw in a 4,000-step wander of the graph's world (one
+    wander per graph a process)."""
+    spec = graph.spec
+    if spec.name not in WANDERS:
+        env = make_environment(spec.world, spec.dt)
+        wander = Runner(graph, env, record=["colour.density"])
+        wander.reset(1)
+        wander.run(4000)
+        WANDERS[spec.name] = wander.trace()["colour.density"]
+        env.close()
+    return WANDERS[spec.name]
+
+
 GRAPHS = (("braitenberg", 0), ("exp1", 0), ("exp2-no-schemes", 0), ("exp2", 50))
 PYBULLET_CALLS = ("_ray_batch", "_step", "_motors", "_joint_states", "_contacts")
-SPLIT = ("pybullet", "glue", "recording", "plan", "blocks", "timers")
+SPLIT = ("pybullet", "glue", "recording", "plan", "blocks")
+MODES = ("real", "pybullet replayed", "no recording", "no blocks")
 
 
-class Timer:
-    """Adds up the seconds spent inside the functions it wraps, and counts their calls."""
+class Tape:
+    """What a call returned, in order: recorded in one run, played back in the next."""
 
     def __init__(self):
-        self.seconds, self.calls = 0.0, 0
+        self.items: list = []
 
-    def wrap(self, function):
-        clock = time.perf_counter
+    def recording(self, call):
+        def recorded(*args, **kwargs):
+            out = call(*args, **kwargs)
+            self.items.append(_copied(out))
+            return out
 
-        def timed(*args, **kwargs):
-            start = clock()
-            result = function(*args, **kwargs)
-            self.seconds += clock() - start
-            self.calls += 1
-            return result
+        return recorded
 
-        return timed
-
-
-def timer_cost(calls: int = 200_000) -> tuple[float, float]:
-    """Seconds one timed call adds (outside its window, inside it), measured on a no-op, so
-    that the split can charge them to the timers instead of the caller and the callee."""
-
-    def noop(*args, **kwargs):
-        return None
-
-    timer = Timer()
-    timed = timer.wrap(noop)
-    clock = time.perf_counter
-    start = clock()
-    for _ in range(calls):
-        noop(1, x=2)
-    bare = clock() - start
-    start = clock()
-    for _ in range(calls):
-        timed(1, x=2)
-    wrapped = clock() - start
-    inside = timer.seconds / calls
-    return (wrapped - bare) / calls - inside, inside
+    def player(self):
+        take = iter(self.items).__next__
+        return lambda *args, **kwargs: take()
 
 
-def step_split(
-    name: str, steps: int, cost: tuple[float, float], schemes: int = 0
-) -> dict[str, float]:
-    """Shares of a step of a bundled graph, from timers wrapped (here, in the benchmark
-    only) around the environment's bound PyBullet functions, the supervisor's ``update``,
-    the backend's ``set_motors`` and each block class's ``step``.
+def _copied(out):
+    if isinstance(out, tuple):
+        return tuple(_copied(x) for x in out)
+    return np.copy(out) if isinstance(out, np.ndarray) else out
 
-    pybullet: PyBullet's calls; glue: the backend's Python around them (``sense`` and
-    ``act`` less PyBullet and recording, plus ``set_motors``); recording: the supervisor's
-    ``update``; plan: the graph's time less its blocks' steps (the compiled plan itself);
-    blocks: the blocks' steps less ``set_motors``; timers: what the timers cost (``cost``
-    per call, from ``timer_cost``) and the loop around the runner.
+
+def step_split(name: str, steps: int, repeats: int, schemes: int = 0) -> dict[str, float]:
+    """Shares of a step of a bundled graph, by replay rather than by timers (a timer
+    around each call adds a cost of its own that is hard to take off exactly).
+
+    One run records what the backend's PyBullet calls and every block's ``step``
+    returned. The same run is then timed as it is (real), with PyBullet's calls played
+    back from the record, then also without the supervisor's recording, then also with
+    the blocks' steps played back. (Without its recording the supervisor still sets the
+    zone it found, the robot's danger signal, from the record.) The differences are
+    PyBullet's, the recording's and the blocks' time; what is left is the backend's glue
+    (``sense``/``act`` around PyBullet, calling it included, and ``set_motors``) and the
+    plan, told apart by the runner's two clocks a step. A played-back call's own cost is
+    measured and taken off. Medians of ``repeats`` runs of each, interleaved.
     """
     spec = load_graph(graph_path(name))
     graph = validate(spec)
-    env = make_environment(spec.world, spec.dt)
-    pybullet, recording, motors, blocks = Timer(), Timer(), Timer(), Timer()
-    for attr in PYBULLET_CALLS:
-        setattr(env, attr, pybullet.wrap(getattr(env, attr)))
-    env.supervisor.update = recording.wrap(env.supervisor.update)
-    env.set_motors = motors.wrap(env.set_motors)
-    classes = {info.cls for info in graph.blocks.values()}
-    steps_of = {cls: vars(cls)["step"] for cls in classes}
-    for cls, step in steps_of.items():
-        cls.step = blocks.wrap(step)
-    try:
-        runner = Runner(graph, env, record=[], timed=True)
-        runner.reset(0)
-        fill_schemes(runner, schemes)
-        for timer in (pybullet, recording, motors, blocks):
-            timer.seconds, timer.calls = 0.0, 0
-        start = time.perf_counter()
-        runner.run(steps, chunk=steps)
-        total = time.perf_counter() - start
-    finally:
-        for cls, step in steps_of.items():
-            cls.step = step
-        env.close()
-    outside, inside = cost
-    env_time, graph_time = runner.timing
+    steps_of = {info.cls: vars(info.cls)["step"] for info in graph.blocks.values()}
+    pybullet = {call: Tape() for call in PYBULLET_CALLS}
+    blocks = {block: Tape() for block in graph.blocks}
+    zones: list[int] = []
+    if schemes:
+        wandered(graph)  # before the blocks' steps are replaced
 
-    def own(timer: Timer) -> float:  # time in the wrapped calls, less the timers' share
-        return timer.seconds - timer.calls * inside
+    def recorded(step):
+        return lambda self, *args: blocks[self.name].recording(partial(step, self))(*args)
 
-    def called(timer: Timer) -> float:  # what the wrapped calls cost their caller in all
-        return timer.seconds + timer.calls * outside
+    def run(mode: str) -> tuple[float, float, float]:
+        """(seconds, seconds in the environment, seconds in the graph) of one run."""
+        env = make_environment(spec.world, spec.dt)
+        for cls, step in steps_of.items():  # the plan binds each block's step as it is made
+            cls.step = {"record": recorded(step), "no blocks": _played}.get(mode, step)
+        for call, tape in pybullet.items():
+            if mode == "record":
+                setattr(env, call, tape.recording(getattr(env, call)))
+            elif mode != "real":
+                setattr(env, call, tape.player())
+        supervisor = env.supervisor
+        if mode == "record":  # the zone it finds is the danger signal the robot senses
+            update = supervisor.update
+            supervisor.update = lambda *args: zones.append(update(*args) or supervisor.zone)
+        elif mode in ("no recording", "no blocks"):
+            zone = iter(zones).__next__
+            supervisor.update = lambda *args: setattr(supervisor, "zone", zone())
+        try:
+            runner = Runner(graph, env, record=[], timed=True)
+            runner.reset(0)
+            fill_schemes(runner, schemes)
+            for block in runner.blocks.values():
+                block.play = blocks[block.name].player()
+            start = time.perf_counter()
+            runner.run(steps, chunk=steps)
+            total = time.perf_counter() - start
+        finally:
+            for cls, step in steps_of.items():
+                cls.step = step
+            env.close()
+        return total, *runner.timing
 
+    run("record")
+    times: dict[str, list[tuple[float, float, float]]] = {mode: [] for mode in MODES}
+    for _ in range(repeats):
+        for mode in MODES:
+            times[mode].append(run(mode))
+    real, replayed, unrecorded, bare = (
+        [statistics.median(t[k] for t in times[mode]) / steps for k in range(3)] for mode in MODES
+    )
+    played_call, played_step = playback_cost()
+    calls = sum(len(t.items) for t in pybullet.values()) / steps
+    block_steps = sum(len(t.items) for t in blocks.values()) / steps
     parts = {
-        "pybullet": own(pybullet),
-        "recording": own(recording),
-        "glue": env_time - called(pybullet) - called(recording) + own(motors),
-        "plan": graph_time - called(blocks),
-        "blocks": own(blocks) - called(motors),
+        "pybullet": real[0] - replayed[0] + played_call * calls,
+        "recording": replayed[0] - unrecorded[0],
+        "blocks": unrecorded[0] - bare[0] + played_step * block_steps,
+        "plan": bare[2] - played_step * block_steps,
     }
-    parts["timers"] = total - sum(parts.values())
-    return {part: parts[part] / total for part in SPLIT} | {"us_per_step": total / steps * 1e6}
+    parts["glue"] = real[0] - sum(parts.values())
+    return {part: parts[part] / real[0] for part in SPLIT} | {"us_per_step": real[0] * 1e6}
+
+
+def _played(self, *args):
+    return self.play()
+
+
+def playback_cost(calls: int = 200_000) -> tuple[float, float]:
+    """Seconds a played-back PyBullet call and a played-back block step cost beyond an
+    empty call with the same arguments."""
+
+    class Block:
+        play = Tape().player()
+
+    def seconds(call, *args) -> float:
+        Block.play = iter([None] * calls).__next__
+        start = time.perf_counter()
+        for _ in range(calls):
+            call(*args)
+        return (time.perf_counter() - start) / calls
+
+    tape = Tape()
+    tape.items = [None] * calls
+    empty = seconds(lambda *args, **kwargs: None, 1, 2)
+    played_call = seconds(tape.player(), 1, 2) - empty
+    played_step = seconds(_played, Block, 1) - empty
+    return max(played_call, 0.0), max(played_step, 0.0)
 
 
 def peak_rss_mb(name: str, steps: int) -> float:
@@ -258,16 +302,14 @@ def main() -> None:
             f"graph {name:16s} {rate:9.0f} steps/s  graph share {share:5.1%}{held}  "
             f"({graph_steps} steps per repeat, its own world)"
         )
-    print("split of a step (timers on PyBullet's calls, the supervisor, the blocks):")
-    cost = timer_cost()
+    print("split of a step (by replaying PyBullet's calls, then the blocks' steps):")
     for name, schemes in GRAPHS:
-        splits = [step_split(name, graph_steps, cost, schemes) for _ in range(args.repeats)]
-        median = {part: statistics.median(s[part] for s in splits) for part in splits[0]}
+        median = step_split(name, graph_steps, args.repeats, schemes)
         overhead = median["glue"] + median["recording"] + median["plan"]
         shares = "  ".join(f"{part} {median[part]:5.1%}" for part in SPLIT)
         print(
             f"  {name:16s} {shares}  -> glue+recording+plan {overhead:5.1%}  "
-            f"({median['us_per_step']:.0f} us a timed step)"
+            f"({median['us_per_step']:.0f} us a step)"
         )
     print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")
 
