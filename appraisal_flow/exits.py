@@ -12,6 +12,7 @@ written (``held()``) signals wait, so no file is left half written.
 
 from __future__ import annotations
 
+import _thread
 import errno
 import os
 import signal
@@ -106,6 +107,11 @@ class Signals:
     Inside ``held()`` a signal waits: it is counted, and when the outermost held block ends
     a waiting signal asks to stop (``on_first``), so the work stops at its next chance
     without cutting a write short. ``count`` says how many signals came in all.
+
+    A ``KeyboardInterrupt`` raised where Python cannot pass it on (a signal that lands in
+    a weakref callback or a ``__del__`` while the garbage collector runs) would be printed
+    as "Exception ignored" with a traceback and lost; it is raised again instead, as soon
+    as the interpreter is back in ordinary code.
     """
 
     def __init__(self, on_first: Callable[[], None] | None = None):
@@ -113,26 +119,44 @@ class Signals:
         self.count = 0
         self.waiting = 0
         self.holding = 0
+        self.again = 0  # interrupts lost in a callback, to raise once more
         self.previous: dict[int, Any] = {}
+        self.previous_hook: Callable[[Any], Any] | None = None
 
     def __enter__(self) -> Signals:
         if threading.current_thread() is threading.main_thread():
             for sig in SIGNALS:
                 self.previous[sig] = signal.signal(sig, self._handle)
+            self.previous_hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
         return self
 
     def __exit__(self, *exc: object) -> None:
         for sig, handler in self.previous.items():
             signal.signal(sig, handler)
+        if self.previous_hook is not None:
+            sys.unraisablehook, self.previous_hook = self.previous_hook, None
 
     def _handle(self, signum: int, frame: object) -> None:
-        self.count += 1
+        again = self.again > 0  # not a new signal: an interrupt a callback swallowed
+        if again:
+            self.again -= 1
+        else:
+            self.count += 1
         if self.holding:
             self.waiting += 1
-        elif self.count == 1 and self.on_first is not None:
+        elif self.count == 1 and self.on_first is not None and not again:
             self.on_first()
         else:
             raise KeyboardInterrupt
+
+    def _unraisable(self, unraisable: Any) -> None:
+        if issubclass(unraisable.exc_type, KeyboardInterrupt):
+            self.again += 1  # a moment later, from another thread: now it would land here
+            again = threading.Timer(0.001, _thread.interrupt_main, (signal.SIGINT,))
+            again.daemon = True
+            again.start()
+        elif self.previous_hook is not None:
+            self.previous_hook(unraisable)
 
     def stop_with(self, on_first: Callable[[], None]) -> None:
         """From now on the first signal calls ``on_first``; if one came already, now."""

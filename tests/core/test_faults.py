@@ -19,7 +19,7 @@ import pytest
 from support import ROOT, cli
 
 import appraisal_flow.run as run_module
-from appraisal_flow import rundir
+from appraisal_flow import exits, rundir
 from appraisal_flow.cli import load, main
 from appraisal_flow.run import RunSettings, resume_run, run_graph
 
@@ -181,6 +181,26 @@ def test_a_signal_during_an_import_exits_130_however_python_wraps_it(capsys):
 
     assert exits.command(importing) == 130
     assert capsys.readouterr().err == "interrupted\n"
+
+
+def test_an_interrupt_a_callback_swallows_is_raised_again_not_printed(capfd):
+    """Found under load: a second Ctrl-C that lands in a weakref callback while the garbage
+    collector runs was printed as "Exception ignored ... Traceback" and lost."""
+
+    class Dying:
+        def __del__(self):
+            raise KeyboardInterrupt  # what the handler raises when a signal lands here
+
+    hook = sys.unraisablehook
+    with pytest.raises(KeyboardInterrupt), exits.Signals() as signals:
+        signals.count = 2  # the first signal came already: later ones interrupt
+        Dying()
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:  # the interrupt comes back a moment later
+            pass
+    assert signals.count == 2 and signals.again == 0
+    assert "Exception ignored" not in capfd.readouterr().err
+    assert sys.unraisablehook is hook
 
 
 def test_the_process_exits_130_after_a_ctrl_c_was_caught_in_exec_d_text(tmp_path):
