@@ -120,6 +120,7 @@ class Signals:
         self.waiting = 0
         self.holding = 0
         self.again = 0  # interrupts lost in a callback, to raise once more
+        self.in_hook = False
         self.previous: dict[int, Any] = {}
         self.previous_hook: Callable[[Any], Any] | None = None
 
@@ -138,6 +139,9 @@ class Signals:
 
     def _handle(self, signum: int, frame: object) -> None:
         again = self.again > 0  # not a new signal: an interrupt a callback swallowed
+        if again and self.in_hook:  # too soon: it would be swallowed where it was
+            self._raise_later()
+            return
         if again:
             self.again -= 1
         else:
@@ -151,12 +155,20 @@ class Signals:
 
     def _unraisable(self, unraisable: Any) -> None:
         if issubclass(unraisable.exc_type, KeyboardInterrupt):
-            self.again += 1  # a moment later, from another thread: now it would land here
-            again = threading.Timer(0.001, _thread.interrupt_main, (signal.SIGINT,))
-            again.daemon = True
-            again.start()
+            self.in_hook = True
+            try:
+                self.again += 1
+                self._raise_later()
+            finally:
+                self.in_hook = False
         elif self.previous_hook is not None:
             self.previous_hook(unraisable)
+
+    def _raise_later(self) -> None:
+        """The interrupt again in a moment, from another thread (now it would land here)."""
+        timer = threading.Timer(0.001, _thread.interrupt_main, (signal.SIGINT,))
+        timer.daemon = True
+        timer.start()
 
     def stop_with(self, on_first: Callable[[], None]) -> None:
         """From now on the first signal calls ``on_first``; if one came already, now."""

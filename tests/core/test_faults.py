@@ -203,6 +203,23 @@ def test_an_interrupt_a_callback_swallows_is_raised_again_not_printed(capfd):
     assert sys.unraisablehook is hook
 
 
+def test_an_interrupt_raised_again_too_soon_waits_for_the_hook_to_end():
+    """Found in CI: the interrupt raised again landed while the hook still ran (starting
+    its timer thread) and was lost the same way."""
+    with exits.Signals() as signals:
+        signals.count, signals.again, signals.in_hook = 2, 1, True
+        try:
+            signals._handle(signal.SIGINT, None)  # still in the hook: not now, later
+        except KeyboardInterrupt:
+            pytest.fail("raised while the hook still ran")
+        signals.in_hook = False
+        with pytest.raises(KeyboardInterrupt):
+            deadline = time.monotonic() + 5
+            while time.monotonic() < deadline:
+                pass
+    assert signals.count == 2 and signals.again == 0
+
+
 def test_the_process_exits_130_after_a_ctrl_c_was_caught_in_exec_d_text(tmp_path):
     """CPython 3.11 remembers a KeyboardInterrupt that left exec'd text (a dataclass made
     during an import) and, run with -m, kills itself with SIGINT at exit unless the entry
