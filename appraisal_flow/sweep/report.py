@@ -150,8 +150,6 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
     means over ``blocks`` blocks of windows, a table per member (first and last block,
     their ratio, when a member got stuck or started spinning for good), and the first
     member's first ``golden_steps`` steps, window by window, which a test runs again."""
-    import shutil
-
     summary = write_report(out)
     windows = pd.read_parquet(out / "windows.parquet")
     members = sweep_members(out)
@@ -165,9 +163,7 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
     columns = _page_columns(windows, metrics)
     first = columns[0]
     drawn = windows[windows["status"] == "completed"]
-    image = page.parent / "img" / f"{name}_{first}.png"
-    image.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(out / "plots" / f"{first}.png", image)
+    first_figure = _band_figure(out, page, first)
 
     n = int(drawn["window"].max()) + 1
     size = max(1, -(-n // blocks))  # windows per block
@@ -177,6 +173,11 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
     if len(variants) > 1:  # variants side by side, over the last quarter of the run
         reference = read_json(out / "sweep.json").get("reference")
         steps = int(info.get("steps") or drawn["step_end"].max())
+        others = [  # the band plots of the other summary columns
+            c
+            for c in metrics.get("summary") or []
+            if c != first and (out / "plots" / f"{c}.png").is_file()
+        ]
         comparison = [
             f"Over the last quarter of the run (steps {_k(steps - steps // 4)}-{_k(steps)}), "
             f"mean and standard deviation over each variant's completed members"
@@ -187,7 +188,7 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
             *_scheme_table(out, done),
             "The other summary columns per window, mean and band over each variant's seeds:",
             "",
-            *_band_figures(out, page, name, metrics.get("summary") or [], first),
+            *[line for column in others for line in (_band_figure(out, page, column), "")],
         ]
     else:
         comparison = [
@@ -202,7 +203,7 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
         "",
         _stamp(name, members, infos, done),
         "",
-        f"![{first} per window, mean and band over seeds](img/{image.name})",
+        first_figure,
         "",
         *comparison,
         f"Per member ({_words(first)}: mean per window over the first and the last block; "
@@ -277,19 +278,14 @@ def _block_table(drawn: pd.DataFrame, columns: list[str], span: int) -> str:
     return "\n".join([head, rule, *rows])
 
 
-def _band_figures(out: Path, page: Path, name: str, columns: list[str], first: str) -> list[str]:
-    """The band plots of ``columns`` (but ``first``, drawn already) copied beside ``page``,
-    as image lines."""
+def _band_figure(out: Path, page: Path, column: str) -> str:
+    """The sweep's band plot of ``column``, copied beside ``page``: its image line."""
     import shutil
 
-    lines = []
-    for column in columns:
-        plot = out / "plots" / f"{column}.png"
-        if column == first or not plot.is_file():
-            continue
-        shutil.copyfile(plot, page.parent / "img" / f"{name}_{column}.png")
-        lines += [f"![{column} per window, mean and band over seeds](img/{name}_{column}.png)", ""]
-    return lines
+    image = page.parent / "img" / f"{out.name}_{column}.png"
+    image.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(out / "plots" / f"{column}.png", image)
+    return f"![{column} per window, mean and band over seeds](img/{image.name})"
 
 
 def _variant_table(
