@@ -393,7 +393,7 @@ class KheperaEnvironment:
             fraction = [min(fraction[k : k + beam]) for k in range(0, len(fraction), beam)]
         draws = self.rng.standard_normal(out=self._draws).tolist()  # n values, as before
         far_value, far_sd = self._ir_far  # what a ray that meets nothing reads
-        if max(fraction) == 1.0 and min(fraction) == 1.0:  # nothing in reach: the usual case
+        if min(fraction) == 1.0:  # nothing in reach (a fraction is at most 1): the usual case
             readings = [far_value + far_sd * draw for draw in draws]
         else:
             response, noise = self._ir_response, self._ir_noise

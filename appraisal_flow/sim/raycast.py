@@ -42,6 +42,7 @@ class Solids:
         turns = list(zip(self.cos.tolist(), self.sin.tolist()))
         self._turn = [turns.index(t) for t in turns]
         self._rays: np.ndarray | None = None
+        self._inverse_z = np.zeros(0)
         self._inverse: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def near(self, origin: np.ndarray, reach: float) -> np.ndarray:
@@ -69,8 +70,8 @@ class Solids:
         if not len(candidates):
             return distance, index
         if dirs is not self._rays:
-            self._rays, self._inverse = dirs, {-1: _safe_inverse(dirs[:, 2])}
-        inv_z = self._inverse[-1]
+            self._rays, self._inverse_z, self._inverse = dirs, _safe_inverse(dirs[:, 2]), {}
+        inv_z = self._inverse_z
         for i in candidates:  # a handful at most: the bottom row looks ~10 cm ahead
             t = (
                 self._box(i, origin, dirs)
