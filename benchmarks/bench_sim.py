@@ -21,7 +21,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from functools import partial
 
 import numpy as np
 
@@ -130,13 +129,13 @@ class Tape:
     def __init__(self):
         self.items: list = []
 
-    def recording(self, call):
-        def recorded(*args, **kwargs):
-            out = call(*args, **kwargs)
-            self.items.append(_copied(out))
-            return out
+    def keep(self, out):
+        """Record ``out`` (a copy: a caller may change its arrays later) and pass it on."""
+        self.items.append(_copied(out))
+        return out
 
-        return recorded
+    def recording(self, call):
+        return lambda *args, **kwargs: self.keep(call(*args, **kwargs))
 
     def player(self):
         take = iter(self.items).__next__
@@ -173,7 +172,7 @@ def step_split(name: str, steps: int, repeats: int, schemes: int = 0) -> dict[st
         wandered(graph)  # before the blocks' steps are replaced
 
     def recorded(step):
-        return lambda self, *args: blocks[self.name].recording(partial(step, self))(*args)
+        return lambda self, *args: blocks[self.name].keep(step(self, *args))
 
     def run(mode: str) -> tuple[float, float, float]:
         """(seconds, seconds in the environment, seconds in the graph) of one run."""
@@ -188,7 +187,12 @@ def step_split(name: str, steps: int, repeats: int, schemes: int = 0) -> dict[st
         supervisor = env.supervisor
         if mode == "record":  # the zone it finds is the danger signal the robot senses
             update = supervisor.update
-            supervisor.update = lambda *args: zones.append(update(*args) or supervisor.zone)
+
+            def update_and_keep_zone(*args):
+                update(*args)
+                zones.append(supervisor.zone)
+
+            supervisor.update = update_and_keep_zone
         elif mode in ("no recording", "no blocks"):
             zone = iter(zones).__next__
             supervisor.update = lambda *args: setattr(supervisor, "zone", zone())
