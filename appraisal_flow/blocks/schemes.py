@@ -13,8 +13,10 @@ in front of its sensors, so that it can always avoid the obstacle".
 One block holds the store (a record list in its declared state) and does both: matching
 every kept scheme against the colour features, and the learning rule. A scheme's sensory
 pattern is what became visible (the positive novelty of the colour features) just before
-the displeasure; built from the raw features instead (``source: raw``), a scheme also
-learns the street's grey, the first trap DESIGN.md describes.
+the displeasure; built from the raw features at the displeasure instead (``source: raw``,
+the naive reading), a scheme also learns the street's grey, the first trap DESIGN.md
+describes. Extinction (``fade``) is what keeps either kind from turning the floor into an
+obstacle: a scheme the floor matches matches without displeasure, and fades.
 """
 
 from __future__ import annotations
@@ -57,17 +59,20 @@ class Schemes(Block):
     matches when the features now cover at least ``match`` of its
     pattern (the sum of min(feature, pattern) over the sum of the pattern), so colours that
     were not part of the pattern (the street) do not matter. Learning: on strong displeasure
-    a tentative scheme takes the newest novel stimulus (seen within ``recent`` steps) and the
-    body representation; if normal comes back within ``window`` steps it is kept with the
-    goal in focus then (merged into a kept one whose pattern is as similar as ``merge``),
-    otherwise destroyed. Extinction: each step a kept scheme matches without displeasure it
-    loses ``fade`` of its strength, displeasure while it matches gives back ``reinforce``; at
-    ``extinct_below`` it is dropped, as is the weakest when a new one finds the store full.
+    a tentative scheme takes the newest novel stimulus (seen within ``recent`` steps; raw:
+    the features now) and the body representation; if normal comes back within ``window``
+    steps it is kept with the goal in focus then (merged into a kept one whose pattern is
+    as similar as ``merge``), otherwise destroyed. Extinction: each step a kept scheme
+    matches without displeasure it loses ``fade`` of its strength, displeasure while it
+    matches gives back ``reinforce``; at ``extinct_below`` it is dropped, as is the weakest
+    when a new one finds the store full.
     """
 
     class Params(BlockParams):
         source: Literal["novelty", "raw"] = Field(
-            "novelty", description="a pattern is what became visible (novelty) or all of it (raw)"
+            "novelty",
+            description="a pattern is what became visible last (novelty) or all that is seen "
+            "at the displeasure (raw)",
         )
         acts_on: Literal["body", "goal"] = Field(
             "body", description="a match writes the body representation, or suggests its goal"
@@ -158,9 +163,12 @@ class Schemes(Block):
     def step(self, features, novelty, body, goal, displeasure, normal, pleasantness, teaches):
         p, t = self.params, self.t
         self.t = t + 1
-        # the newest novel stimulus: what became visible, or (raw) everything seen
-        seen = np.maximum(novelty, 0.0) if p.source == "novelty" else features
-        if novelty.max() > 0 and seen.sum() >= p.least:
+        # the newest stimulus: what became visible last, or (raw) everything seen now
+        if p.source == "novelty":
+            seen, fresh = np.maximum(novelty, 0.0), novelty.max() > 0
+        else:
+            seen, fresh = features, True
+        if fresh and seen.sum() >= p.least:
             self.newest, self.newest_at = seen.copy(), t
 
         matched, illusion, suggest, extinct = self._match(features, displeasure)

@@ -85,6 +85,22 @@ def test_raw_schemes_also_learn_what_did_not_change():
     assert block.export()[0]["pattern"] == {"blue": 0.5, "grey": 0.5}  # the street's grey too
 
 
+def test_raw_schemes_take_what_is_seen_at_the_displeasure_not_at_the_novelty():
+    block = schemes(source="raw")
+    step(block, [0.5, 0.5, 0.0], [0.5, 0.0, 0.0])  # blue became visible
+    step(block, [0.2, 0.8, 0.0])  # then the robot turned: mostly grey now
+    step(block, [0.2, 0.8, 0.0], body=BODY, displeasure=True)
+    for _ in range(3):
+        step(block, normal=True)
+    assert block.export()[0]["pattern"] == {"blue": 0.2, "grey": 0.8}
+    novelty = schemes()
+    step(novelty, [0.5, 0.5, 0.0], [0.5, 0.0, 0.0])
+    step(novelty, [0.2, 0.8, 0.0])
+    step(novelty, [0.2, 0.8, 0.0], body=BODY, displeasure=True)
+    step(novelty, normal=True)
+    assert novelty.export()[0]["pattern"] == {"blue": 0.5}  # what had become visible
+
+
 def test_only_a_teaching_process_displeasure_starts_a_scheme():
     block = schemes()
     step(block, [0.5, 0.5, 0], [0.5, 0, 0])

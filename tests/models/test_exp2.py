@@ -82,7 +82,9 @@ def test_facing_a_river_the_robot_learns_a_scheme_of_its_colour_after_entering()
     assert any(int(np.argmax(p)) == river for p in patterns)  # the river's colour, not grey
 
 
-@pytest.mark.parametrize("name", ["exp2", "exp2-control-schemes", "exp2-raw-schemes"])
+@pytest.mark.parametrize(
+    "name", ["exp2", "exp2-control-schemes", "exp2-no-fading", "exp2-raw-schemes"]
+)
 def test_each_scheme_variant_runs_on_the_city(tmp_path, name):
     out = tmp_path / name
     spec = load_graph(graph_path(name))

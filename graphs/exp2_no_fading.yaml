@@ -1,0 +1,8 @@
+name: exp2-no-fading
+description: >-
+  exp2 with schemes that never fade: a scheme that keeps matching without displeasure
+  keeps its strength, so nothing goes extinct but the weakest when the store is full.
+  The control for exp2-raw-schemes: what extinction does on its own.
+extends: exp2_schemes.yaml
+blocks:
+  schemes: {params: {fade: 0}}
