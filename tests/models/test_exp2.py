@@ -45,7 +45,7 @@ def test_exp2_no_schemes_leaves_a_whole_run_directory(tmp_path):
     assert trace["supervisor.cell"].nunique() > 20  # it moves
 
 
-def facing_a_river() -> World:
+def facing_a_river(width: float = 0.1) -> World:
     """A river across the whole floor 0.25 m ahead: the robot cannot help entering it."""
     return World.model_validate(
         {
@@ -53,17 +53,26 @@ def facing_a_river() -> World:
             "size": [1.0, 1.0],
             "floor_color": "#808080",
             "elements": [
-                {"kind": "river", "center": [0.3, 0.0], "size": [0.1, 1.0], "color": RIVER}
+                {
+                    "kind": "river",
+                    "center": [0.25 + width / 2, 0.0],
+                    "size": [width, 1.0],
+                    "color": RIVER,
+                }
             ],
             "starts": [{"x": 0.0, "y": 0.0, "theta_deg": 0}],
         }
     )
 
 
-def test_facing_a_river_the_robot_learns_a_scheme_of_its_colour_after_entering():
-    spec = load_graph(graph_path("exp2"))
+def learn_facing_a_river(
+    name: str, width: float = 0.1
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list]:
+    """600 steps of graph ``name`` facing a river: (zone entries, scheme creations, the
+    sensory patterns held, tentative first, and the colour classes they are over)."""
+    spec = load_graph(graph_path(name))
     graph = validate(spec)
-    env = KheperaEnvironment(facing_a_river(), load_robot(), dt=spec.dt)
+    env = KheperaEnvironment(facing_a_river(width), load_robot(), dt=spec.dt)
     try:
         runner = Runner(graph, env, record=["schemes.created", "schemes.kept"])
         runner.reset(0)
@@ -72,14 +81,31 @@ def test_facing_a_river_the_robot_learns_a_scheme_of_its_colour_after_entering()
         learner = runner.blocks["schemes"]
     finally:
         env.close()
-    entries = np.flatnonzero(truth["zone_entry"])
-    created = np.flatnonzero(trace["schemes.created"])
+    patterns = [learner.tentative_pattern, *learner.store["pattern"]]
+    fields = list(graph.blocks["schemes"].inputs["features"].fields)
+    return (
+        np.flatnonzero(truth["zone_entry"]),
+        np.flatnonzero(trace["schemes.created"]),
+        patterns,
+        fields,
+    )
+
+
+def test_facing_a_river_the_robot_learns_a_scheme_of_its_colour_after_entering():
+    entries, created, patterns, fields = learn_facing_a_river("exp2")
     assert len(entries) and len(created), (entries, created)
     assert entries[0] <= created[0] <= entries[0] + 150  # displeasure after the first entry
-    patterns = [learner.tentative_pattern, *learner.store["pattern"]]
-    fields = graph.blocks["schemes"].inputs["features"].fields
-    river = fields.index(colour_class(RIVER))
-    assert any(int(np.argmax(p)) == river for p in patterns)  # the river's colour, not grey
+    river, floor = fields.index(colour_class(RIVER)), fields.index(colour_class("#808080"))
+    assert any(int(np.argmax(p)) == river for p in patterns)  # the river's colour
+    assert all(p[floor] == 0 for p in patterns)  # and not the floor's, which did not change
+
+
+def test_crossing_a_narrow_river_raw_schemes_learn_the_floor_colour():
+    # 3 cm of river: at the displeasure the camera already looks past it, at the floor
+    entries, created, patterns, fields = learn_facing_a_river("exp2-raw-schemes", width=0.03)
+    assert len(entries) and len(created), (entries, created)
+    floor = fields.index(colour_class("#808080"))
+    assert patterns[0][floor] > 0.9  # the row as seen, all floor: the first trap's start
 
 
 @pytest.mark.parametrize(
