@@ -103,3 +103,12 @@ def test_a_block_module_that_exits_on_import_is_a_located_error(tmp_path):
     assert result.stderr.startswith(f"{graph}:2:") and "cannot import module 'quitter'" in (
         result.stderr
     )
+
+
+def test_the_readme_names_every_bundled_graph_and_world():
+    from appraisal_flow.data import bundled_of
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    for kind in ("graph", "world"):
+        for name in bundled_of(kind, listed=True):
+            assert f"`{name}`" in readme, f"README.md does not name the bundled {kind} {name}"
