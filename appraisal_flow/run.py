@@ -31,7 +31,6 @@ from typing import Any
 import numpy as np
 
 from appraisal_flow import rundir
-from appraisal_flow.blocks.schemes import Schemes
 from appraisal_flow.core.environment import Environment, make_environment
 from appraisal_flow.core.errors import GraphError, Location, Problem, UserError
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
@@ -544,17 +543,13 @@ class _Run:
                     if self.env is not None and isinstance(step, int):
                         record[f"{key}_place"] = _place(self.env, series, step)
             rundir.write_json(self.out / f"{name}.json", {"block": name, "records": records})
-            if isinstance(block, Schemes):  # the store drawn: plots/<block>_kept.png
-                from appraisal_flow.reports.schemes import graph_colours, save_schemes_plot
-
-                colours = graph_colours(list(self.runner.blocks.values()))
-                picture = self.out / "plots" / f"{name}_kept.png"
-                drawing = picture.with_name(picture.name + ".tmp.png")  # then renamed
-                try:
-                    save_schemes_plot(records, drawing, colours)
+            picture = self.out / "plots" / f"{name}_kept.png"  # what it kept, drawn
+            drawing = picture.with_name(picture.name + ".tmp.png")  # then renamed
+            try:
+                if block.draw(records, drawing, list(self.runner.blocks.values())):
                     drawing.replace(picture)
-                finally:
-                    drawing.unlink(missing_ok=True)
+            finally:
+                drawing.unlink(missing_ok=True)
 
     def _report(self) -> None:
         """report.html, the run explorer, once run.json says how the run ended. A run never

@@ -51,3 +51,34 @@ def test_custom_block_keeps_the_contract(my_blocks):
 @pytest.mark.parametrize("in_type", [Scalar(low=0, high=1), Vector(3)], ids=lambda t: t.describe())
 def test_custom_block_keeps_the_contract_for_other_input_types(my_blocks, in_type):
     check_block(my_blocks.Leaky, input_types={"in": in_type}, steps=12, max_examples=10)
+
+
+@pytest.mark.parametrize("draws", [True, False])
+def test_what_a_block_exports_is_written_and_drawn_by_the_block(
+    my_blocks, tmp_path, monkeypatch, draws
+):
+    import json
+
+    from appraisal_flow.run import RunSettings, run_graph
+
+    def export(self):
+        return [{"y": float(np.sum(self.y))}]
+
+    def draw(self, records, path, blocks):
+        Path(path).write_bytes(f"{records[0]['y']:.3f} of {len(blocks)}".encode())
+        return True
+
+    monkeypatch.setattr(my_blocks.Leaky, "export", export)
+    if draws:
+        monkeypatch.setattr(my_blocks.Leaky, "draw", draw)
+    spec = load_graph(EXAMPLE / "leaky.yaml")
+    out = tmp_path / "run"
+    result = run_graph(spec, validate(spec), RunSettings(steps=20, out=out, progress=False))
+    assert result.status == "completed"
+    (record,) = json.loads((out / "leaky.json").read_text())["records"]
+    picture = out / "plots" / "leaky_kept.png"
+    if draws:
+        assert picture.read_text() == f"{record['y']:.3f} of {len(spec.blocks)}"
+    else:
+        assert not picture.exists()
+    assert not list((out / "plots").glob("*.tmp.png"))  # drawn aside, then renamed

@@ -251,6 +251,13 @@ class Schemes(Block):
             strength=1.0,
         )
 
+    def draw(self, records, path, blocks) -> bool:
+        """Each kept scheme's colour pattern as swatches beside its body pattern and goal."""
+        from appraisal_flow.reports.schemes import graph_colours, save_schemes_plot
+
+        save_schemes_plot(records, path, graph_colours(blocks))
+        return True
+
     def export(self) -> list[dict[str, Any]]:
         """The kept schemes, readably: for a run's ``schemes.json``."""
         classes = self.inputs["features"].fields or [

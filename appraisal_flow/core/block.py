@@ -19,6 +19,7 @@ import functools
 import importlib
 from dataclasses import replace
 from importlib.metadata import entry_points
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -153,6 +154,12 @@ class Block:
         run adds, for each field named in ``places``, where the robot was at that step
         (``<field>_place``: the zone it was in and what was ahead, from the supervisor)."""
         return None
+
+    def draw(self, records: list[dict[str, Any]], path: Path, blocks: list[Block]) -> bool:
+        """Draw the exported ``records`` as a PNG picture at ``path`` (the run's
+        ``plots/<block>_kept.png``), or return False for no picture. ``blocks`` are the
+        run's blocks, for what a picture needs from the others (the colours of classes)."""
+        return False
 
     # -- declared state: allocated, saved and restored by the engine -------------------------
 
