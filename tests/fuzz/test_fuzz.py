@@ -9,12 +9,15 @@ A few thousand examples run with the suite (``derandomize``: the same ones every
 from __future__ import annotations
 
 import itertools
+import re
 from collections import Counter
 from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, note, settings
 
+from appraisal_flow.core.errors import GraphError
+from appraisal_flow.core.validate import check_steps
 from appraisal_flow.run import RunSettings, run_graph
 from tests.fuzz.checks import (
     Tree,
@@ -130,6 +133,11 @@ def runs_50_steps(kind: str, path: Path, out: Path) -> None:
     else:
         world = str(path)
         spec, graph = check("braitenberg", world)
+    try:  # a graph may need more steps than 50 (a scheme window of 150): refused at its line
+        check_steps(graph, 50)
+    except GraphError as error:
+        assert re.match(r"\S+\.yaml:\d+:\d+: block '", str(error)), str(error)
+        return
     settings_ = RunSettings(steps=50, world=world, out=out, progress=False, report=False)
     result = run_graph(spec, graph, settings_)
     assert result.status == "completed", result.summary
