@@ -27,7 +27,7 @@ import numpy as np
 
 from appraisal_flow.core.errors import Problem, UserError
 from appraisal_flow.core.ports import PortType
-from appraisal_flow.sim.raycast import Solids
+from appraisal_flow.sim.raycast import Fan, Solids
 from appraisal_flow.sim.robot import RobotSpec, load_robot
 from appraisal_flow.sim.supervisor import DEFAULT_METRICS, Supervisor
 from appraisal_flow.sim.world import Element, World
@@ -342,6 +342,9 @@ class KheperaEnvironment:
         )
         self._row_reach = min(float(self._row_to_floor.max()), self._cam_range)
         self._row_sees_floor = self._row_to_floor <= self._cam_range
+        self._row_fan = Fan.of(self._row_dirs)  # the wedge they sweep, to skip what is aside
+        self._bare_row = np.zeros((cam.width, 3), np.uint8)  # the row with nothing ahead
+        self._bare_row[self._row_sees_floor] = self._floor_rgb
         self._row_heading, self._row_turned = None, None
 
     # -- the Environment protocol ------------------------------------------------------------
@@ -703,8 +706,9 @@ class KheperaEnvironment:
         """Colours (width, 3) uint8 of the camera's bottom row, left to right.
 
         Each pixel's ray is cast against the solids (``raycast.Solids``); a ray that reaches
-        the floor first takes the colour of the floor zone it lands in. Computed at most once
-        per control step.
+        the floor first takes the colour of the floor zone it lands in. Only the solids and
+        zones in the wedge the rays sweep are tested: with none there, the row is the bare
+        floor. Computed at most once per control step.
         """
         if self._row_cache is not None and self._row_cache[0] == self.steps:
             return self._row_cache[1]
@@ -712,33 +716,40 @@ class KheperaEnvironment:
         if theta != self._row_heading:  # the rays turn with the robot; straight, they do not
             c, s = math.cos(theta), math.sin(theta)
             rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            fan = self._row_fan and self._row_fan.turned(c, s)
             self._row_heading, self._row_turned = (
                 theta,
-                (rot @ self._cam_pos, self._row_dirs @ rot.T),
+                ((rot @ self._cam_pos).tolist(), self._row_dirs @ rot.T, fan),
             )
-        offset, dirs = self._row_turned
-        eye = np.array([x, y, 0.0]) + offset
+        (dx, dy, dz), dirs, fan = self._row_turned
+        eye = np.array([x + dx, y + dy, dz])
         to_floor, reach = self._row_to_floor, self._row_reach
-        distance, index = self._solids.cast(eye, dirs, reach)
-        row = np.zeros((len(dirs), 3), np.uint8)
-        solid = (distance <= to_floor) & (distance <= self._cam_range)
-        floor = ~solid & self._row_sees_floor
-        row[solid] = self._solids.colors[index[solid]]
-        landing = eye + dirs[floor] * to_floor[floor, None]
-        row[floor] = self._floor_colors(landing[:, 0], landing[:, 1], eye, reach)
+        wedge = fan and fan.wedge(eye, reach)
+        solids = self._solids.facing(eye, reach, wedge)
+        zones = self._zones.facing(eye, reach, wedge) if len(self._zone_rgb) else []
+        if not solids and not zones:
+            row = self._bare_row.copy()
+        else:
+            row = np.zeros((len(dirs), 3), np.uint8)
+            floor = self._row_sees_floor
+            if solids:
+                distance, index = self._solids.cast(eye, dirs, reach, solids)
+                solid = (distance <= to_floor) & (distance <= self._cam_range)
+                floor = ~solid & floor
+                row[solid] = self._solids.colors[index[solid]]
+            landing = eye + dirs[floor] * to_floor[floor, None]
+            row[floor] = self._floor_colors(landing[:, 0], landing[:, 1], zones)
         self._row_cache = (self.steps, row)
         return row
 
-    def _floor_colors(
-        self, x: np.ndarray, y: np.ndarray, eye: np.ndarray, reach: float
-    ) -> np.ndarray:
-        """Floor colour at each point (all within ``reach`` of the eye): the last zone in the
-        file containing it, else the floor (``Element.contains`` for the near zones at once)."""
+    def _floor_colors(self, x: np.ndarray, y: np.ndarray, zones: list[int]) -> np.ndarray:
+        """Floor colour at each point: the last of these zones (in file order) containing
+        it, else the floor (``Element.contains`` for the zones at once)."""
         colors = np.empty((len(x), 3), np.uint8)
         colors[:] = self._floor_rgb
-        near = self._zones.near(eye, reach) if len(self._zone_rgb) else ()
-        if not len(near):
+        if not zones:
             return colors
+        near = np.array(zones)
         dx = x - self._zone_center[near, :1]
         dy = y - self._zone_center[near, 1:]
         cos, sin = self._zone_cos[near], self._zone_sin[near]
