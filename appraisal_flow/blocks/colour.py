@@ -133,8 +133,12 @@ class ColourFeatures(Block):
     def reset(self, rng):
         self.width = self.inputs["rgb"].shape[0]
         self.class_of: dict[int, int] = {}  # packed 0xRRGGBB -> class index (-1: none)
+        self.last_row, self.last_features = None, None
 
     def step(self, rgb):
+        row = rgb.tobytes()  # most steps see the row the last one saw (a street, a wall)
+        if row == self.last_row:
+            return self.last_features
         # a row of a flat-shaded world is a few runs of one colour: walk the runs
         packed = (rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]
         starts = [0, *(np.flatnonzero(packed[1:] != packed[:-1]) + 1).tolist(), self.width]
@@ -148,6 +152,8 @@ class ColourFeatures(Block):
                 spans[k] += (end * end - first * first) / width  # sum of (i + 0.5) * 2 / w
         density = np.array([c / width for c in counts])
         position = np.array([s / c - 1.0 if c else 0.0 for s, c in zip(spans, counts)])
+        density.flags.writeable = position.flags.writeable = False  # given out again
+        self.last_row, self.last_features = row, (density, position)
         return density, position
 
     def _class(self, colour: int) -> int:

@@ -69,6 +69,18 @@ def test_a_colour_in_no_class_is_counted_nowhere():
     assert density.tolist() == [0.5] and position.tolist() == [-0.5]
 
 
+def test_a_row_seen_again_gives_the_features_it_gave_and_they_cannot_be_changed():
+    block = started(ColourFeatures, rgb=Array(3, 3, low=0, high=255, kind="int"))
+    street, river = np.full((3, 3), 128), np.array([hex_rgb("#1f4fd1")] * 3)
+    first = block.step(street)
+    again = block.step(street.copy())
+    assert all(a is b for a, b in zip(first, again))  # not worked out twice
+    assert not any(f.flags.writeable for f in first)  # so no reader can spoil them
+    other = block.step(river)
+    assert other[0].tolist() != first[0].tolist()
+    assert [f.tolist() for f in block.step(street)] == [f.tolist() for f in first]
+
+
 def test_overlapping_classes_are_refused():
     classes = [{"name": "a", "hue": [0, 90]}, {"name": "b", "hue": [80, 180]}]
     with pytest.raises(ValidationError, match="classes a and b overlap"):
@@ -201,6 +213,20 @@ def test_each_process_habituates_over_its_own_memory():
     got = [v.round(3).tolist() for v in steps(block, stimuli, [0.1] * 9, [memory] * 9)]
     assert [g[0] for g in got[4:]] == [1.0, 0.5, 0.0, 0.0, 0.0]  # news for 2 steps
     assert [g[1] for g in got[4:]] == [1.0, 0.75, 0.5, 0.25, 0.0]  # news for 4
+
+
+@given(
+    st.lists(st.lists(st.floats(0, 1), min_size=3, max_size=3), min_size=1, max_size=30),
+    st.integers(1, 12),
+    st.integers(1, 12),
+)
+def test_one_memory_for_all_gives_what_that_memory_per_process_gives(stimuli, depth, memory):
+    shared = started(Novelty, {"depth": depth}, stimulus=Vector(3, 0, 1))
+    each = started(Novelty, {"depth": depth}, stimulus=Vector(3, 0, 1))
+    for x in map(np.array, stimuli):
+        got = shared.step(x, 0.1, memory)
+        want = each.step(x, 0.1, np.full(3, memory))
+        assert got.tolist() == want.tolist()
 
 
 def test_novelty_keeps_the_contract():
