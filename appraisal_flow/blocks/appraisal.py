@@ -191,16 +191,22 @@ class EmotionalProcesses(Block):
         classes = list(inputs["density"].fields or ())
         expanded = self.expand(inputs)
         self.scale = 1.0 / (inputs["ir"].high or 1.0)
-        # what each process reads, as gathers: one numpy call per source kind
-        slots = {
-            kind: [k for k, (p, _) in enumerate(expanded) if p.source == kind] for kind in _KINDS
-        }
-        ir = [sensors.index(n) for k in slots["ir"] for n in expanded[k][0].sensors]
-        group = np.cumsum([0] + [len(expanded[k][0].sensors) for k in slots["ir"]])[:-1]
-        self.ir_slots, self.ir_index, self.ir_groups = _at(slots["ir"]), np.array(ir, int), group
-        self.colour_slots = _at(slots["colour"])
-        self.colour_index = np.array([classes.index(expanded[k][1]) for k in slots["colour"]], int)
-        self.danger_slots, self.movement_slots = _at(slots["danger"]), _at(slots["movement"])
+        # what each process reads, as a place in one list of what was read this step: the
+        # nearest reading of each IR process, the colour densities, danger, the movement
+        ir = [k for k, (p, _) in enumerate(expanded) if p.source == "ir"]
+        self.ir_index = np.array([sensors.index(n) for k in ir for n in expanded[k][0].sensors])
+        self.ir_groups = np.cumsum([0] + [len(expanded[k][0].sensors) for k in ir])[:-1]
+        read = [("ir", k) for k in ir] + [("colour", c) for c in classes]
+        read += [("danger", None), ("movement", None)]
+        self.gather = [
+            read.index((p.source, k if p.source == "ir" else c))
+            for k, (p, c) in enumerate(expanded)
+        ]
+        self.bands = [
+            (k, p.band[0], 1.0 / (p.band[1] - p.band[0]))
+            for k, (p, _) in enumerate(expanded)
+            if p.band != (0.0, 1.0)
+        ]
         self.fixed_side = np.array([_side(p.side) for p, _ in expanded])
         by_position = [k for k, (p, _) in enumerate(expanded) if p.side == "position"]
         self.by_position = _at(by_position)
@@ -209,9 +215,6 @@ class EmotionalProcesses(Block):
         self.thresholds = np.array([p.threshold for p, _ in expanded])
         self.memories = np.array([p.memory for p, _ in expanded], dtype=np.int64)
         self.teachers = np.array([p.teaches for p, _ in expanded], dtype=bool)
-        self.band_low = np.array([p.band[0] for p, _ in expanded])
-        self.band_scale = np.array([1.0 / (p.band[1] - p.band[0]) for p, _ in expanded])
-        self.banded = any(p.band != (0.0, 1.0) for p, _ in expanded)
         self.front, self.still = self.params.position_front, max(self.params.still, 1e-9)
 
     def step(self, ir, density, position, danger, travel, commanded):
@@ -219,17 +222,15 @@ class EmotionalProcesses(Block):
         if wanted > self.still:
             moved = abs(travel[0]) + abs(travel[1])
             self.stuck = min(max(1.0 - moved / wanted, 0.0), 1.0)
-        stimulus = np.empty(len(self.fixed_side))
-        if len(self.ir_index):  # the nearest of each process's sensors
+        read = []
+        if len(self.ir_index):  # the nearest of each IR process's sensors
             nearest = np.maximum.reduceat(ir[self.ir_index], self.ir_groups) * self.scale
-            stimulus[self.ir_slots] = np.minimum(nearest, 1.0)
-        stimulus[self.colour_slots] = density[self.colour_index]
-        stimulus[self.danger_slots] = 1.0 if danger else 0.0
-        stimulus[self.movement_slots] = self.stuck
-        if self.banded:
-            stimulus = np.minimum(
-                np.maximum((stimulus - self.band_low) * self.band_scale, 0.0), 1.0
-            )
+            read = np.minimum(nearest, 1.0).tolist()
+        read += density.tolist()  # then a few dozen values: plain Python from here
+        read += (1.0 if danger else 0.0, self.stuck)
+        stimulus = [read[i] for i in self.gather]
+        for k, low, band in self.bands:  # the part of the range felt, rescaled to [0, 1]
+            stimulus[k] = min(max((stimulus[k] - low) * band, 0.0), 1.0)
         side = self.fixed_side
         if len(self.position_index):  # left of the front band 1, right of it 2, else front (0)
             seen, front = position[self.position_index], self.front  # a few: plain Python
@@ -238,16 +239,13 @@ class EmotionalProcesses(Block):
                 1 if v < -front else 2 if v > front else 0 for v in seen.tolist()
             ]
         return (
-            stimulus,
+            np.array(stimulus),
             side,
             self.tendencies,
             self.thresholds,
             self.memories,
             self.teachers,
         )
-
-
-_KINDS = ("ir", "colour", "danger", "movement")
 
 
 def _at(slots: list[int]) -> slice | np.ndarray:
@@ -314,8 +312,12 @@ class Novelty(Block):
         ring, head = self.ring, self.head
         total = self.totals[head]
         if self.filled:
-            count = np.minimum(memory, self.filled)  # per process; filled <= depth
-            past = self.totals[(head - count) % ring, self.columns]
+            if isinstance(memory, int):  # one memory for all: one row of the ring
+                count = min(memory, self.filled)
+                past = self.totals[(head - count) % ring]
+            else:  # per process; filled <= depth
+                count = np.minimum(memory, self.filled)
+                past = self.totals[(head - count) % ring, self.columns]
             departure = stimulus - (total - past) / count
             novelty = np.where(np.abs(departure) > threshold, departure, 0.0)
             if self.clip:
@@ -407,6 +409,10 @@ class GoalSignificance(Block):
         self.base, self.rate, self.relax = p.base, p.rate, p.relax
 
     def step(self, pleasantness, goal):
+        if not pleasantness.any():  # the usual step: nothing felt, the row only relaxes
+            row = self.relevance[goal]
+            self.relevance[goal] = row + self.relax * (self.base - row)
+            return np.zeros(pleasantness.shape)
         row = self.relevance[goal].tolist()
         significance = [abs(p) * w for p, w in zip(pleasantness.tolist(), row)]
         rate, relax, base = self.rate, self.relax, self.base
@@ -462,18 +468,25 @@ class Coping(Block):
 
     def step(self, significance, pleasantness):
         sig, pleas = significance.tolist(), pleasantness.tolist()
-        counts, coping, was_sig = [], [], self.was_significant.tolist()
-        for s, p, count, ws, wp in zip(
-            sig, pleas, self.count.tolist(), was_sig, self.was_pleasantness.tolist()
-        ):
-            if s > 0 and p < 0:
-                count = 1 if (not ws or p != wp) else count + 1
-                coping.append(-1.0 if count > self.threshold else 1.0)
-            else:
-                count = 0
-                coping.append(0.0)
-            counts.append(count)
-        self.count = np.array(counts, dtype=np.int64)
-        self.was_significant = np.array([s > 0 for s in sig])
-        self.was_pleasantness = np.array(pleas, dtype=np.float64)
-        return np.array(coping)
+        if True in [s > 0 and p < 0 for s, p in zip(sig, pleas)]:
+            counts, coping = [], []
+            for s, p, count, ws, wp in zip(
+                sig,
+                pleas,
+                self.count.tolist(),
+                self.was_significant.tolist(),
+                self.was_pleasantness.tolist(),
+            ):
+                if s > 0 and p < 0:
+                    count = 1 if (not ws or p != wp) else count + 1
+                    coping.append(-1.0 if count > self.threshold else 1.0)
+                else:
+                    count = 0
+                    coping.append(0.0)
+                counts.append(count)
+            self.count, coping = np.array(counts, dtype=np.int64), np.array(coping)
+        else:  # nothing significant displeases: the usual step, no counting
+            self.count, coping = np.zeros(len(sig), dtype=np.int64), np.zeros(len(sig))
+        self.was_significant = significance > 0
+        self.was_pleasantness = pleasantness.astype(np.float64)
+        return coping

@@ -164,11 +164,13 @@ class Schemes(Block):
         p, t = self.params, self.t
         self.t = t + 1
         # the newest stimulus: what became visible last, or (raw) everything seen now
-        if p.source == "novelty":
-            seen, fresh = np.maximum(novelty, 0.0), novelty.max() > 0
+        if p.source == "raw":
+            seen = features
+        elif novelty.max() > 0:
+            seen = np.maximum(novelty, 0.0)
         else:
-            seen, fresh = features, True
-        if fresh and seen.sum() >= p.least:
+            seen = None
+        if seen is not None and seen.sum() >= p.least:
             self.newest, self.newest_at = seen.copy(), t
 
         matched, illusion, suggest, extinct = self._match(features, displeasure)
@@ -203,9 +205,9 @@ class Schemes(Block):
             return False, self.zero_pattern, -1, False
         patterns = store["pattern"]
         cover = np.minimum(patterns, features).sum(axis=1) / patterns.sum(axis=1)
-        if cover.max() < p.match:
-            return False, self.zero_pattern, -1, False
         hits = cover >= p.match
+        if not hits.any():
+            return False, self.zero_pattern, -1, False
         strength = store["strength"][hits]
         if displeasure:
             strength = np.minimum(strength + p.reinforce, 1.0)

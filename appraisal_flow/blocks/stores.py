@@ -144,9 +144,13 @@ class BodyRepresentation(Block):
 
     def step(self, significance, pleasantness, side, schemes):
         drive = [0.0] * len(SIDES)
-        for s, p, k in zip(significance.tolist(), pleasantness.tolist(), side.tolist()):
-            if s and p:
-                drive[k] -= s * p
+        felt = pleasantness.nonzero()[0]  # most steps: none, or one or two processes
+        if len(felt):
+            for s, p, k in zip(
+                significance[felt].tolist(), pleasantness[felt].tolist(), side[felt].tolist()
+            ):
+                if s:
+                    drive[k] -= s * p
         keep, gain, top = self.keep, self.gain, self.capacity
         pressure = [
             min(max(v * keep + gain * d, 0.0), top) for v, d in zip(self.pressure.tolist(), drive)

@@ -150,10 +150,11 @@ class Motion(KheperaBlock):
         self.per_command = spec.motors.mm_per_s_per_unit * env.dt
 
     def step(self):
-        motion = self.env.motion
-        forward, turn = float(motion[0]), float(motion[2]) * self.half_base
+        motion, env, per_command = self.env.motion, self.env, self.per_command
+        forward, _, rotation = motion.tolist()
+        turn = rotation * self.half_base
         travel = np.array([forward - turn, forward + turn])
-        commanded = np.array([self.env.left, self.env.right]) * self.per_command
+        commanded = np.array([env.left * per_command, env.right * per_command])
         return motion, travel, commanded
 
 
