@@ -10,6 +10,7 @@ See docs/worlds.md.
 from __future__ import annotations
 
 import math
+from functools import cached_property
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -96,12 +97,19 @@ class Element(Spec):
 
     def contains_point(self, x: float, y: float, margin: float = 0.0) -> bool:
         """``contains`` for one point, in plain floats (the supervisor calls it every step)."""
-        c, s = math.cos(math.radians(self.yaw_deg)), math.sin(math.radians(self.yaw_deg))
-        dx, dy = x - self.center[0], y - self.center[1]
+        cx, cy, c, s, half_x, half_y = self.frame
+        dx, dy = x - cx, y - cy
         u, v = c * dx + s * dy, -s * dx + c * dy
         if self.kind == "cylinder":
             return u * u + v * v <= (self.radius + margin) ** 2
-        return abs(u) <= self.size[0] / 2 + margin and abs(v) <= self.size[1] / 2 + margin
+        return abs(u) <= half_x + margin and abs(v) <= half_y + margin
+
+    @cached_property
+    def frame(self) -> tuple[float, float, float, float, float, float]:
+        """Centre, cosine and sine of the yaw, half sizes (0 for a cylinder): worked out once."""
+        yaw = math.radians(self.yaw_deg)
+        half_x, half_y = (self.size[0] / 2, self.size[1] / 2) if self.size else (0.0, 0.0)
+        return (self.center[0], self.center[1], math.cos(yaw), math.sin(yaw), half_x, half_y)
 
     @property
     def solid(self) -> bool:
