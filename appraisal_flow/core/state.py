@@ -124,7 +124,9 @@ def like(state: ResolvedState, inputs: dict[str, PortType]) -> ResolvedState:
 class RecordList:
     """Records stored column by column: one numpy array per field, grown by doubling.
 
-    ``len(records)``, ``records["field"]`` (a read-only view of the live rows, in order),
+    ``len(records)``, ``records["field"]`` (a read-only view of the live rows, in order: the
+    same object until that field or the rows change, so a reader may keep what it worked
+    out from it),
     ``append(field=value, ...)``, ``set(i, field=value)``, ``set_many(indices or mask,
     field=values)``, ``remove(index)``, ``keep(mask)``, ``record(i)``.
     """
@@ -167,6 +169,7 @@ class RecordList:
             raise IndexError(f"record {index} of {self._n}")
         for name, value in values.items():
             self._columns[name][index] = value
+            self._views.pop(name, None)
 
     def set_many(self, indices: np.ndarray, **columns: np.ndarray) -> None:
         """Change some fields of the records at ``indices`` (or where a mask over the
@@ -177,12 +180,14 @@ class RecordList:
                 raise IndexError(f"a mask of {indices.shape} over {self._n} records")
             for name, values in columns.items():
                 self._columns[name][: self._n][indices] = values
+                self._views.pop(name, None)
             return
         indices = indices.astype(np.int64, copy=False)
         if len(indices) and not (0 <= indices.min() and indices.max() < self._n):
             raise IndexError(f"records {indices.tolist()} of {self._n}")
         for name, values in columns.items():
             self._columns[name][indices] = values
+            self._views.pop(name, None)
 
     def remove(self, index: int) -> None:
         """Delete record ``index``; later records move up one place."""

@@ -95,6 +95,24 @@ def test_a_record_list_changes_records_by_index_or_by_mask_and_its_views_follow(
     assert items["value"].tolist() == [0.1, 0.3, 0.7] and items["step"].tolist() == [1, 2, 3]
 
 
+def test_a_field_view_is_the_same_object_until_that_field_or_the_rows_change():
+    """So a reader may keep what it worked out from a view (the scheme matcher does)."""
+    block = build_block(Memory, {"capacity": 5, "level": 0.0})
+    block.reset(np.random.default_rng(0))
+    for x in (0.6, 0.1, 0.8):
+        block.step(x)
+    items = block.items
+    values, steps = items["value"], items["step"]
+    assert items["value"] is values
+    items.set_many(np.array([True, False, True]), step=np.array([7, 8]))
+    assert items["value"] is values and items["step"] is not steps
+    items.set(1, value=0.4)
+    assert items["value"] is not values
+    values = items["value"]
+    block.step(0.7)  # a row more
+    assert items["value"] is not values
+
+
 def test_state_dict_names_each_record_field_and_round_trips():
     block = build_block(Memory)
     block.reset(np.random.default_rng(0))
