@@ -159,6 +159,7 @@ class Schemes(Block):
 
     def reset(self, rng):
         self.zero_pattern = np.zeros(len(SIDES))
+        self.matched_of, self.matched = (None, None), None  # the last match, and of what
 
     def step(self, features, novelty, body, goal, displeasure, normal, pleasantness, teaches):
         p, t = self.params, self.t
@@ -203,10 +204,14 @@ class Schemes(Block):
         p, store = self.params, self.store
         if not len(store):
             return False, self.zero_pattern, -1, False
-        patterns = store["pattern"]
-        cover = np.minimum(patterns, features).sum(axis=1) / patterns.sum(axis=1)
-        hits = cover >= p.match
-        if not hits.any():
+        patterns, seen = store["pattern"], features.tobytes()
+        if patterns is not self.matched_of[0] or seen != self.matched_of[1]:
+            # most steps see what the last one saw, against the same schemes: not again
+            cover = np.minimum(patterns, features).sum(axis=1) / patterns.sum(axis=1)
+            hits = cover >= p.match
+            self.matched_of, self.matched = (patterns, seen), (cover, hits, hits.any())
+        cover, hits, any_hit = self.matched
+        if not any_hit:
             return False, self.zero_pattern, -1, False
         strength = store["strength"][hits]
         if displeasure:

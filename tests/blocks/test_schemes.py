@@ -134,6 +134,16 @@ def test_a_matching_scheme_writes_its_body_pattern_and_only_then():
     assert not unseen["matched"] and unseen["pattern"].tolist() == [0, 0, 0, 0]
 
 
+def test_a_changed_pattern_changes_what_the_same_colours_match():
+    """The matcher keeps its last match while neither the colours nor the patterns change."""
+    block = schemes(match=0.6)
+    episode(block, blue=0.5)
+    seen = [0.4, 0.6, 0.0]  # 80 % of the 0.5 blue
+    assert step(block, seen)["matched"] and step(block, seen)["matched"]
+    block.store.set(0, pattern=np.array([0.75, 0.0, 0.0]))  # as a merge does
+    assert not step(block, seen)["matched"]  # 53 %
+
+
 def test_a_control_scheme_suggests_its_goal_instead():
     block = schemes(acts_on="goal")
     episode(block, goal=3)
