@@ -409,10 +409,6 @@ class GoalSignificance(Block):
         self.base, self.rate, self.relax = p.base, p.rate, p.relax
 
     def step(self, pleasantness, goal):
-        if not pleasantness.any():  # the usual step: nothing felt, the row only relaxes
-            row = self.relevance[goal]
-            self.relevance[goal] = row + self.relax * (self.base - row)
-            return np.zeros(pleasantness.shape)
         row = self.relevance[goal].tolist()
         significance = [abs(p) * w for p, w in zip(pleasantness.tolist(), row)]
         rate, relax, base = self.rate, self.relax, self.base
