@@ -232,6 +232,42 @@ def step_split(name: str, steps: int, repeats: int, schemes: int = 0) -> dict[st
     return {part: parts[part] / real[0] for part in SPLIT} | {"us_per_step": real[0] * 1e6}
 
 
+def block_times(name: str, steps: int, schemes: int = 0) -> dict[str, float]:
+    """Microseconds a step each block of a bundled graph takes, by a timer around each
+    block's ``step`` in one run (a timer adds about 1 us a block; the split above is the
+    exact figure for all blocks together)."""
+    spec = load_graph(graph_path(name))
+    graph = validate(spec)
+    steps_of = {info.cls: vars(info.cls)["step"] for info in graph.blocks.values()}
+    spent: dict[str, float] = dict.fromkeys(graph.blocks, 0.0)
+    clock = time.perf_counter
+
+    def timed(step):
+        def run(self, *args):
+            start = clock()
+            out = step(self, *args)
+            spent[self.name] += clock() - start
+            return out
+
+        return run
+
+    if schemes:
+        wandered(graph)
+    env = make_environment(spec.world, spec.dt)
+    for cls, step in steps_of.items():  # the plan binds each block's step as it is made
+        cls.step = timed(step)
+    try:
+        runner = Runner(graph, env, record=[])
+        runner.reset(0)
+        fill_schemes(runner, schemes)
+        runner.run(steps, chunk=steps)
+    finally:
+        for cls, step in steps_of.items():
+            cls.step = step
+        env.close()
+    return {block: seconds / steps * 1e6 for block, seconds in spent.items()}
+
+
 def _played(self, *args):
     return self.play()
 
@@ -315,6 +351,10 @@ def main() -> None:
             f"  {name:16s} {shares}  -> glue+recording+plan {overhead:5.1%}  "
             f"({median['us_per_step']:.0f} us a step)"
         )
+    for name, schemes in GRAPHS[2:]:
+        times = sorted(block_times(name, graph_steps, schemes).items(), key=lambda t: -t[1])
+        listed = ", ".join(f"{block} {us:.1f}" for block, us in times if us >= 1.0)
+        print(f"per block, {name} (us a step, timers around each): {listed}")
     print(f"peak RSS of a 100k-step exp1 run: {peak_rss_mb('exp1', 100_000):.0f} MB")
 
 
