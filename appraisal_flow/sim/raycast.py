@@ -103,11 +103,9 @@ class Solids:
         # each footprint as a box for the wedge test (a cylinder: the square around it):
         # its centre, its two axes with their half lengths, its corners
         self._outlines = []
-        for i, e in enumerate(ordered):
-            cx, cy = e.center
-            if i < len(self.boxes):
-                c, s, (hx, hy) = float(self.cos[i]), float(self.sin[i]), self.half[i].tolist()
-            else:
+        for e in ordered:
+            cx, cy, c, s, hx, hy = e.frame
+            if e.kind == "cylinder":
                 c, s, hx, hy = 1.0, 0.0, e.radius, e.radius
             axes = [(c, s, hx), (-s, c, hy)]
             corners = [
