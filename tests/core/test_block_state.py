@@ -77,11 +77,17 @@ def test_a_record_list_keeps_its_fields_in_order_through_removal():
     assert block.items.record(0) == {"value": 0.8, "step": 2}
 
 
-def test_a_record_list_changes_records_by_index_or_by_mask_and_its_views_follow():
+def holding_three() -> Memory:
+    """A memory block with room for five, holding 0.6, 0.1 and 0.8 (steps 0 to 2)."""
     block = build_block(Memory, {"capacity": 5, "level": 0.0})
     block.reset(np.random.default_rng(0))
     for x in (0.6, 0.1, 0.8):
         block.step(x)
+    return block
+
+
+def test_a_record_list_changes_records_by_index_or_by_mask_and_its_views_follow():
+    block = holding_three()
     items = block.items
     values = items["value"]
     items.set_many(np.array([2]), value=np.array([0.5]))
@@ -97,10 +103,7 @@ def test_a_record_list_changes_records_by_index_or_by_mask_and_its_views_follow(
 
 def test_a_field_view_is_the_same_object_until_that_field_or_the_rows_change():
     """So a reader may keep what it worked out from a view (the scheme matcher does)."""
-    block = build_block(Memory, {"capacity": 5, "level": 0.0})
-    block.reset(np.random.default_rng(0))
-    for x in (0.6, 0.1, 0.8):
-        block.step(x)
+    block = holding_three()
     items = block.items
     values, steps = items["value"], items["step"]
     assert items["value"] is values
