@@ -24,8 +24,11 @@ blocks:
   colour_novelty: {type: novelty, params: {depth: 64}}   # what changed in the colours
   schemes:
     type: schemes
-    # learns when a teaching process (the danger signal, the movement) is displeased
-    params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50}
+    # learns when a teaching process (the danger signal, the movement) is displeased, from
+    # the strongest novelty of the last 100 steps: the newest is often the floor coming
+    # back into view as the robot turns away after a contact
+    params: {source: novelty, pick: strongest, acts_on: body, match: 0.6, window: 150, recent: 100,
+             capacity: 50}
   conceptual: {include: parts/sec.yaml}
   # the conceptual level's tendencies per internal-state field (novelty, pleasantness,
   # significance, coping): pleasantness and coping rising please, the others are neutral

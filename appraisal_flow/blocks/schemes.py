@@ -13,10 +13,12 @@ in front of its sensors, so that it can always avoid the obstacle".
 One block holds the store (a record list in its declared state) and does both: matching
 every kept scheme against the colour features, and the learning rule. A scheme's sensory
 pattern is what became visible (the positive novelty of the colour features) just before
-the displeasure; built from the raw features at the displeasure instead (``source: raw``,
-the naive reading), a scheme also learns the street's grey, the first trap DESIGN.md
-describes. Extinction (``fade``) is what keeps either kind from turning the floor into an
-obstacle: a scheme the floor matches matches without displeasure, and fades.
+the displeasure: the most novel of the recent stimuli, since the newest one is often the
+floor coming back into view as the robot turns away after a contact. Built from the raw
+features at the displeasure instead (``source: raw``, the naive reading), a scheme also
+learns the street's grey, the first trap DESIGN.md describes. Extinction (``fade``) is
+what keeps either kind from turning the floor into an obstacle: a scheme the floor matches
+matches without displeasure, and fades.
 """
 
 from __future__ import annotations
@@ -56,16 +58,16 @@ class Schemes(Block):
     the schematic level ... This change is a consequence of either a danger signal, or an
     internal appraisal (evaluation of the movement based on the motor commands)": what the
     IR sees is avoided at the sensory-motor level and needs no scheme. Matching: a scheme
-    matches when the features now cover at least ``match`` of its
-    pattern (the sum of min(feature, pattern) over the sum of the pattern), so colours that
-    were not part of the pattern (the street) do not matter. Learning: on strong displeasure
-    a tentative scheme takes the newest novel stimulus (seen within ``recent`` steps; raw:
-    the features now) and the body representation; if normal comes back within ``window``
-    steps it is kept with the goal in focus then (merged into a kept one whose pattern is
-    as similar as ``merge``), otherwise destroyed. Extinction: each step a kept scheme
-    matches without displeasure it loses ``fade`` of its strength, displeasure while it
-    matches gives back ``reinforce``; at ``extinct_below`` it is dropped, as is the weakest
-    when a new one finds the store full.
+    matches when the features now cover at least ``match`` of its pattern (the sum of
+    min(feature, pattern) over the sum of the pattern), so colours that were not part of
+    the pattern (the street) do not matter. Learning: on strong displeasure a tentative
+    scheme takes the strongest novel stimulus seen within ``recent`` steps (``pick:
+    newest``: the newest of them; raw: the features now) and the body representation; if
+    normal comes back within ``window`` steps it is kept with the goal in focus then (merged
+    into a kept one whose pattern is as similar as ``merge``), otherwise destroyed.
+    Extinction: each step a kept scheme matches without displeasure it loses ``fade`` of
+    its strength, displeasure while it matches gives back ``reinforce``; at
+    ``extinct_below`` it is dropped, as is the weakest when a new one finds the store full.
     """
 
     class Params(BlockParams):
@@ -79,7 +81,10 @@ class Schemes(Block):
         )
         match: float = Field(0.6, gt=0, le=1, description="share of a pattern that must be seen")
         window: int = Field(150, ge=1, le=10_000_000, description="steps for normal to return")
-        recent: int = Field(100, ge=1, le=10_000_000, description="how old a novel stimulus may be")
+        recent: int = Field(100, ge=1, le=10_000, description="how old a novel stimulus may be")
+        pick: Literal["strongest", "newest"] = Field(
+            "strongest", description="which novel stimulus of the recent ones a scheme takes"
+        )
         least: float = Field(0.05, gt=0, le=100, description="smallest pattern (sum) learned")
         capacity: int = Field(50, ge=1, le=10_000, description="most schemes kept")
         merge: float = Field(0.9, gt=0, le=1, description="cosine similarity that merges schemes")
@@ -118,8 +123,7 @@ class Schemes(Block):
     tentative_pattern = State(Vector(None), doc="its sensory pattern")
     tentative_body = State(Vector(fields=SIDES, low=0, high=1), doc="its body pattern so far")
     tentative_created = State(Integer(0, None), doc="when it was made")
-    newest = State(Vector(None), doc="the newest novel stimulus")
-    newest_at = State(Integer(-1, None), initial=-1, doc="when it was seen")
+    recent_seen = State(Vector(None), doc="the novel stimuli of the last recent + 1 steps, a ring")
     t = State(Integer(0, None), doc="steps taken")
 
     places: ClassVar[tuple[str, ...]] = ("created",)  # steps a run annotates in schemes.json
@@ -143,8 +147,8 @@ class Schemes(Block):
         c = inputs["features"].shape
         state = super().resolve_state(inputs)
         state["store"] = ResolvedState(self.record_type(c))
-        for key in ("tentative_pattern", "newest"):
-            state[key] = ResolvedState(PortType("float", c, 0, 1))
+        state["tentative_pattern"] = ResolvedState(PortType("float", c, 0, 1))
+        state["recent_seen"] = ResolvedState(PortType("float", (self.params.recent + 1, *c), 0, 1))
         return state
 
     def record_type(self, c: tuple[int, ...]) -> StateType:
@@ -164,15 +168,16 @@ class Schemes(Block):
     def step(self, features, novelty, body, goal, displeasure, normal, pleasantness, teaches):
         p, t = self.params, self.t
         self.t = t + 1
-        # the newest stimulus: what became visible last, or (raw) everything seen now
+        # what this step saw: what became visible, or (raw) everything seen
         if p.source == "raw":
             seen = features
         elif novelty.max() > 0:
             seen = np.maximum(novelty, 0.0)
         else:
             seen = None
-        if seen is not None and seen.sum() >= p.least:
-            self.newest, self.newest_at = seen.copy(), t
+        self.recent_seen[t % (p.recent + 1)] = (
+            seen if seen is not None and seen.sum() >= p.least else 0
+        )
 
         matched, illusion, suggest, extinct = self._match(features, displeasure)
 
@@ -184,20 +189,29 @@ class Schemes(Block):
                 self.pending, kept = False, True
             elif t - self.tentative_created >= p.window:
                 self.pending, destroyed = False, True
-        elif (
-            displeasure
-            and (not teaches.any() or (pleasantness[teaches] < 0).any())
-            and 0 <= self.newest_at
-            and t - self.newest_at <= p.recent
-        ):
-            self.pending, created = True, True
-            self.tentative_pattern = self.newest.copy()
-            self.tentative_body = np.array(body, dtype=np.float64)
-            self.tentative_created = t
+        elif displeasure and (not teaches.any() or (pleasantness[teaches] < 0).any()):
+            pattern = self._recent_pattern(t)
+            if pattern is not None:
+                self.pending, created = True, True
+                self.tentative_pattern = pattern
+                self.tentative_body = np.array(body, dtype=np.float64)
+                self.tentative_created = t
         if len(self.store) > p.capacity:  # full: the weakest makes room
             self.store.remove(int(np.argmin(self.store["strength"])))
             extinct = True
         return illusion, suggest, matched, created, kept, destroyed, extinct, len(self.store)
+
+    def _recent_pattern(self, t: int) -> np.ndarray | None:
+        """The stimulus a new scheme takes from the last ``recent`` steps (None: none seen)."""
+        p = self.params
+        ring = p.recent + 1  # a stimulus may be ``recent`` steps old
+        newest_first = (t - np.arange(min(t + 1, ring))) % ring
+        sums = self.recent_seen[newest_first].sum(axis=1)
+        if not sums.any():
+            return None
+        pick = "newest" if p.source == "raw" else p.pick
+        k = int(np.argmax(sums > 0) if pick == "newest" else np.argmax(sums))
+        return self.recent_seen[newest_first[k]].copy()
 
     def _match(self, features, displeasure):
         """(any matched, the illusion, the suggested goal, whether one went extinct)."""

@@ -101,6 +101,25 @@ def test_raw_schemes_take_what_is_seen_at_the_displeasure_not_at_the_novelty():
     assert novelty.export()[0]["pattern"] == {"blue": 0.5}  # what had become visible
 
 
+def turned_away_after_touching(block):
+    """A light plate came into view, the robot touched it and turned away: the street's
+    grey came back into view, newer than the plate, just before the state turned."""
+    step(block, [0.0, 0.4, 0.6], [0.0, -0.4, 0.6])  # the plate appears
+    step(block, [0.0, 0.4, 0.6])
+    step(block, [0.0, 0.9, 0.1], [0.0, 0.2, 0.0])  # turned away: the grey is back
+    step(block, [0.0, 0.9, 0.1], body=BODY, displeasure=True)
+    step(block, normal=True)
+    return block.export()[0]["pattern"]
+
+
+def test_a_scheme_takes_the_strongest_of_the_recent_novel_stimuli():
+    assert turned_away_after_touching(schemes()) == {"light": 0.6}  # not the grey
+
+
+def test_a_scheme_can_take_the_newest_novel_stimulus_instead():
+    assert turned_away_after_touching(schemes(pick="newest")) == {"grey": 0.2}
+
+
 def test_only_a_teaching_process_displeasure_starts_a_scheme():
     block = schemes()
     step(block, [0.5, 0.5, 0], [0.5, 0, 0])
@@ -172,14 +191,16 @@ def test_a_full_store_drops_its_weakest_scheme():
     block = schemes(capacity=1, merge=0.99)
     episode(block, blue=0.5)
     step(block, [0.5, 0.5, 0.0])  # the blue scheme matches once: it weakens
-    events = [step(block, [0, 0.5, 0.4], [0, 0, 0.4])]  # a light plate appears
-    events.append(step(block, [0, 0.5, 0.4], body=BODY, displeasure=True))
+    events = [step(block, [0, 0.4, 0.6], [0, 0, 0.6])]  # a light plate appears
+    events.append(step(block, [0, 0.4, 0.6], body=BODY, displeasure=True))
     events += [step(block, normal=k == 3) for k in range(1, 5)]
     assert any(e["extinct"] for e in events)
-    assert [s["pattern"] for s in block.export()] == [{"light": 0.4}]
+    assert [s["pattern"] for s in block.export()] == [{"light": 0.6}]
 
 
-@pytest.mark.parametrize("bad", [{"capacity": 0}, {"match": 0}, {"window": 0}])
+@pytest.mark.parametrize(
+    "bad", [{"capacity": 0}, {"match": 0}, {"window": 0}, {"recent": 0}, {"pick": "oldest"}]
+)
 def test_bad_learning_params_are_refused(bad):
     with pytest.raises(ValidationError):
         Schemes.Params(**bad)
