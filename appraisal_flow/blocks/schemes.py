@@ -48,7 +48,8 @@ class Schemes(Block):
     in  teaches:     bool[p]               the processes the schematic level learns from
                                            (default: none marked: any displeasure teaches)
     out pattern:     float[4: front, left, right, behind]   the illusion: the body pattern
-                                           of the schemes that match now (acts_on: body)
+                                           of the schemes that match now, or matched within
+                                           the last hold steps (acts_on: body)
     out suggest:     int in [-1, goals-1]  the goal of the best match (acts_on: goal), or -1
     out matched, created, kept, destroyed, extinct: bool   what happened this step
     out count:       int in [0, capacity]  schemes kept
@@ -68,6 +69,9 @@ class Schemes(Block):
     Extinction: each step a kept scheme matches without displeasure it loses ``fade`` of
     its strength, displeasure while it matches gives back ``reinforce``; at
     ``extinct_below`` it is dropped, as is the weakest when a new one finds the store full.
+    An illusion lasts ``hold`` steps after its colours leave the view: the camera sees only
+    ahead, so a turn that ends when the colour is out of sight can leave a side of the body
+    on the object.
     """
 
     class Params(BlockParams):
@@ -95,6 +99,7 @@ class Schemes(Block):
             0.5, ge=0, le=1, description="strength regained by displeasure while matching"
         )
         extinct_below: float = Field(0.1, ge=0, lt=1, description="strength at which a scheme goes")
+        hold: int = Field(0, ge=0, le=10_000, description="steps an illusion outlasts its match")
         goals: int = Field(5, ge=1, le=64, description="number of goals")
 
         @property
@@ -125,6 +130,8 @@ class Schemes(Block):
     tentative_created = State(Integer(0, None), doc="when it was made")
     recent_seen = State(Vector(None), doc="the novel stimuli of the last recent + 1 steps, a ring")
     t = State(Integer(0, None), doc="steps taken")
+    held = State(Vector(fields=SIDES, low=0, high=1), doc="the last illusion")
+    held_left = State(Integer(0, None), doc="steps it still lasts")
 
     places: ClassVar[tuple[str, ...]] = ("created",)  # steps a run annotates in schemes.json
 
@@ -180,6 +187,11 @@ class Schemes(Block):
         )
 
         matched, illusion, suggest, extinct = self._match(features, displeasure)
+        if matched:
+            self.held, self.held_left = illusion, p.hold
+        elif self.held_left:  # the colours are out of view: the illusion lasts a little
+            self.held_left -= 1
+            illusion = self.held
 
         created = kept = destroyed = False
         if self.pending:

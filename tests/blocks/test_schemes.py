@@ -153,6 +153,17 @@ def test_a_matching_scheme_writes_its_body_pattern_and_only_then():
     assert not unseen["matched"] and unseen["pattern"].tolist() == [0, 0, 0, 0]
 
 
+def test_an_illusion_outlasts_its_match_by_hold_steps():
+    block = schemes(match=0.6, hold=2)
+    episode(block, blue=0.5)
+    assert step(block, [0.4, 0.6, 0.0])["matched"]
+    after = [step(block, [0.0, 1.0, 0.0]) for _ in range(3)]  # the blue is out of view
+    assert [a["matched"] for a in after] == [False, False, False]
+    assert [a["pattern"].tolist() for a in after] == [BODY.tolist(), BODY.tolist(), [0, 0, 0, 0]]
+    assert step(block, [0.4, 0.6, 0.0])["matched"]  # seen again: held anew
+    assert step(block, [0.0, 1.0, 0.0])["pattern"].tolist() == BODY.tolist()
+
+
 def test_a_changed_pattern_changes_what_the_same_colours_match():
     """The matcher keeps its last match while neither the colours nor the patterns change."""
     block = schemes(match=0.6)
@@ -199,7 +210,8 @@ def test_a_full_store_drops_its_weakest_scheme():
 
 
 @pytest.mark.parametrize(
-    "bad", [{"capacity": 0}, {"match": 0}, {"window": 0}, {"recent": 0}, {"pick": "oldest"}]
+    "bad",
+    [{"capacity": 0}, {"match": 0}, {"window": 0}, {"recent": 0}, {"pick": "oldest"}, {"hold": -1}],
 )
 def test_bad_learning_params_are_refused(bad):
     with pytest.raises(ValidationError):
@@ -236,14 +248,15 @@ class Goal(Block):
 
 
 def test_the_scheme_store_round_trips_through_a_checkpoint(tmp_path):
-    spec = GraphSpec(name="learn").add("world", f"{__name__}:Stimulus").add("schemes", "schemes")
+    spec = GraphSpec(name="learn").add("world", f"{__name__}:Stimulus")
+    spec.add("schemes", "schemes", hold=5)  # an illusion held across the checkpoint too
     for port in ("features", "novelty", "displeasure", "normal"):
         spec.connect(f"world.{port}", f"schemes.{port}")
     spec.add("body", "constant", value=[0.8, 0.0, 0.0, 0.0])
     spec.connect("body.out", "schemes.body")
     spec.add("focus", f"{__name__}:Goal")
     spec.connect("focus.goal", "schemes.goal")
-    spec.record = ["schemes.count", "schemes.matched"]
+    spec.record = ["schemes.count", "schemes.matched", "schemes.pattern"]
     graph = validate(spec)
     whole = Runner(graph)
     whole.run(500)
@@ -256,4 +269,5 @@ def test_the_scheme_store_round_trips_through_a_checkpoint(tmp_path):
     second.run(270)
     assert len(first.blocks["schemes"].store) >= 1
     assert second.blocks["schemes"].export() == whole.blocks["schemes"].export()
-    assert np.array_equal(second.trace()["schemes.matched"], whole.trace()["schemes.matched"][230:])
+    for column in ("schemes.matched", "schemes.pattern"):
+        assert np.array_equal(second.trace()[column], whole.trace()[column][230:])
