@@ -25,10 +25,11 @@ blocks:
   schemes:
     type: schemes
     # learns when a teaching process (the danger signal, the movement) is displeased, from
-    # the strongest novelty of the last 100 steps: the newest is often the floor coming
-    # back into view as the robot turns away after a contact
-    params: {source: novelty, pick: strongest, acts_on: body, match: 0.6, window: 150, recent: 100,
-             capacity: 50}
+    # the newest novelty of the last 100 steps. An illusion lasts 15 steps (half a second)
+    # after its colours leave the camera's view, so the turn it starts takes the robot's
+    # side clear of the object too.
+    params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50,
+             hold: 15}
   conceptual: {include: parts/sec.yaml}
   # the conceptual level's tendencies per internal-state field (novelty, pleasantness,
   # significance, coping): pleasantness and coping rising please, the others are neutral

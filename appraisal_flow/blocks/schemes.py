@@ -13,12 +13,13 @@ in front of its sensors, so that it can always avoid the obstacle".
 One block holds the store (a record list in its declared state) and does both: matching
 every kept scheme against the colour features, and the learning rule. A scheme's sensory
 pattern is what became visible (the positive novelty of the colour features) just before
-the displeasure: the most novel of the recent stimuli, since the newest one is often the
-floor coming back into view as the robot turns away after a contact. Built from the raw
-features at the displeasure instead (``source: raw``, the naive reading), a scheme also
-learns the street's grey, the first trap DESIGN.md describes. Extinction (``fade``) is
-what keeps either kind from turning the floor into an obstacle: a scheme the floor matches
-matches without displeasure, and fades.
+the displeasure: the newest novel stimulus, as the paper has it, or (``pick: strongest``)
+the most novel of the recent ones, since the newest is sometimes the floor coming back into
+view as the robot turns away after a contact. Built from the raw features at the
+displeasure instead (``source: raw``, the naive reading), a scheme also learns the street's
+grey, the first trap DESIGN.md describes. Extinction (``fade``) is what keeps either kind
+from turning the floor into an obstacle: a scheme the floor matches matches without
+displeasure, and fades.
 """
 
 from __future__ import annotations
@@ -62,8 +63,8 @@ class Schemes(Block):
     matches when the features now cover at least ``match`` of its pattern (the sum of
     min(feature, pattern) over the sum of the pattern), so colours that were not part of
     the pattern (the street) do not matter. Learning: on strong displeasure a tentative
-    scheme takes the strongest novel stimulus seen within ``recent`` steps (``pick:
-    newest``: the newest of them; raw: the features now) and the body representation; if
+    scheme takes the newest novel stimulus seen within ``recent`` steps (``pick:
+    strongest``: the strongest of them; raw: the features now) and the body representation; if
     normal comes back within ``window`` steps it is kept with the goal in focus then (merged
     into a kept one whose pattern is as similar as ``merge``), otherwise destroyed.
     Extinction: each step a kept scheme matches without displeasure it loses ``fade`` of
@@ -86,8 +87,8 @@ class Schemes(Block):
         match: float = Field(0.6, gt=0, le=1, description="share of a pattern that must be seen")
         window: int = Field(150, ge=1, le=10_000_000, description="steps for normal to return")
         recent: int = Field(100, ge=1, le=10_000, description="how old a novel stimulus may be")
-        pick: Literal["strongest", "newest"] = Field(
-            "strongest", description="which novel stimulus of the recent ones a scheme takes"
+        pick: Literal["newest", "strongest"] = Field(
+            "newest", description="which novel stimulus of the recent ones a scheme takes"
         )
         least: float = Field(0.05, gt=0, le=100, description="smallest pattern (sum) learned")
         capacity: int = Field(50, ge=1, le=10_000, description="most schemes kept")

@@ -112,12 +112,12 @@ def turned_away_after_touching(block):
     return block.export()[0]["pattern"]
 
 
-def test_a_scheme_takes_the_strongest_of_the_recent_novel_stimuli():
-    assert turned_away_after_touching(schemes()) == {"light": 0.6}  # not the grey
+def test_a_scheme_takes_the_newest_of_the_recent_novel_stimuli():
+    assert turned_away_after_touching(schemes()) == {"grey": 0.2}  # the floor, come back
 
 
-def test_a_scheme_can_take_the_newest_novel_stimulus_instead():
-    assert turned_away_after_touching(schemes(pick="newest")) == {"grey": 0.2}
+def test_a_scheme_can_take_the_strongest_novel_stimulus_instead():
+    assert turned_away_after_touching(schemes(pick="strongest")) == {"light": 0.6}
 
 
 def test_only_a_teaching_process_displeasure_starts_a_scheme():
