@@ -25,6 +25,7 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
+from annotated_types import MaxLen, MinLen
 from hypothesis import HealthCheck, Phase, assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -80,7 +81,16 @@ def _field_strategy(name: str, info: Any) -> st.SearchStrategy[Any]:
             raise TypeError(f"cannot draw param {name!r} ({info.annotation}): give params=")
         return derived
     default = st.builds(info.default_factory) if info.default_factory else st.just(info.default)
-    return default if derived is None else st.one_of(default, derived)
+    if derived is None:
+        return default
+    if isinstance(info.default, list | tuple) and info.default:
+        # also lists as long as the default: a list that must match an input's length (one
+        # weight per IR reading) then fits more often than by chance
+        same = len(info.default)
+        fixed = [m for m in info.metadata if not isinstance(m, MinLen | MaxLen)]
+        sized = _annotation_strategy(info.annotation, [*fixed, MinLen(same), MaxLen(same)])
+        return st.one_of(default, sized, derived)
+    return st.one_of(default, derived)
 
 
 def _annotation_strategy(annotation: Any, metadata: list[Any]) -> st.SearchStrategy | None:
@@ -320,7 +330,12 @@ def check_block(
         database=None,  # one inner test serves every block: stored examples would mix
         report_multiple_bugs=False,
         phases=[Phase.explicit, Phase.generate, Phase.shrink],  # "explain" takes seconds
-        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+        # params that do not fit the inputs are skipped by design (assume below)
+        suppress_health_check=[
+            HealthCheck.too_slow,
+            HealthCheck.data_too_large,
+            HealthCheck.filter_too_much,
+        ],
     )
     @given(data=st.data())
     def contract(data):
