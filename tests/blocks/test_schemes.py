@@ -202,11 +202,11 @@ def test_a_full_store_drops_its_weakest_scheme():
     block = schemes(capacity=1, merge=0.99)
     episode(block, blue=0.5)
     step(block, [0.5, 0.5, 0.0])  # the blue scheme matches once: it weakens
-    events = [step(block, [0, 0.4, 0.6], [0, 0, 0.6])]  # a light plate appears
-    events.append(step(block, [0, 0.4, 0.6], body=BODY, displeasure=True))
+    events = [step(block, [0, 0.5, 0.4], [0, 0, 0.4])]  # a light plate appears
+    events.append(step(block, [0, 0.5, 0.4], body=BODY, displeasure=True))
     events += [step(block, normal=k == 3) for k in range(1, 5)]
     assert any(e["extinct"] for e in events)
-    assert [s["pattern"] for s in block.export()] == [{"light": 0.6}]
+    assert [s["pattern"] for s in block.export()] == [{"light": 0.4}]
 
 
 @pytest.mark.parametrize(
