@@ -1,19 +1,23 @@
 """The Gymnasium adapter's cost: one environment step against the same backend step inside
-a graph's run, side by side in one run; then AsyncVectorEnv with 2 environments against 1.
+a graph's run and against the backend alone, side by side in one run; then AsyncVectorEnv
+with 2 environments against 1.
 
-Pairs (city, a constant command, the same ports read each step):
+Triples (city, a constant command, the same ports read each step):
 
 - ``ir``: ``gymnasium.make("appraisal_flow/Khepera-v0", observe=["ir"])`` stepped by hand,
   against a runner (as ``appraisal-flow run`` steps it, in chunks) of a graph whose
-  ``commands`` block drives the motors and a probe reads ``env.ir``;
+  ``commands`` block drives the motors and a probe reads ``env.ir``, and against the
+  backend stepped alone (``step`` and the reading: PyBullet's calls and the supervisor);
 - ``all ports``: the same with every sensor port observed (the camera's row too) and a
   probe on each in the graph.
 
-Each figure is the median of the repeats, the two sides of a pair alternating. Then the
-steps/s of one environment alone, and of ``AsyncVectorEnv`` with 1 and 2 (total steps of
-all environments per second; on 2 cores shared with other work).
+Single-process figures are CPU time (``time.process_time``): on a machine shared with other
+work, wall time counts the waits for a core, CPU time only this process's work. Each is the
+median of the repeats, the three sides alternating; the ratios are medians of the ratios
+within a repeat. Then the steps/s of ``AsyncVectorEnv`` with 1 and 2 environments (wall
+time, total steps of all environments per second: it needs both cores free).
 
-    python benchmarks/bench_gym.py [--steps 2000] [--repeats 5]
+    python benchmarks/bench_gym.py [--steps 2000] [--repeats 5] [--no-vector]
 """
 
 from __future__ import annotations
@@ -53,13 +57,18 @@ connections:
 """
 
 
+def cpu_rate(step, steps: int) -> float:
+    """Steps per CPU second of ``step`` called ``steps`` times."""
+    start = time.process_time()
+    for _ in range(steps):
+        step()
+    return steps / (time.process_time() - start)
+
+
 def gym_rate(ports: list[str], steps: int) -> float:
     env = gym.make("appraisal_flow/Khepera-v0", world="city", observe=ports)
     env.reset(seed=0)
-    start = time.perf_counter()
-    for _ in range(steps):
-        env.step(ACTION)
-    rate = steps / (time.perf_counter() - start)
+    rate = cpu_rate(lambda: env.step(ACTION), steps)
     env.close()
     return rate
 
@@ -70,9 +79,24 @@ def run_rate(ports: list[str], steps: int) -> float:
     runner = Runner(graph, env, record=[])
     runner.reset(0)
     runner.blocks["driver"].set(10, 9)
-    start = time.perf_counter()
+    start = time.process_time()
     runner.run(steps)
-    rate = steps / (time.perf_counter() - start)
+    rate = steps / (time.process_time() - start)
+    env.close()
+    return rate
+
+
+def backend_rate(ports: list[str], steps: int) -> float:
+    env = open_environment(resolve("khepera", "robot"), resolve("city", "world"), 0.032)
+    env.reset(np.random.SeedSequence(0).spawn(1)[0])
+    command = {"left": 10, "right": 9}
+
+    def step():
+        readings, _ = env.step(command)
+        for port in ports:
+            readings[port]
+
+    rate = cpu_rate(step, steps)
     env.close()
     return rate
 
@@ -95,23 +119,30 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--no-vector", action="store_true", help="skip AsyncVectorEnv")
     args = parser.parse_args()
-    print(f"medians of {args.repeats} repeats of {args.steps} steps, city")
-    print(f"{'reads':<10} {'gym env steps/s':>16} {'run steps/s':>12} {'gym cost / run':>15}")
+    print(f"medians of {args.repeats} repeats of {args.steps} steps, city; steps per CPU second")
+    header = ("reads", "gym env", "run", "backend", "gym / run", "gym / backend")
+    print("{:<10} {:>9} {:>9} {:>9} {:>10} {:>14}".format(*header))
     for name, ports in (("ir", ["ir"]), ("all ports", PORTS)):
-        gyms, runs = [], []
+        rates = {"gym": [], "run": [], "backend": []}
         for _ in range(args.repeats):
-            gyms.append(gym_rate(ports, args.steps))
-            runs.append(run_rate(ports, args.steps))
-        g, r = statistics.median(gyms), statistics.median(runs)
-        ratio = statistics.median(run / g_ for g_, run in zip(gyms, runs))
-        print(f"{name:<10} {g:>16,.0f} {r:>12,.0f} {ratio:>14.2f}x")
-    alone = statistics.median(gym_rate(PORTS, args.steps) for _ in range(args.repeats))
-    one = statistics.median(vector_rate(1, args.steps) for _ in range(args.repeats))
-    two = statistics.median(vector_rate(2, args.steps) for _ in range(args.repeats))
-    print(f"one env alone (all ports): {alone:,.0f} steps/s")
-    print(f"AsyncVectorEnv, 1 env: {one:,.0f} steps/s; 2 envs: {two:,.0f} steps/s in all")
-    print(f"2 envs / 1 env: {two / one:.2f}x; 2 envs / one alone: {two / alone:.2f}x")
+            rates["gym"].append(gym_rate(ports, args.steps))
+            rates["run"].append(run_rate(ports, args.steps))
+            rates["backend"].append(backend_rate(ports, args.steps))
+        g, r, b = (statistics.median(rates[k]) for k in ("gym", "run", "backend"))
+        to_run = statistics.median(r_ / g_ for g_, r_ in zip(rates["gym"], rates["run"]))
+        to_backend = statistics.median(b_ / g_ for g_, b_ in zip(rates["gym"], rates["backend"]))
+        print(f"{name:<10} {g:>9,.0f} {r:>9,.0f} {b:>9,.0f} {to_run:>9.3f}x {to_backend:>13.3f}x")
+    if args.no_vector:
+        return
+    one, two = [], []
+    for _ in range(args.repeats):
+        one.append(vector_rate(1, args.steps))
+        two.append(vector_rate(2, args.steps))
+    ratio = statistics.median(t / o for o, t in zip(one, two))
+    print(f"AsyncVectorEnv (wall time): 1 env {statistics.median(one):,.0f} steps/s; ", end="")
+    print(f"2 envs {statistics.median(two):,.0f} steps/s in all; 2 envs / 1 env {ratio:.2f}x")
 
 
 if __name__ == "__main__":

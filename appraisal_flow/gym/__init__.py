@@ -38,7 +38,11 @@ def register() -> None:
     for env_id, kwargs in IDS.items():
         if env_id not in gymnasium.registry:
             gymnasium.register(
-                env_id, ENTRY_POINT, max_episode_steps=EPISODE_STEPS, kwargs=dict(kwargs)
+                env_id,
+                ENTRY_POINT,
+                max_episode_steps=EPISODE_STEPS,
+                disable_env_checker=True,  # the tests run check_env on each id; no layer per step
+                kwargs=dict(kwargs),
             )
 
 

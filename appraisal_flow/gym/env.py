@@ -11,7 +11,8 @@ motors): an appraisal reward credits the previous action's outcome, one step lat
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
@@ -30,9 +31,8 @@ from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.gym.spaces import (
     action_space,
-    command_range,
     commands,
-    observation,
+    motor_scales,
     observation_space,
 )
 from appraisal_flow.gym.task import load_task
@@ -89,7 +89,7 @@ class RobotEnv(gymnasium.Env):
             self.backend = open_environment(robot_path, world_path, dt or DT)
             ports = {f"{ENV}.{p}": t for p, t in robot_ports(robot_path).observations.items()}
             motors = self.backend.actions()
-            self.motors, self._readings, self._truth = list(motors), {}, {}
+            self._readings, self._outputs = {}, {}
         else:
             ports, motors = self._wrap(graph, robot, world, driver, dt)
         columns = ports | {f"{SUPERVISOR}.{c}": t for c, t in self.backend.records().items()}
@@ -100,12 +100,18 @@ class RobotEnv(gymnasium.Env):
         if unknown:
             known = ", ".join(sorted(ports))
             raise UserError(Problem(WHERE, f"observe: no port {unknown[0]!r} (known: {known})"))
-        self._observed = {_key(e): e for e in chosen}
         self.observation_space = observation_space({_key(e): ports[e] for e in chosen})
         self.action_space = action_space(motors)
-        self._low, self._high = command_range(motors)
+        self._scales = motor_scales(motors)
         self.columns = columns  # what a task may name
         self.task = load_task(task, columns)
+        endpoints = {_key(e): e for e in chosen}
+        self._observed = [
+            (key, self._reader(endpoints[key]), entry.dtype, entry.shape)
+            for key, entry in self.observation_space.spaces.items()
+        ]
+        self._rewarded = [(self._reader(t.column), t.index, t.weight) for t in self.task.reward]
+        self._ending = [(self._reader(t.column), t.index) for t in self.task.terminate]
 
     def _wrap(self, graph, robot, world, driver, dt):
         """The graph around the backend: its runner, with the commands block ``driver``."""
@@ -125,8 +131,8 @@ class RobotEnv(gymnasium.Env):
         self.backend = Watched(graph_environment(spec, validated, world))
         self.runner = Runner(validated, self.backend, record=[])
         self._driver = self.runner.blocks[driver]
-        self.motors = ["left", "right"]
-        motors = {m: info.outputs[m] for m in self.motors}
+        self._outputs = _Outputs(self.runner)
+        motors = {m: info.outputs[m] for m in ("left", "right")}
         return dict(validated.port_types), motors
 
     # -- the Gymnasium API --------------------------------------------------------------
@@ -140,24 +146,26 @@ class RobotEnv(gymnasium.Env):
         start = seed if seed is not None else int(self.np_random.integers(2**63))
         if self.runner is None:
             backend_seed = np.random.SeedSequence(start).spawn(1)[0]
-            self._readings, self._truth = self.backend.reset(backend_seed), {}
+            self._readings = self.backend.reset(backend_seed)
         else:
             self.runner.reset(start)
+            self._readings = self.backend.readings
         pose = getattr(self.backend, "pose", None)
         self._pose = pose() if callable(pose) else None
-        return self._observation(), {}
+        return self._observation({}), {}
 
     def step(self, action):
-        wheels = commands(self._checked(action), self._low, self._high)
+        wheels = commands(self._checked(action), self._scales)
         if self.runner is None:
-            self._readings, self._truth = self.backend.step(dict(zip(self.motors, wheels)))
+            self._readings, truth = self.backend.step(wheels)
         else:
-            self._driver.set(*wheels)
+            self._driver.set(wheels["left"], wheels["right"])
             self.runner.step()
-        truth = dict(self.truth)
+            self._readings, truth = self.backend.readings, self.backend.truth
+        truth = dict(truth)  # the info: the caller's to keep
         self._pose = (truth["x"], truth["y"], truth["theta"]) if "x" in truth else None
-        reward, terminated = self.task.score(_Columns(self, truth))
-        return self._observation(), reward, terminated, False, truth
+        reward, terminated = self._score(truth)
+        return self._observation(truth), reward, terminated, False, truth
 
     def render(self):
         """The world from above with the robot, an RGB array (``render_mode="rgb_array"``)."""
@@ -176,55 +184,70 @@ class RobotEnv(gymnasium.Env):
 
     # -- inside ------------------------------------------------------------------------
 
-    @property
-    def truth(self) -> Mapping[str, Any]:
-        return self._truth if self.runner is None else self.backend.truth
-
-    @property
-    def readings(self) -> Mapping[str, Any]:
-        return self._readings if self.runner is None else self.backend.readings
-
     def _checked(self, action) -> list[float]:
         """The action as numbers in the action space, else ``InvalidAction`` saying why."""
-        try:
-            values = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InvalidAction(f"action {action!r} is not numbers ({self._motors()})") from None
-        if values.shape != self.action_space.shape:
-            raise InvalidAction(
-                f"action of shape {values.shape}, expected {self.action_space.shape} "
-                f"({self._motors()})"
-            )
-        numbers = values.tolist()
-        if not all(-1.0 <= v <= 1.0 for v in numbers):  # NaN is refused too
-            raise InvalidAction(f"action {numbers} is outside [-1, 1] ({self._motors()})")
+        if type(action) is np.ndarray and action.shape == self.action_space.shape:
+            numbers = action.tolist()  # the usual case: an array of the space's shape
+        else:
+            try:
+                values = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                message = f"action {action!r} is not numbers ({self._motors()})"
+                raise InvalidAction(message) from None
+            if values.shape != self.action_space.shape:
+                raise InvalidAction(
+                    f"action of shape {values.shape}, expected {self.action_space.shape} "
+                    f"({self._motors()})"
+                )
+            numbers = values.tolist()
+        for v in numbers:
+            if not -1.0 <= v <= 1.0:  # NaN is refused too
+                raise InvalidAction(f"action {numbers} is outside [-1, 1] ({self._motors()})")
         return numbers
 
     def _motors(self) -> str:
-        ranges = zip(self.motors, self._low, self._high)
-        return ", ".join(f"{m}: -1..1 is {lo:g}..{hi:g}" for m, lo, hi in ranges)
+        return ", ".join(f"{m}: -1..1 is {lo:g}..{lo + span:g}" for m, lo, span in self._scales)
 
-    def _observation(self) -> dict[str, np.ndarray]:
-        values = _Columns(self, self.truth)
-        return observation(
-            {key: values[c] for key, c in self._observed.items()}, self.observation_space
-        )
+    def _score(self, truth: Mapping[str, Any]) -> tuple[float, bool]:
+        """The step's reward (the sum of each term's weight x value) and whether the task
+        ends the episode (a terminate column true)."""
+        sources, reward, ended = (truth, self._readings, self._outputs), 0.0, False
+        for (source, read), index, weight in self._rewarded:
+            value = read(sources[source])
+            reward += weight * float(value if index is None else value[index])
+        for (source, read), index in self._ending:
+            value = read(sources[source])
+            ended = ended or bool(value if index is None else value[index])
+        return reward, ended
 
+    def _observation(self, truth: Mapping[str, Any]) -> dict[str, np.ndarray]:
+        """The observation of a step, each entry as its space holds it (a copy)."""
+        sources = (truth, self._readings, self._outputs)
+        return {
+            key: np.asarray(read(sources[source]), dtype).reshape(shape)
+            for key, (source, read), dtype, shape in self._observed
+        }
 
-class _Columns:
-    """A step's columns by name (``supervisor.x``, ``env.ir``, ``state.state``), read when
-    asked: from the ground truth, the readings or the graph's outputs."""
-
-    def __init__(self, env: RobotEnv, truth: Mapping[str, Any]):
-        self._env, self._truth = env, truth
-
-    def __getitem__(self, column: str) -> Any:
+    def _reader(self, column: str) -> tuple[int, Callable[[Mapping], Any]]:
+        """Where a column of a step (``supervisor.x``, ``env.ir``, ``state.state``) is read:
+        its source's place in (ground truth, readings, graph outputs) and the getter of its
+        name there; chosen once, not every step."""
         source, _, name = column.partition(".")
         if source == SUPERVISOR:
-            return self._truth[name]
+            return 0, itemgetter(name)
         if source == ENV:
-            return self._env.readings[name]
-        return self._env.runner.value(column)
+            return 1, itemgetter(name)
+        return 2, itemgetter(column)
+
+
+class _Outputs:
+    """A graph's outputs by endpoint (``outputs["state.state"]``), read from the runner."""
+
+    def __init__(self, runner):
+        self._runner = runner
+
+    def __getitem__(self, endpoint: str) -> Any:
+        return self._runner.value(endpoint)
 
 
 def _key(endpoint: str) -> str:

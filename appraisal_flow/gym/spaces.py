@@ -1,4 +1,4 @@
-"""Gymnasium spaces from port types, and observations from port values.
+"""Gymnasium spaces from port types.
 
 Each port becomes one entry of a ``Dict`` observation space with the port's own bounds:
 a float port a float32 ``Box`` (a scalar as shape ``(1,)``; an unbounded side spans
@@ -51,24 +51,17 @@ def action_space(motors: Mapping[str, PortType]) -> spaces.Box:
     return spaces.Box(-1.0, 1.0, (len(motors),), np.float32)
 
 
-def command_range(motors: Mapping[str, PortType]) -> tuple[list[float], list[float]]:
-    """Each motor's lowest and highest command, which the actions -1 and 1 stand for."""
+def motor_scales(motors: Mapping[str, PortType]) -> list[tuple[str, float, float]]:
+    """Each motor's name, lowest command and span: the action -1 is the lowest command,
+    1 the highest (``command``)."""
     for name, t in motors.items():
         if t.low is None or t.high is None:
             raise ValueError(f"motor {name!r} ({t.describe()}) has no range to scale onto")
-    return [float(t.low) for t in motors.values()], [float(t.high) for t in motors.values()]
+    return [(name, float(t.low), float(t.high) - float(t.low)) for name, t in motors.items()]
 
 
-def commands(action: list[float], low: list[float], high: list[float]) -> list[float]:
-    """The motor commands an action in [-1, 1] stands for (plain floats: two numbers cost
-    numpy more than the arithmetic)."""
-    return [lo + (a + 1.0) * 0.5 * (hi - lo) for a, lo, hi in zip(action, low, high)]
-
-
-def observation(values: Mapping[str, Any], space: spaces.Dict) -> dict[str, np.ndarray]:
-    """The entries of ``space`` from port values (a reading, a graph output), each as its
-    space holds it."""
-    return {
-        name: np.asarray(values[name], entry.dtype).reshape(entry.shape)
-        for name, entry in space.spaces.items()
-    }
+def commands(action: list[float], scales: list[tuple[str, float, float]]) -> dict[str, float]:
+    """The motor commands an action in [-1, 1] stands for, by motor (plain floats: two
+    numbers cost numpy more than the arithmetic; the policy block's formula, term for
+    term)."""
+    return {name: low + (a + 1.0) * 0.5 * span for a, (name, low, span) in zip(action, scales)}

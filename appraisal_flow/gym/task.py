@@ -57,21 +57,6 @@ class Task:
     reward: tuple[Term, ...]
     terminate: tuple[Term, ...]
 
-    def columns(self) -> set[str]:
-        return {t.column for t in self.reward + self.terminate}
-
-    def score(self, values: Mapping[str, Any]) -> tuple[float, bool]:
-        """This step's reward and whether the episode ends, from each column's value."""
-        reward = 0.0
-        for t in self.reward:
-            value = values[t.column]
-            reward += t.weight * float(value if t.index is None else value[t.index])
-        ended = False
-        for t in self.terminate:
-            value = values[t.column]
-            ended = ended or bool(value if t.index is None else value[t.index])
-        return reward, ended
-
 
 def load_task(task: Mapping | str | Path | None, columns: Mapping[str, PortType]) -> Task:
     """The task given as a mapping or a YAML file (None: ``DEFAULT_TASK``), checked against
