@@ -101,18 +101,22 @@ def backend_rate(ports: list[str], steps: int) -> float:
     return rate
 
 
-def vector_rate(count: int, steps: int) -> float:
+def vector_rate(count: int, steps: int) -> tuple[float, float]:
+    """Steps/s of all ``count`` environments in all (wall time), and the CPU time this
+    process (AsyncVectorEnv's side: sending actions, receiving results, merging the infos,
+    copying the observations) spends per vector step, in microseconds."""
     envs = gym.vector.AsyncVectorEnv(
         [lambda: gym.make("appraisal_flow/Khepera-v0", world="city") for _ in range(count)]
     )
     envs.reset(seed=list(range(count)))
     actions = np.stack([ACTION] * count)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for _ in range(steps):
         envs.step(actions)
     rate = count * steps / (time.perf_counter() - start)
+    parent = (time.process_time() - cpu) / steps * 1e6
     envs.close()
-    return rate
+    return rate, parent
 
 
 def main() -> None:
@@ -136,13 +140,17 @@ def main() -> None:
         print(f"{name:<10} {g:>9,.0f} {r:>9,.0f} {b:>9,.0f} {to_run:>9.3f}x {to_backend:>13.3f}x")
     if args.no_vector:
         return
-    one, two = [], []
+    runs = {1: [], 2: []}
     for _ in range(args.repeats):
-        one.append(vector_rate(1, args.steps))
-        two.append(vector_rate(2, args.steps))
-    ratio = statistics.median(t / o for o, t in zip(one, two))
-    print(f"AsyncVectorEnv (wall time): 1 env {statistics.median(one):,.0f} steps/s; ", end="")
-    print(f"2 envs {statistics.median(two):,.0f} steps/s in all; 2 envs / 1 env {ratio:.2f}x")
+        for count in runs:
+            runs[count].append(vector_rate(count, args.steps))
+    ratio = statistics.median(two[0] / one[0] for one, two in zip(runs[1], runs[2]))
+    for count, measured in runs.items():
+        rate = statistics.median(r for r, _ in measured)
+        parent = statistics.median(p for _, p in measured)
+        print(f"AsyncVectorEnv, {count} env(s): {rate:,.0f} steps/s in all (wall time); ", end="")
+        print(f"its own process {parent:.0f} us CPU per vector step")
+    print(f"2 envs / 1 env: {ratio:.2f}x")
 
 
 if __name__ == "__main__":
