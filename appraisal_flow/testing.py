@@ -599,6 +599,11 @@ class _EnvironmentContract:
 
     def check_truth(self, truth: Any, i: int) -> None:
         self.check_row(truth, self.records, "truth rows fit records()", "records", i)
+        if not callable(getattr(truth, "copy", None)):
+            self.fail("truth rows copy to a dict", i, f"{type(truth).__name__} has no copy()")
+        kept = truth.copy()
+        if type(kept) is not dict or kept.keys() != truth.keys():
+            self.fail("truth rows copy to a dict", i, f"copy() gave {type(kept).__name__}")
 
     def check_row(self, row: Any, ports: dict, check: str, declared: str, i: int) -> None:
         if not isinstance(row, Mapping):

@@ -57,7 +57,9 @@ class Environment(Protocol):
 
     def step(self, action: Mapping[str, Any]) -> tuple[Mapping[str, Any], Mapping[str, Any]]:
         """Apply the commands for one control period: the readings for the next step (a
-        backend may compute one when it is first read) and this step's ground truth."""
+        backend may compute one when it is first read) and this step's ground truth (a
+        Mapping valid until the next step, whose ``copy()`` gives a dict to keep: a dict
+        is one)."""
 
     def take_records(self) -> dict[str, np.ndarray]:
         """The ground truth of the steps since the last call, one array per column, then

@@ -31,7 +31,6 @@ from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.gym.spaces import (
     action_space,
-    commands,
     motor_scales,
     observation_space,
 )
@@ -106,8 +105,8 @@ class RobotEnv(gymnasium.Env):
         self.columns = columns  # what a task may name
         self.task = load_task(task, columns)
         endpoints = {_key(e): e for e in chosen}
-        self._observed = [
-            (key, self._reader(endpoints[key]), entry.dtype, entry.shape)
+        self._observed = [  # a port's values have its entry's shape, a scalar's is (1,)
+            (key, self._reader(endpoints[key]), entry.dtype)
             for key, entry in self.observation_space.spaces.items()
         ]
         self._rewarded = [(self._reader(t.column), t.index, t.weight) for t in self.task.reward]
@@ -152,20 +151,21 @@ class RobotEnv(gymnasium.Env):
             self._readings = self.backend.readings
         pose = getattr(self.backend, "pose", None)
         self._pose = pose() if callable(pose) else None
-        return self._observation({}), {}
+        return self._observation(({}, self._readings, self._outputs)), {}
 
     def step(self, action):
-        wheels = commands(self._checked(action), self._scales)
+        wheels = self._commands(action)
         if self.runner is None:
             self._readings, truth = self.backend.step(wheels)
         else:
             self._driver.set(wheels["left"], wheels["right"])
             self.runner.step()
             self._readings, truth = self.backend.readings, self.backend.truth
-        truth = dict(truth)  # the info: the caller's to keep
+        truth = truth.copy()  # the info: the caller's to keep
         self._pose = (truth["x"], truth["y"], truth["theta"]) if "x" in truth else None
-        reward, terminated = self._score(truth)
-        return self._observation(truth), reward, terminated, False, truth
+        sources = (truth, self._readings, self._outputs)
+        reward, terminated = self._score(sources)
+        return self._observation(sources), reward, terminated, False, truth
 
     def render(self):
         """The world from above with the robot, an RGB array (``render_mode="rgb_array"``)."""
@@ -184,8 +184,10 @@ class RobotEnv(gymnasium.Env):
 
     # -- inside ------------------------------------------------------------------------
 
-    def _checked(self, action) -> list[float]:
-        """The action as numbers in the action space, else ``InvalidAction`` saying why."""
+    def _commands(self, action) -> dict[str, float]:
+        """The motor commands an action in the action space stands for (-1 a motor's
+        lowest command, 1 its highest; in plain floats: on two numbers numpy costs more than
+        the arithmetic), else ``InvalidAction`` saying why."""
         if type(action) is np.ndarray and action.shape == self.action_space.shape:
             numbers = action.tolist()  # the usual case: an array of the space's shape
         else:
@@ -200,18 +202,20 @@ class RobotEnv(gymnasium.Env):
                     f"({self._motors()})"
                 )
             numbers = values.tolist()
-        for v in numbers:
-            if not -1.0 <= v <= 1.0:  # NaN is refused too
+        wheels = {}
+        for a, (name, low, span) in zip(numbers, self._scales):
+            if not -1.0 <= a <= 1.0:  # NaN is refused too
                 raise InvalidAction(f"action {numbers} is outside [-1, 1] ({self._motors()})")
-        return numbers
+            wheels[name] = low + (a + 1.0) * 0.5 * span  # the policy block's, term for term
+        return wheels
 
     def _motors(self) -> str:
         return ", ".join(f"{m}: -1..1 is {lo:g}..{lo + span:g}" for m, lo, span in self._scales)
 
-    def _score(self, truth: Mapping[str, Any]) -> tuple[float, bool]:
+    def _score(self, sources: tuple) -> tuple[float, bool]:
         """The step's reward (the sum of each term's weight x value) and whether the task
-        ends the episode (a terminate column true)."""
-        sources, reward, ended = (truth, self._readings, self._outputs), 0.0, False
+        ends the episode (a terminate column true), from (truth, readings, outputs)."""
+        reward, ended = 0.0, False
         for (source, read), index, weight in self._rewarded:
             value = read(sources[source])
             reward += weight * float(value if index is None else value[index])
@@ -220,12 +224,12 @@ class RobotEnv(gymnasium.Env):
             ended = ended or bool(value if index is None else value[index])
         return reward, ended
 
-    def _observation(self, truth: Mapping[str, Any]) -> dict[str, np.ndarray]:
-        """The observation of a step, each entry as its space holds it (a copy)."""
-        sources = (truth, self._readings, self._outputs)
+    def _observation(self, sources: tuple) -> dict[str, np.ndarray]:
+        """The observation of a step from (truth, readings, outputs), each entry as its
+        space holds it (a copy)."""
         return {
-            key: np.asarray(read(sources[source]), dtype).reshape(shape)
-            for key, (source, read), dtype, shape in self._observed
+            key: np.array(read(sources[source]), dtype, ndmin=1)
+            for key, (source, read), dtype in self._observed
         }
 
     def _reader(self, column: str) -> tuple[int, Callable[[Mapping], Any]]:

@@ -47,21 +47,14 @@ def observation_space(ports: Mapping[str, PortType]) -> spaces.Dict:
 
 
 def action_space(motors: Mapping[str, PortType]) -> spaces.Box:
-    """One ``Box`` in [-1, 1] per motor, in the motors' order (``commands`` maps it)."""
+    """One ``Box`` in [-1, 1] per motor, in the motors' order (``motor_scales`` maps it)."""
     return spaces.Box(-1.0, 1.0, (len(motors),), np.float32)
 
 
 def motor_scales(motors: Mapping[str, PortType]) -> list[tuple[str, float, float]]:
     """Each motor's name, lowest command and span: the action -1 is the lowest command,
-    1 the highest (``command``)."""
+    1 the highest."""
     for name, t in motors.items():
         if t.low is None or t.high is None:
             raise ValueError(f"motor {name!r} ({t.describe()}) has no range to scale onto")
     return [(name, float(t.low), float(t.high) - float(t.low)) for name, t in motors.items()]
-
-
-def commands(action: list[float], scales: list[tuple[str, float, float]]) -> dict[str, float]:
-    """The motor commands an action in [-1, 1] stands for, by motor (plain floats: two
-    numbers cost numpy more than the arithmetic; the policy block's formula, term for
-    term)."""
-    return {name: low + (a + 1.0) * 0.5 * span for a, (name, low, span) in zip(action, scales)}

@@ -134,6 +134,29 @@ class Readings(Mapping):
         return len(self._read)
 
 
+class Truth(Mapping):
+    """The supervisor's ground truth of the last control step, by column: a view, valid
+    until the next ``step`` or ``reset``."""
+
+    def __init__(self, supervisor: Supervisor):
+        self._supervisor = supervisor
+        self._index = {name: k for k, name in enumerate(supervisor.columns)}
+        self._names = tuple(supervisor.columns)
+
+    def __getitem__(self, column: str) -> Any:
+        return self._supervisor.last[self._index[column]]
+
+    def __iter__(self):
+        return iter(self._index)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def copy(self) -> dict[str, Any]:
+        """The row as a dict of its own (one ``zip``: what ``dict(truth)`` gives, cheaper)."""
+        return dict(zip(self._names, self._supervisor.last))
+
+
 class PyBulletEnvironment:
     """A simulated robot: IR rangers, a camera's bottom row, motion and wheel sensors, the
     supervisor's danger signal, and two wheel motors, as the robot file declares them.
@@ -181,8 +204,7 @@ class PyBulletEnvironment:
             self.client.resetDebugVisualizerCamera(extent, 0, -60, [0, 0, 0])
         self._prepare_sensors()
         self.supervisor = Supervisor(world.forbidden_zones, self.solids, world.size)
-        self._readings = Readings(self)
-        self._columns = tuple(self.supervisor.columns)  # the ground truth's, in row order
+        self._readings, self._truth = Readings(self), Truth(self.supervisor)
         self._body: int | None = None
         self.reset(0)
 
@@ -391,14 +413,13 @@ class PyBulletEnvironment:
         self.sense()
         return self._readings
 
-    def step(self, action: Mapping[str, Any]) -> tuple[Readings, dict[str, Any]]:
+    def step(self, action: Mapping[str, Any]) -> tuple[Readings, Truth]:
         """Drive one control period at these wheel commands (rounded; outside the range
-        clipped and counted), then read the sensors for the next. The ground truth is the
-        supervisor's row of the step, a dict of its own (one ``zip``: cheaper than a view)."""
+        clipped and counted), then read the sensors for the next."""
         self.set_motors(action["left"], action["right"])
         self.act()
         self.sense()
-        return self._readings, dict(zip(self._columns, self.supervisor.last))
+        return self._readings, self._truth
 
     def _reset(self, rng: np.random.Generator) -> None:
         self.rng = rng

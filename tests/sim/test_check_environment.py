@@ -3,6 +3,8 @@ point robot of tests/point_robot.py) and names the check each broken variant fai
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 import pytest
 
@@ -80,6 +82,28 @@ class ReusesReadings(PointRobot):
         return {"ir": self.ir, "danger": False}
 
 
+class TruthWithoutCopy(PointRobot):
+    """Gives its ground truth as a read-only view that cannot be copied to keep."""
+
+    def step(self, action):
+        readings, truth = super().step(action)
+        return readings, _View(truth)
+
+
+class _View(Mapping):
+    def __init__(self, row):
+        self._row = row
+
+    def __getitem__(self, key):
+        return self._row[key]
+
+    def __iter__(self):
+        return iter(self._row)
+
+    def __len__(self):
+        return len(self._row)
+
+
 class ClosesOnce(PointRobot):
     """Fails when closed a second time."""
 
@@ -103,6 +127,7 @@ def test_check_environment_passes_the_point_robot_clipping_or_refusing(backend):
         (ClaimsToRefuse, "an action out of range is refused"),
         (ClipsNothing, "an action out of range acts as the clipped one"),
         (ReusesReadings, "earlier readings are not modified"),
+        (TruthWithoutCopy, "truth rows copy to a dict"),
         (ClosesOnce, "close runs"),
     ],
 )
