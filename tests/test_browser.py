@@ -228,6 +228,17 @@ def test_every_legend_entry_of_the_explorer_is_inside_its_figure(report):
             assert entries and 0 <= top and bottom <= height, (entries, top, bottom, height)
 
 
+def test_the_explorers_count_figures_are_drawn_from_zero(report):
+    with chromium() as driver:
+        driver.get(file_url(report))
+        wait_for(driver, f"return window.Bokeh && Bokeh.documents.length && {BOKEH}.is_idle")
+        y = f"{BOKEH}.get_model_by_name('curve_contacts').y_range"
+        start, end = driver.execute_script(f"return [{y}.start, {y}.end]")
+        assert start == 0 and end >= 1, (start, end)  # counts: never below zero
+        goals = f"{BOKEH}.get_model_by_name('curve_goals').y_range.start"
+        assert driver.execute_script(f"return {goals}") < 0  # shares: padded both ways
+
+
 def test_the_explorer_picture_of_the_docs_is_made_by_its_script(tmp_path):
     browser_or_skip()
     import importlib.util

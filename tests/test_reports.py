@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -351,6 +352,89 @@ def test_a_band_of_counts_never_goes_below_zero(tmp_path):
     assert (table["mean"] - table["std"] < 0).any() and (low >= 0).all()
     (path,) = save_band_plots(windows, ["hits"], tmp_path)
     assert imread(path).shape[1] > 700  # the legend beside the axes, inside the picture
+
+
+# a count (onsets) that stays at zero, and a level (mean) that stays at zero, in 3 windows
+FLAT = pd.DataFrame(
+    {
+        "window": [0, 1, 2],
+        "step_start": [0, 10, 20],
+        "step_end": [10, 20, 30],
+        "steps": [10, 10, 10],
+        "hits": [0, 0, 0],
+        "level": [0.0, 0.0, 0.0],
+    }
+)
+FLAT_INFO = {
+    "window": 10,
+    "columns": {"hits": {"of": "a.out", "agg": "onsets"}, "level": {"of": "a.out", "agg": "mean"}},
+    "summary": ["hits", "level"],
+}
+
+
+def bokeh_ranges(page: Path, prefix: str) -> dict[str, dict]:
+    """The y range of each figure of a Bokeh page whose name starts with ``prefix``, as
+    the page's document holds it (its attributes: ``start`` when one is set)."""
+    import re
+
+    (text,) = re.findall(
+        r'<script type="application/json" id="[^"]+">\s*(.*?)\s*</script>',
+        page.read_text(encoding="utf-8"),
+        re.S,
+    )
+    models = {}
+
+    def walk(node):
+        if isinstance(node, dict):
+            if node.get("type") == "object" and "id" in node:
+                models[node["id"]] = node
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(json.loads(text))
+    ranges = {}
+    for model in list(models.values()):
+        name = str(model.get("attributes", {}).get("name"))
+        if name.startswith(prefix):
+            y = model["attributes"]["y_range"]
+            ranges[name] = models.get(y.get("id"), y).get("attributes", {})
+    return ranges
+
+
+def test_a_count_axis_starts_at_zero_and_other_axes_do_not():
+    from appraisal_flow.reports.plots import window_figure
+
+    counts = window_figure(FLAT, FLAT_INFO, {"columns": ["hits"]}, "hits", 0.032)
+    assert counts.axes[0].get_ylim() == (0, 1)  # not -0.05 to 0.05
+    level = window_figure(FLAT, FLAT_INFO, {"columns": ["level"]}, "level", 0.032)
+    assert level.axes[0].get_ylim()[0] < 0  # not a count: padded both ways
+
+
+def test_a_count_band_axis_starts_at_zero_and_other_axes_do_not():
+    from appraisal_flow.reports.bands import band_figure
+
+    windows = pd.concat([FLAT.assign(variant="a", member=m) for m in (0, 1)])
+    assert band_figure(windows, "hits", info=FLAT_INFO).axes[0].get_ylim() == (0, 1)
+    assert band_figure(windows, "level", info=FLAT_INFO).axes[0].get_ylim()[0] < 0
+
+
+def test_the_explorer_starts_count_axes_at_zero(exp1_run, tmp_path):
+    from appraisal_flow.reports.explorer import write_sweep_page
+
+    ranges = bokeh_ranges(exp1_run / "report.html", "curve_")
+    assert ranges["curve_hits"].get("start") == 0  # hit onsets and hits per side
+    assert "start" not in ranges["curve_behaviour"]  # shares of steps: not counts
+    windows = pd.concat([FLAT.assign(variant="a", member=f"m{m}") for m in (0, 1)])
+    summary = pd.DataFrame(
+        {"member": ["m0", "m1"], "variant": "a", "seed": [0, 1], "status": "completed"}
+    ).assign(steps_done=30)
+    page = write_sweep_page(tmp_path, summary, windows, {"metrics": FLAT_INFO})
+    ranges = bokeh_ranges(page, "band_")
+    assert ranges["band_hits"].get("start") == 0
+    assert "start" not in ranges["band_level"]
 
 
 def test_coded_series_carry_the_names_of_their_values(exp1_run):

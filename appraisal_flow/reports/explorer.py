@@ -46,6 +46,7 @@ from appraisal_flow.reports.palette import (
 )
 from appraisal_flow.reports.plots import (
     DEFAULT_TRAJECTORY,
+    counts_only,
     default_trajectory,
     window_axis_label,
 )
@@ -411,6 +412,8 @@ def _curve_figures(table: pd.DataFrame, metrics: dict, steps: int, cursor: _Curs
             sizing_mode="stretch_width",
             name=f"curve_{name}",
         )
+        if counts_only(metrics, plot["columns"], [drawn[c] for c in plot["columns"] if c in drawn]):
+            fig.y_range.start = 0  # a count is never negative; the end still follows the data
         items = []
         for k, col in enumerate(c for c in plot["columns"] if c in drawn):
             colour = series_colour(k)
@@ -837,6 +840,8 @@ def write_sweep_page(
             sizing_mode="stretch_width",
             name=f"band_{name}",
         )
+        if counts_only(metrics, [name], [drawn[name]]):
+            fig.y_range.start = 0  # a count is never negative; the end still follows the data
         items = []
         for k, (variant, rows) in enumerate(table.groupby("variant", sort=False)):
             x = (rows["step_start"] + rows["step_end"]) / 2

@@ -163,6 +163,8 @@ def window_figure(table: pd.DataFrame, info: dict[str, Any], plot: dict, name: s
     ax.set_ylabel(plot.get("ylabel") or window_axis_label(info, plot["columns"], window))
     ax.set_title(plot.get("title", name))
     ax.grid(alpha=0.3)
+    if counts_only(info, plot["columns"], [table[c] for c in plot["columns"]]):
+        floor_at_zero(ax)
     # beside the axes, never over the curves; the saved picture grows to hold it
     ax.legend(handles, labels, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
     fig.subplots_adjust(**MARGINS)  # fixed margins: tight_layout would draw twice
@@ -175,6 +177,22 @@ def _agg(info: dict[str, Any], column: str) -> str | None:
         if column == base or column in (c.get("names") or []):
             return c.get("agg", "sum")
     return None
+
+
+def counts_only(info: dict[str, Any], columns: list[str], values: list[Any]) -> bool:
+    """True for a plot of counts: every column counted per window (an ``EXTENSIVE``
+    aggregate) and no value below zero. Its y axis starts at 0: a count is never negative."""
+    return (
+        bool(columns)
+        and all(_agg(info, c) in EXTENSIVE for c in columns)
+        and not any((np.asarray(v, dtype=float) < 0).any() for v in values)
+    )
+
+
+def floor_at_zero(ax) -> None:
+    """A count axis from 0 (not the -0.05 matplotlib pads an all-zero curve with), up to
+    at least 1."""
+    ax.set_ylim(0, max(ax.get_ylim()[1], 1))
 
 
 def window_axis_label(info: dict[str, Any], columns: list[str], window: int) -> str:

@@ -90,7 +90,10 @@ def write_report(out: Path, band: str = "sd") -> pd.DataFrame:
     completed = windows[windows["status"] == "completed"]
     if len(completed):  # windows as counted, as in a run's plots and metrics.csv
         rundir.write_pictures(
-            out, lambda drawing: save_band_plots(completed, names, drawing, band=band)
+            out,
+            lambda drawing: save_band_plots(
+                completed, names, drawing, band=band, info=first.get("metrics")
+            ),
         )
     from appraisal_flow.reports.explorer import write_sweep_page
 
