@@ -3,8 +3,9 @@ Chromium at a 1,280 px window, its header, map and cursor panel, and first curve
 
     python docs/explorer_picture.py            # writes docs/img/explorer.png
 
-Rerun it when the explorer changes; tests/test_browser.py runs it into a scratch folder,
-so it keeps working.
+Rerun it when the explorer changes, from a checkout without uncommitted changes to the
+code, graphs or sims (the header names the commit, and would say "+dirty"); the script
+refuses otherwise. tests/test_browser.py runs it into a scratch folder, so it keeps working.
 """
 
 from __future__ import annotations
@@ -18,17 +19,33 @@ PICTURE = ROOT / "docs" / "img" / "explorer.png"
 HEIGHT = 1500  # px of the page shown: the settings, the map beside the cursor, two curves
 
 
+def make_run(folder: Path, steps: int = 1200) -> Path:
+    """Run exp2 for ``steps`` steps into ``folder/exp2`` and write its report.html, whose
+    header names the graph file as a reader's checkout holds it (``graphs/...``), not by
+    this machine's absolute path."""
+    sys.path.insert(0, str(ROOT))
+    from appraisal_flow import rundir
+    from appraisal_flow.cli import load
+    from appraisal_flow.reports.explorer import write_run_report
+    from appraisal_flow.run import RunSettings, run_graph
+
+    out = Path(folder) / "exp2"
+    spec, graph = load("exp2")
+    run_graph(spec, graph, RunSettings(steps=steps, out=out, progress=False, report=False))
+    info = rundir.read_json(out / rundir.RUN_JSON)
+    info["graph_file"] = Path(info["graph_file"]).relative_to(ROOT).as_posix()
+    rundir.write_run(out, info)
+    write_run_report(out)
+    return out
+
+
 def make_picture(target: Path = PICTURE, steps: int = 1200) -> Path:
     """Run exp2 for ``steps`` steps in a scratch folder, open its report, screenshot it."""
     sys.path.insert(0, str(ROOT))
-    from appraisal_flow.cli import load
-    from appraisal_flow.run import RunSettings, run_graph
     from tests.browser_support import chromium, file_url, wait_for
 
     with tempfile.TemporaryDirectory() as folder:
-        out = Path(folder) / "exp2"
-        spec, graph = load("exp2")
-        run_graph(spec, graph, RunSettings(steps=steps, out=out, progress=False))
+        out = make_run(Path(folder), steps)
         with chromium() as driver:
             driver.set_window_size(1280, HEIGHT)
             driver.get(file_url(out / "report.html"))
@@ -46,4 +63,15 @@ def make_picture(target: Path = PICTURE, steps: int = 1200) -> Path:
 
 
 if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    from appraisal_flow.rundir import source_commit
+
+    commit = source_commit() or ""
+    if commit.endswith("+dirty"):
+        print(
+            f"docs/explorer_picture.py: the checkout has uncommitted changes ({commit}); "
+            "commit them first, so the picture's header names a commit",
+            file=sys.stderr,
+        )
+        sys.exit(2)
     print(make_picture())

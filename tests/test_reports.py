@@ -372,9 +372,9 @@ FLAT_INFO = {
 }
 
 
-def bokeh_ranges(page: Path, prefix: str) -> dict[str, dict]:
-    """The y range of each figure of a Bokeh page whose name starts with ``prefix``, as
-    the page's document holds it (its attributes: ``start`` when one is set)."""
+def bokeh_named(page: Path) -> dict[str, dict]:
+    """The attributes of each named model of a Bokeh page, as its document holds them, a
+    figure's ``y_range`` resolved to its range's attributes (``start`` when one is set)."""
     import re
 
     (text,) = re.findall(
@@ -395,13 +395,15 @@ def bokeh_ranges(page: Path, prefix: str) -> dict[str, dict]:
                 walk(value)
 
     walk(json.loads(text))
-    ranges = {}
+    named = {}
     for model in list(models.values()):
-        name = str(model.get("attributes", {}).get("name"))
-        if name.startswith(prefix):
-            y = model["attributes"]["y_range"]
-            ranges[name] = models.get(y.get("id"), y).get("attributes", {})
-    return ranges
+        attributes = dict(model.get("attributes", {}))
+        if "y_range" in attributes:
+            y = attributes["y_range"]
+            attributes["y_range"] = models.get(y.get("id"), y).get("attributes", {})
+        if "name" in attributes:
+            named[attributes["name"]] = attributes
+    return named
 
 
 def test_a_count_axis_starts_at_zero_and_other_axes_do_not():
@@ -424,20 +426,32 @@ def test_a_count_band_axis_starts_at_zero_and_other_axes_do_not():
 def test_the_explorer_starts_count_axes_at_zero(exp1_run, tmp_path):
     from appraisal_flow.reports.explorer import write_sweep_page
 
-    ranges = bokeh_ranges(exp1_run / "report.html", "curve_")
-    assert ranges["curve_hits"].get("start") == 0  # hit onsets and hits per side
-    assert "start" not in ranges["curve_behaviour"]  # shares of steps: not counts
+    named = bokeh_named(exp1_run / "report.html")
+    assert named["curve_hits"]["y_range"].get("start") == 0  # hit onsets, hits per side
+    assert "start" not in named["curve_behaviour"]["y_range"]  # shares of steps
     windows = pd.concat([FLAT.assign(variant="a", member=f"m{m}") for m in (0, 1)])
     summary = pd.DataFrame(
         {"member": ["m0", "m1"], "variant": "a", "seed": [0, 1], "status": "completed"}
     ).assign(steps_done=30)
     page = write_sweep_page(tmp_path, summary, windows, {"metrics": FLAT_INFO})
-    ranges = bokeh_ranges(page, "band_")
-    assert ranges["band_hits"].get("start") == 0
-    assert "start" not in ranges["band_level"]
+    named = bokeh_named(page)
+    assert named["band_hits"]["y_range"].get("start") == 0
+    assert "start" not in named["band_level"]["y_range"]
 
 
 def test_coded_series_carry_the_names_of_their_values(exp1_run):
     labels = json.loads((exp1_run / "run.json").read_text())["labels"]
     assert labels["selector.source"]["labels"] == ["reflex", "learned", "forward"]
     assert labels["hits.side"] == {"low": -1, "labels": ["right", "front", "left"]}
+
+
+def test_the_explorer_picture_of_the_docs_names_no_absolute_path(tmp_path):
+    import importlib.util
+
+    found = importlib.util.spec_from_file_location("pic", ROOT / "docs" / "explorer_picture.py")
+    script = importlib.util.module_from_spec(found)
+    found.loader.exec_module(script)
+    out = script.make_run(tmp_path, steps=300)
+    header = bokeh_named(out / "report.html")["header"]["text"]
+    assert "(graphs/exp2_schemes.yaml, hash" in header
+    assert str(ROOT) not in header and str(tmp_path) not in header
