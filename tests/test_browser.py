@@ -239,6 +239,55 @@ def test_the_explorers_count_figures_are_drawn_from_zero(report):
         assert driver.execute_script(f"return {goals}") < 0  # shares: padded both ways
 
 
+TICK_LABELS = """
+const found = {};
+const walk = (view, fig) => {
+  if (!view) return;
+  if (view.model && view.model.type === 'Figure') fig = view.model.name;
+  if (view.model && view.model.type === 'LinearAxis' && view.tick_coords) {
+    const ticks = view.tick_coords.major[view.dimension];
+    (found[fig] = found[fig] || []).push(...view.model.formatter.doFormat(ticks, view));
+  }
+  for (const child of (view.child_views || [])) walk(child, fig);
+  if (view.renderer_views) for (const child of view.renderer_views.values()) walk(child, fig);
+};
+for (const view of Object.values(Bokeh.index)) walk(view, null);
+return found;
+"""
+
+
+def test_a_million_steps_read_as_steps_on_the_sweep_page(tmp_path):
+    browser_or_skip()
+    import pandas as pd
+
+    from appraisal_flow.reports.explorer import write_sweep_page
+
+    starts = range(0, 1_000_000, 100_000)
+    windows = pd.concat(
+        pd.DataFrame(
+            {
+                "variant": "a",
+                "member": member,
+                "window": range(10),
+                "step_start": starts,
+                "step_end": [s + 100_000 for s in starts],
+                "hits": 3,
+            }
+        )
+        for member in ("m0", "m1")
+    )
+    summary = pd.DataFrame({"member": ["m0", "m1"], "variant": "a", "seed": [0, 1]})
+    summary = summary.assign(status="completed", steps_done=1_000_000)
+    info = {"metrics": {"columns": {"hits": {"agg": "onsets"}}, "summary": ["hits"]}}
+    page = write_sweep_page(tmp_path, summary, windows, info)
+    with chromium() as driver:
+        driver.get(file_url(page))
+        wait_for(driver, f"return window.Bokeh && Bokeh.documents.length && {BOKEH}.is_idle")
+        steps = driver.execute_script(TICK_LABELS)["band_hits"]
+    assert "1,000,000" in steps and "200,000" in steps, steps  # not 1.000e+6
+    assert not any("e+" in label for label in steps), steps
+
+
 def test_the_explorer_picture_of_the_docs_is_made_by_its_script(tmp_path):
     browser_or_skip()
     import importlib.util

@@ -439,6 +439,53 @@ def test_the_explorer_starts_count_axes_at_zero(exp1_run, tmp_path):
     assert "start" not in named["band_level"]["y_range"]
 
 
+def long_windows(steps: int = 1_000_000, windows: int = 10) -> pd.DataFrame:
+    """``windows`` windows over ``steps`` steps of FLAT_INFO's columns, two members."""
+    size = steps // windows
+    table = pd.DataFrame(
+        {
+            "window": range(windows),
+            "step_start": range(0, steps, size),
+            "step_end": range(size, steps + size, size),
+            "steps": size,
+            "hits": 3,
+            "level": 0.5,
+        }
+    )
+    return pd.concat([table.assign(variant="a", member=f"m{m}") for m in (0, 1)])
+
+
+def test_png_step_axes_write_steps_out_never_an_offset_or_a_power():
+    from appraisal_flow.reports.bands import band_figure
+    from appraisal_flow.reports.plots import window_figure
+
+    windows = long_windows()
+    info = {**FLAT_INFO, "window": 100_000}
+    for fig in (
+        window_figure(windows[windows["member"] == "m0"], info, {"columns": ["hits"]}, "h", 0.032),
+        band_figure(windows, "hits", info=info),
+    ):
+        fig.canvas.draw()
+        axis = fig.axes[0].xaxis
+        labels = [t.get_text() for t in axis.get_ticklabels()]
+        assert "1,000,000" in labels and "200,000" in labels, labels
+        assert axis.get_offset_text().get_text() == ""  # no "1e6" at the end
+
+
+def test_every_step_axis_of_the_explorer_writes_steps_out(exp1_run):
+    from appraisal_flow.reports.explorer import STEP_TICKS
+
+    named = bokeh_named(exp1_run / "report.html")
+    figures = [n for n, a in named.items() if "below" in a and n.startswith(("curve_", "trace_"))]
+    assert any(n.startswith("curve_") for n in figures)
+    assert any(n.startswith("trace_") for n in figures)
+    for name in figures:
+        (axis,) = named[name]["below"]
+        formatter = axis["attributes"]["formatter"]
+        assert formatter["name"] == "NumeralTickFormatter", name
+        assert formatter["attributes"]["format"] == STEP_TICKS, name
+
+
 def test_coded_series_carry_the_names_of_their_values(exp1_run):
     labels = json.loads((exp1_run / "run.json").read_text())["labels"]
     assert labels["selector.source"]["labels"] == ["reflex", "learned", "forward"]

@@ -18,7 +18,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from appraisal_flow.reports.palette import BAND_ALPHA, series_colour  # noqa: E402
-from appraisal_flow.reports.plots import MARGINS, counts_only, floor_at_zero  # noqa: E402
+from appraisal_flow.reports.plots import (  # noqa: E402
+    MARGINS,
+    counts_only,
+    floor_at_zero,
+    step_ticks,
+)
 
 BANDS = {"sd": "mean +- 1 sd", "minmax": "min to max"}
 
@@ -93,6 +98,7 @@ def band_figure(
         ax.fill_between(x, low, high, color=colour, alpha=BAND_ALPHA, lw=0)
     window = int((table["step_end"] - table["step_start"]).max()) if len(table) else 0
     ax.set_xlabel(f"step (windows of {window:,} steps)")
+    step_ticks(ax.xaxis)
     ax.set_ylabel(metric)
     ax.set_title(f"{metric} per window over seeds")
     ax.grid(alpha=0.3)

@@ -57,6 +57,9 @@ LEGEND_ROW, LEGEND_TOP = 22, 70  # px per legend entry, and the figure's title a
 OVERVIEW_POINTS = 20_000  # points of the whole run's path on the map
 AROUND = 2  # steps shown either side of the cursor (the table fits beside the map)
 WIDTH = 900
+# steps as a reader writes them (40,000; 1,000,000), never Bokeh's default 4.000e+4, which
+# it switches to from 100,000 on; a fraction (a zoom between two steps) keeps two decimals
+STEP_TICKS = "0,0.[00]"
 
 
 # -- reading a run directory -----------------------------------------------------------------
@@ -365,11 +368,20 @@ def _clock(seconds: float) -> str:
 # -- figures ----------------------------------------------------------------------------------
 
 
+def _step_figure(**options):
+    """A Bokeh figure whose x axis is the step, its ticks written ``STEP_TICKS``."""
+    from bokeh.models import NumeralTickFormatter
+    from bokeh.plotting import figure
+
+    fig = figure(**options)
+    fig.xaxis.formatter = NumeralTickFormatter(format=STEP_TICKS)
+    return fig
+
+
 def _curve_figures(table: pd.DataFrame, metrics: dict, steps: int, cursor: _Cursor) -> list:
     """One figure per window plot, and one of the other columns (hidden until clicked in
     the legend), all on one shared step axis."""
     from bokeh.models import ColumnDataSource, HoverTool, Legend, Range1d
-    from bokeh.plotting import figure
 
     if not len(table):
         return []
@@ -401,7 +413,7 @@ def _curve_figures(table: pd.DataFrame, metrics: dict, steps: int, cursor: _Curs
     figures = []
     for name, plot in plots.items():
         entries = len(plot["columns"])
-        fig = figure(
+        fig = _step_figure(
             height=max(260, LEGEND_TOP + LEGEND_ROW * entries),  # room for every legend entry
             width=WIDTH,
             x_range=x_range,
@@ -460,7 +472,6 @@ def _timeline_figures(data, metrics, labels, trace_ports, start, stop, cursor) -
     """The trace range as the graph's timelines, or as every recorded series: lines for
     numbers, coloured bands for labelled ints, ticks for events."""
     from bokeh.models import ColumnDataSource, Legend, Range1d
-    from bokeh.plotting import figure
 
     steps = np.arange(start, stop)
     plots = [p for p in (metrics.get("plots") or {}).values() if p.get("kind") == "timeline"]
@@ -484,7 +495,7 @@ def _timeline_figures(data, metrics, labels, trace_ports, start, stop, cursor) -
         columns = entry.get("columns") or _columns_of(entry, data)
         if not columns:
             continue
-        fig = figure(
+        fig = _step_figure(
             height=170,
             width=WIDTH,
             x_range=x_range,
@@ -523,7 +534,7 @@ def _timeline_figures(data, metrics, labels, trace_ports, start, stop, cursor) -
     occurring = [e for e in events if e["of"] in data and data[e["of"]].any()]
     if occurring:
         names = [f"{e['label']} ({int(data[e['of']].sum()):,})" for e in occurring]
-        fig = figure(
+        fig = _step_figure(
             height=60 + 28 * len(names),
             width=WIDTH,
             x_range=x_range,
@@ -569,7 +580,15 @@ def _map_figure(files: RunView, data: dict, start: int, stop: int, cursor):
     """The world map with the whole path (thinned), the range's path coloured by step, its
     events, and the robot's pose at the cursor."""
     from bokeh.layouts import column
-    from bokeh.models import ColorBar, ColumnDataSource, Div, Legend, LinearColorMapper, Range1d
+    from bokeh.models import (
+        ColorBar,
+        ColumnDataSource,
+        Div,
+        Legend,
+        LinearColorMapper,
+        NumeralTickFormatter,
+        Range1d,
+    )
     from bokeh.palettes import Viridis256
     from bokeh.plotting import figure
 
@@ -626,7 +645,8 @@ def _map_figure(files: RunView, data: dict, start: int, stop: int, cursor):
         line_width=1.4,
         color={"field": "step", "transform": mapper},
     )
-    fig.add_layout(ColorBar(color_mapper=mapper, title="step", width=8), "right")
+    ticks = NumeralTickFormatter(format=STEP_TICKS)
+    fig.add_layout(ColorBar(color_mapper=mapper, title="step", width=8, formatter=ticks), "right")
     trajectory = next(
         (
             p
@@ -752,7 +772,6 @@ def _shadow_figures(info: dict, data: dict, start: int, stop: int, cursor, x_ran
     model would have given, over the trace range, shaded where they differ by more than
     ``DISAGREE``; nothing for a run without a shadow (or without its commands recorded)."""
     from bokeh.models import ColumnDataSource, Legend, Range1d
-    from bokeh.plotting import figure
 
     driver = info.get("driver") or {}
     shadow = driver.get("shadow")
@@ -771,7 +790,7 @@ def _shadow_figures(info: dict, data: dict, start: int, stop: int, cursor, x_ran
     who = driver["kind"]
     figures = []
     for wheel, mine, theirs in wheels:
-        fig = figure(
+        fig = _step_figure(
             height=170,
             width=WIDTH,
             x_range=x_range,
@@ -811,7 +830,6 @@ def write_sweep_page(
     from bokeh.embed import file_html
     from bokeh.layouts import column
     from bokeh.models import ColumnDataSource, Div, HoverTool, Legend, Range1d
-    from bokeh.plotting import figure
     from bokeh.resources import INLINE
 
     from appraisal_flow.reports.bands import BANDS, band_edges, band_table, floor_of
@@ -830,7 +848,7 @@ def write_sweep_page(
     for name in names:
         table = band_table(drawn, name)
         floor = floor_of(drawn, name)
-        fig = figure(
+        fig = _step_figure(
             height=240,
             width=WIDTH,
             x_range=x_range,

@@ -34,6 +34,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 from appraisal_flow.reports.left import Left, left_in  # noqa: E402
 from appraisal_flow.reports.maps import draw_map  # noqa: E402
@@ -160,6 +161,7 @@ def window_figure(table: pd.DataFrame, info: dict[str, Any], plot: dict, name: s
         handles.append(Line2D([], [], ls="--", marker="o", mfc="white", color="grey"))
         labels.append(note)
     ax.set_xlabel(f"step (windows of {window:,} steps)")
+    step_ticks(ax.xaxis)
     ax.set_ylabel(plot.get("ylabel") or window_axis_label(info, plot["columns"], window))
     ax.set_title(plot.get("title", name))
     ax.grid(alpha=0.3)
@@ -177,6 +179,12 @@ def _agg(info: dict[str, Any], column: str) -> str | None:
         if column == base or column in (c.get("names") or []):
             return c.get("agg", "sum")
     return None
+
+
+def step_ticks(axis) -> None:
+    """Steps as a reader writes them, 40,000 and 1,000,000, never as 0.2 to 1.0 beside a
+    "1e6" that matplotlib's default puts at the axis's end from a million on."""
+    axis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:,.10g}"))
 
 
 def counts_only(info: dict[str, Any], columns: list[str], values: list[Any]) -> bool:
@@ -253,6 +261,7 @@ def timeline_figure(series: dict[str, np.ndarray], plot: dict, name: str):
         if missing:
             ax.set_title(f"none in these steps: {', '.join(missing)}", fontsize=8, loc="left")
     axes[-1].set_xlabel("step")
+    step_ticks(axes[-1].xaxis)
     axes[-1].set_xlim(lo, max(n, lo + 1))
     fig.suptitle(plot.get("title") or f"{name}: the last {n - lo:,} steps")
     return fig
@@ -308,6 +317,7 @@ def trajectory_figure(
         if len(picked) > 1:
             bar = fig.colorbar(lines, ax=ax, orientation="horizontal", fraction=0.04, pad=0.09)
             bar.set_label("step")
+            step_ticks(bar.ax.xaxis)
     else:
         values = _values(series, colour)[picked[:-1]].astype(np.int64)
         colours = [value_colour(int(v), colour["labels"]) for v in values]
