@@ -213,19 +213,38 @@ const walk = (view) => {
   if (view.renderer_views) for (const child of view.renderer_views.values()) walk(child);
 };
 for (const view of Object.values(Bokeh.index)) walk(view);
-return found.map(v => [v.model.items.length, v.bbox.top, v.bbox.bottom, v.parent.bbox.height]);
+return found.map(v => [v.parent.model.name, v.model.items.length,
+                      [v.bbox.left, v.bbox.right, v.parent.bbox.width],
+                      [v.bbox.top, v.bbox.bottom, v.parent.bbox.height]]);
 """
 
 
-def test_every_legend_entry_of_the_explorer_is_inside_its_figure(report):
+@pytest.fixture(scope="module")
+def busy_report(tmp_path_factory) -> Path:
+    """exp2 for 2,500 steps: long enough for four kinds of event on its map."""
+    browser_or_skip()
+    from appraisal_flow.cli import load
+    from appraisal_flow.run import RunSettings, run_graph
+
+    out = tmp_path_factory.mktemp("run") / "busy"
+    spec, graph = load("exp2")
+    result = run_graph(spec, graph, RunSettings(steps=2500, out=out, progress=False))
+    assert result.status == "completed"
+    return out / "report.html"
+
+
+def test_every_legend_entry_of_the_explorer_is_inside_its_figure(busy_report):
     with chromium() as driver:
         driver.set_window_size(1280, 1000)
-        driver.get(file_url(report))
+        driver.get(file_url(busy_report))
         wait_for(driver, f"return window.Bokeh && Bokeh.documents.length && {BOKEH}.is_idle")
         legends = driver.execute_script(LEGENDS)
         assert len(legends) >= 3
-        for entries, top, bottom, height in legends:
-            assert entries and 0 <= top and bottom <= height, (entries, top, bottom, height)
+        by_figure = {name: entries for name, entries, _, _ in legends}
+        assert by_figure["map"] >= 4  # the events below the map, more than fit in a row
+        for name, entries, (left, right, width), (top, bottom, height) in legends:
+            assert entries and 0 <= left and right <= width, (name, left, right, width)
+            assert 0 <= top and bottom <= height, (name, top, bottom, height)
 
 
 def test_the_explorers_count_figures_are_drawn_from_zero(report):

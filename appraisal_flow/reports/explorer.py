@@ -233,6 +233,7 @@ CSS = """<style>
 .af-trace .now { background: #ffe9a8; } .af-partial { background: #fde2e1; padding: 6px; }
 .af-key { display: inline-block; width: 12px; height: 12px; border: 1px solid #333;
           margin: 0 4px 0 10px; }
+.af-kind { white-space: nowrap; }
 </style>"""
 
 PANEL_JS = """
@@ -694,11 +695,16 @@ def _map_figure(files: RunView, data: dict, start: int, stop: int, cursor):
         line_color="black",
         line_width=2,
     )
-    if items:  # below the map, never over the buildings
-        events_key = Legend(items=items, orientation="horizontal", label_text_font_size="8pt")
+    if items:  # below the map, never over the buildings; two to a row, or a row of four
+        # would run past the figure's left edge, where the canvas cuts it off
+        events_key = Legend(
+            items=items, orientation="horizontal", ncols=2, label_text_font_size="8pt"
+        )
         fig.add_layout(events_key, "below")
-    keys = "".join(
-        f"<span class='af-key' style='background:{c}'></span>{html.escape(t)}" for t, c in legend
+    keys = " ".join(  # a swatch and its name on one line: a line may break between kinds
+        f"<span class='af-kind'><span class='af-key' style='background:{c}'></span>"
+        f"{html.escape(t)}</span>"
+        for t, c in legend
     )
     why = f"<p>{html.escape(note)}</p>" if note else ""
     caption = Div(text=f"{CSS}<div class='af'>{keys}{why}</div>", name="map_legend", width=side)
