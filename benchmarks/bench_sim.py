@@ -1,8 +1,9 @@
 """Simulator speed on one core: the bare backend, then bundled graphs on it.
 
 Backend: control steps/s with IR only, with IR and the camera's bottom row, with IR and
-the full 160x120 frame. Graphs (braitenberg, exp1, exp2-no-schemes, and exp2 holding 50
-schemes, its capacity): steps/s and the graph's share of a step (time in the graph /
+the full 160x120 frame. Graphs (braitenberg, exp1, exp1-art beside it: its Fuzzy ART
+categoriser is held to at least half of exp1's steps/s, exp2-no-schemes, and exp2 holding
+50 schemes, its capacity): steps/s and the graph's share of a step (time in the graph /
 total), then where a step's time goes: PyBullet's calls, the backend's Python glue around
 them, the supervisor's recording, the graph's plan (the framework's own share) and the
 blocks' steps (the model), measured by replaying recorded calls (``step_split``). Last,
@@ -118,7 +119,7 @@ def wandered(graph) -> np.ndarray:
     return WANDERS[spec.name]
 
 
-GRAPHS = (("braitenberg", 0), ("exp1", 0), ("exp2-no-schemes", 0), ("exp2", 50))
+GRAPHS = (("braitenberg", 0), ("exp1", 0), ("exp1-art", 0), ("exp2-no-schemes", 0), ("exp2", 50))
 PYBULLET_CALLS = ("_ray_batch", "_step", "_motors", "_joint_states", "_contacts")
 SPLIT = ("pybullet", "glue", "recording", "plan", "blocks")
 MODES = ("real", "pybullet replayed", "no recording", "no blocks")

@@ -20,7 +20,7 @@ from pydantic import Field
 
 from appraisal_flow.blocks.sensing import IR, Sensor, check_ir
 from appraisal_flow.core.block import Block, BlockParams, In, Out, block
-from appraisal_flow.core.ports import Array, Event, Integer
+from appraisal_flow.core.ports import Array, Event, Integer, Vector
 from appraisal_flow.core.state import State
 
 
@@ -63,6 +63,7 @@ class FuzzyArt(Block):
     created = Out(Event())
     count = Out(Integer(0, "categories"))
     weights = State(Array("categories", None, low=0, high=1), doc="one row per category")
+    sizes = State(Vector("categories", 0, None), doc="|w_j| of each category, kept with it")
     made = State(Integer(0, "categories"), doc="categories made so far")
 
     def check_inputs(self, inputs):
@@ -80,6 +81,9 @@ class FuzzyArt(Block):
         self.sensors = np.array(self.inputs["ir"].select(p.sensors))
         self.top = float(self.inputs["ir"].high)
         self.vigilance, self.rate, self.choice = p.vigilance, p.rate, p.choice
+        self.needed = p.vigilance * len(self.sensors)  # the overlap a match needs (|I| = s)
+        self.ones = np.ones(2 * len(self.sensors))
+        self.buffer = np.empty((p.categories, 2 * len(self.sensors)))
 
     def step(self, ir):
         a = np.clip(ir[self.sensors] / self.top, 0.0, 1.0)
@@ -87,13 +91,15 @@ class FuzzyArt(Block):
         n = self.made
         if n:
             w = self.weights[:n]
-            overlap = np.minimum(coded, w).sum(axis=1)
-            order = np.argsort(-(overlap / (self.choice + w.sum(axis=1))), kind="stable")
-            fits = order[overlap[order] >= self.vigilance * len(a)]
-            if len(fits) or n == len(self.weights):
-                j = int(fits[0] if len(fits) else order[0])
+            overlap = np.minimum(coded, w, out=self.buffer[:n]) @ self.ones
+            choice = overlap / (self.choice + self.sizes[:n])  # in [0, 1]: overlap <= |w_j|
+            choice[overlap < self.needed] -= 2.0  # below every category that matches
+            j = int(np.argmax(choice))  # the first best: the best match, else the best choice
+            if overlap[j] >= self.needed or n == len(self.weights):
                 self.weights[j] = self.rate * np.minimum(coded, w[j]) + (1 - self.rate) * w[j]
+                self.sizes[j] = self.weights[j].sum()
                 return j, False, n
         self.weights[n] = coded
+        self.sizes[n] = coded.sum()
         self.made = n + 1
         return n, True, n + 1

@@ -59,3 +59,27 @@ def test_params_outside_their_range_are_refused(params):
 def test_fuzzy_art_keeps_the_block_contract():
     check_block(FuzzyArt, input_types=KHEPERA_IR, steps=60, max_examples=30)
     check_block(FuzzyArt, {"categories": 3, "vigilance": 0.99}, KHEPERA_IR, steps=60)
+
+
+def textbook_category(weights: np.ndarray, coded: np.ndarray, vigilance: float) -> int | None:
+    """The category Fuzzy ART's search picks: categories in order of choice (ties by index),
+    the first whose match reaches the vigilance; None when none does."""
+    overlap = np.minimum(coded, weights).sum(axis=1)
+    order = np.argsort(-(overlap / (0.001 + weights.sum(axis=1))), kind="stable")
+    fits = [j for j in order if overlap[j] / coded.sum() >= vigilance]
+    return int(fits[0]) if fits else None
+
+
+def test_each_reading_goes_to_the_category_the_textbook_search_picks():
+    rng = np.random.default_rng(3)
+    block = art(vigilance=0.8, rate=0.5, categories=500)
+    for _ in range(400):
+        front = rng.choice([0.0, 200.0, 700.0, 1023.0], size=6) * rng.random(6)
+        a = front / 1023
+        coded = np.concatenate([a, 1 - a])
+        weights = block.weights[: block.made].copy()
+        expected = textbook_category(weights, coded, 0.8) if block.made else None
+        category, created, _ = block.step(reading(list(front)))
+        assert category == (block.made - 1 if expected is None else expected)
+        assert created == (expected is None)
+        assert block.sizes[category] == pytest.approx(block.weights[category].sum())
