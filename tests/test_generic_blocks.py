@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from appraisal_flow.blocks.generic import Constant, Gain, Hold, Probe, Sum, Threshold
+from appraisal_flow.blocks.generic import Constant, Gain, Hold, Largest, Probe, Sum, Threshold
 from appraisal_flow.core.block import block_class, registered_blocks
 from appraisal_flow.core.ports import PortType, Scalar, Vector
 from appraisal_flow.testing import build_block, check_block
@@ -14,6 +14,7 @@ GENERIC = {
     "constant": Constant,
     "gain": Gain,
     "sum": Sum,
+    "largest": Largest,
     "hold": Hold,
     "threshold": Threshold,
     "probe": Probe,
@@ -31,12 +32,14 @@ def started(cls, input_types=None, **params):
 # -- the contract ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("cls", GENERIC.values(), ids=GENERIC.keys())
+@pytest.mark.parametrize("cls", [c for c in GENERIC.values() if c is not Largest], ids=str)
 def test_generic_block_keeps_the_contract_on_scalars(cls):
     check_block(cls, **FAST)
 
 
-@pytest.mark.parametrize("cls", [Gain, Sum, Hold, Threshold, Probe], ids=lambda c: c.__name__)
+@pytest.mark.parametrize(
+    "cls", [Gain, Sum, Largest, Hold, Threshold, Probe], ids=lambda c: c.__name__
+)
 def test_generic_block_keeps_the_contract_on_vectors(cls):
     signals = {n: Vector(4) for n, p in cls.input_ports.items() if p.type.shape is None}
     check_block(cls, input_types=signals, **FAST)
@@ -166,3 +169,13 @@ def test_probe_state_round_trips_through_state_dict():
     copy.load_state(block.state_dict())
     np.testing.assert_array_equal(copy.history(), block.history())
     assert copy.history().shape == (4, 2)
+
+
+# -- largest --------------------------------------------------------------------------
+
+
+def test_largest_gives_the_largest_entry_and_never_less_than_its_floor():
+    block = started(Largest, {"in": Vector(3, -1, 1)}, floor=0.0)
+    assert block.step(np.array([-0.5, 0.25, 0.75])) == 0.75
+    assert block.step(np.array([-0.5, -0.25, -0.75])) == 0.0
+    assert (block.outputs["out"].low, block.outputs["out"].high) == (0.0, 1.0)

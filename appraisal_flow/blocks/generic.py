@@ -115,6 +115,32 @@ class Sum(Block):
         return self.wa * a + self.wb * b
 
 
+@block("largest")
+class Largest(Block):
+    """The largest entry of a vector, never below ``floor``: a vector's strongest part as one
+    number (the most displeasing of several processes, say).
+
+    in  in:  float[n]
+    out out: float in [floor, max(floor, in's high)]   max(floor, max of in)
+    """
+
+    class Params(BlockParams):
+        floor: float = Field(0.0, ge=-1e12, le=1e12, description="the least it gives")
+
+    in_ = In(Vector(None))
+    out = Out(Scalar())
+
+    def resolve_outputs(self, inputs):
+        floor, high = self.params.floor, inputs["in"].high
+        return {"out": Scalar(floor, None if high is None else max(floor, high))}
+
+    def reset(self, rng):
+        self.floor = self.params.floor
+
+    def step(self, in_):
+        return max(float(in_.max()), self.floor) if in_.size else self.floor
+
+
 @block("hold")
 class Hold(Block):
     """Sample and hold: take the input when ``when`` is true, else keep the last sample.
