@@ -68,6 +68,7 @@ class RunSettings:
     initial_state: Path | None = None  # a state.npz to start the blocks from
     checkpoint_every: int | None = None  # steps between checkpoints (None: at the end only)
     overrides: dict[str, Any] = field(default_factory=dict)  # --set, kept in run.json
+    robot_set: dict[str, Any] = field(default_factory=dict)  # robot file keys a sweep set
     report: bool = True  # write report.html, the run explorer, at the end (--no-report: not)
     driver: rundir.Driver | None = None  # who drove, when the graph did not (run.json)
 
@@ -428,6 +429,8 @@ def _new_info(spec: GraphSpec, graph: Graph, settings: RunSettings, env) -> dict
     }
     if settings.driver is not None:
         info["driver"] = settings.driver.model_dump(mode="json")
+    if settings.robot_set:  # the robot file (a sweep member's own copy) was made with these
+        info["robot_set"] = settings.robot_set
     return info
 
 

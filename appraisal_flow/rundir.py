@@ -16,6 +16,8 @@ checkpoint.npz  the whole run state at its last checkpoint (see ``write_checkpoi
 state.npz       every block's final state (association matrix, ...), for --load-state
 plots/*.png     metric plots, and the trajectory for simulator runs
 map.json        the world as plain data, for the reports' maps (simulator runs)
+robot.yaml      a sweep member's own robot file, when its variant sets robot keys
+                (``robot_set``): the robot it ran on, which run.json's robot names
 <block>.json    what a block leaves at the end (``Block.leaves``: a scheme store's records)
 report.html     the run explorer (``appraisal_flow.reports.explorer``), unless --no-report
 
@@ -72,6 +74,7 @@ STATE = "state.npz"
 PLOTS = "plots"
 REPORT = "report.html"
 MAP = "map.json"  # the world's map, for the reports
+ROBOT = "robot.yaml"  # a sweep member's robot file, made with its variant's robot_set
 # and of a sweep directory
 SWEEP_JSON = "sweep.json"
 MEMBER_JSON = "member.json"
@@ -175,6 +178,7 @@ class RunInfo(_Model):
     robot: Text | None = None
     seed: Whole | None = None
     overrides: dict[Text, Any] = {}
+    robot_set: dict[Text, Any] = {}  # robot file keys a sweep variant set (robot names the file)
     record: list[Text] = []
     steps: Count | None = None
     checkpoint_every: Count | None = None
@@ -204,6 +208,7 @@ class Member(_Model):
     variant: Text
     overrides: dict[Text, Any] = {}
     seed: Whole
+    robot_set: dict[Text, Any] = {}
 
 
 class SweepInfo(_Model):

@@ -18,6 +18,7 @@ module and one entry point; ``appraisal_flow.testing.check_environment`` checks 
 from __future__ import annotations
 
 import importlib
+import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib.metadata import entry_points
@@ -25,6 +26,7 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+import yaml
 
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.ports import PortType
@@ -173,6 +175,88 @@ def robot_ports(robot: Path) -> EnvironmentPorts:
             message = f"backend {name!r} gives {what} {wrong[0]!r} no resolved port type"
             raise UserError(Problem(where, message))
     return EnvironmentPorts(Path(robot), name, dict(observations), dict(actions))
+
+
+def robot_with(robot: Path, overrides: Mapping[str, Any], where: Mapping[str, Location]) -> str:
+    """The text of the robot file ``robot`` with each override set, checked by its backend
+    as any robot file is: what a sweep variant's ``robot_set`` runs on.
+
+    A key is the file's own keys, dotted (``ir.rays_per_sensor``); a number picks a list's
+    entry (``ir.sensors.0.heading_deg``); the last key may be one the file leaves at its
+    default. Every problem, a key that leads nowhere or a value the robot file's schema
+    refuses, is reported at the override it concerns (``where[key]``)."""
+    data = _plain(load_yaml(robot, what="robot file"))
+    problems = []
+    for key, value in overrides.items():
+        fault = _set_key(data, key, _plain(value))
+        if fault:
+            problems.append(Problem(where.get(key, Location(str(robot))), f"{key}: {fault}"))
+    text = yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+    with tempfile.TemporaryDirectory(prefix="robot-set-") as scratch:
+        path = Path(scratch) / Path(robot).name
+        path.write_text(text, encoding="utf-8")
+        try:
+            robot_ports(path)
+        except UserError as exc:  # and the keys that led nowhere: every problem at once
+            problems += [_blamed(p, path, overrides, where) for p in exc.problems]
+    if problems:
+        raise UserError(problems)
+    return text
+
+
+def _set_key(data: Any, key: str, value: Any) -> str | None:
+    """Set the entry at the dotted ``key`` inside ``data``; why not, or None when it was."""
+    parts = key.split(".")
+    if not all(parts):
+        return "expected keys of the robot file, dotted: ir.rays_per_sensor"
+    node = data
+    for depth, part in enumerate(parts):
+        last, shown = depth == len(parts) - 1, ".".join(parts[:depth]) or "the robot file"
+        if isinstance(node, dict):
+            if part not in node and not last:
+                return f"{shown} has no key {part!r} (keys: {', '.join(map(str, node))})"
+            if last:
+                node[part] = value
+            else:
+                node = node[part]
+        elif isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                return f"{shown} is a list of {len(node)}: {part!r} is not an index of it"
+            if last:
+                node[int(part)] = value
+            else:
+                node = node[int(part)]
+        else:
+            return f"{shown} is a value ({node!r}): it has no key {part!r}"
+    return None
+
+
+def _blamed(problem: Problem, file: Path, overrides: Mapping[str, Any], where) -> Problem:
+    """A problem found in the overridden robot file, moved to the override it concerns: the
+    one whose key its path starts with (or that starts with its path), else the first."""
+    if problem.location.file != str(file) or not overrides:
+        return problem
+    message = problem.message
+    for prefix in ("unknown key '", "missing key '"):
+        message = message.removeprefix(prefix)
+    path = message.split(":")[0].split("'")[0].split(" ")[0].replace("[", ".").replace("]", "")
+    related = [
+        key
+        for key in overrides
+        if path == key or path.startswith(key + ".") or key.startswith(path + ".")
+    ]
+    key = max(related, key=len) if related else next(iter(overrides))
+    said = problem.message if path == key else f"{key}: {problem.message}"
+    return Problem(where.get(key, problem.location), said)
+
+
+def _plain(value: Any) -> Any:
+    """Loaded YAML (mappings and lists that know their lines) as plain data to dump."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
 
 
 def open_environment(robot: Path, world: Path | str, dt: float, gui: bool = False) -> Environment:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -37,12 +38,13 @@ from appraisal_flow.sweep.spec import (
     parse_seeds,
     parse_set_values,
     resolve_target,
+    robot_file,
 )
 
 DEFAULT_STEPS = 1000
 MAX_WORKERS = 256  # parallel members on one machine
 
-__all__ = ["Sweep", "add_sweep_commands", "load_sweep", "run_sweep"]
+__all__ = ["Sweep", "add_sweep_commands", "check_variants", "load_sweep", "run_sweep"]
 
 
 def run_sweep(
@@ -58,7 +60,7 @@ def run_sweep(
     name = sweep.name or sweep.graph.stem
     out = sweep.out or Path("sweeps") / name
     members = sweep.members()  # bounded and checked, like every variant, before anything runs
-    expected = _expected(sweep)
+    expected, robots = check_variants(sweep)
     graphs = {v.label: sweep.graph_of(v) for v in sweep.variants}
     out.mkdir(parents=True, exist_ok=True)
     rundir.write_json(out / rundir.SWEEP_JSON, sweep.to_dict())
@@ -70,6 +72,11 @@ def run_sweep(
         if state != "completed":
             if state == "stale":
                 rundir.remove_tree(run)  # another graph, or nothing to go on from
+            robot = sweep.robot
+            if member.variant in robots:  # its own robot file, kept in its run directory
+                run.mkdir(parents=True, exist_ok=True)
+                robot = str((run / rundir.ROBOT).resolve())
+                rundir.write_text(run / rundir.ROBOT, robots[member.variant])
             tasks.append(
                 Task(
                     member.id,
@@ -81,19 +88,12 @@ def run_sweep(
                     str(run),
                     sweep.checkpoint_every,
                     resume=state == "resumable",
-                    robot=sweep.robot,
+                    robot=robot,
+                    robot_set=member.robot_set,
                 )
             )
         run.mkdir(parents=True, exist_ok=True)
-        rundir.write_json(
-            run / rundir.MEMBER_JSON,
-            {
-                "id": member.id,
-                "variant": member.variant,
-                "overrides": member.overrides,
-                "seed": member.seed,
-            },
-        )
+        rundir.write_json(run / rundir.MEMBER_JSON, member.plain())
     workers = workers or os.cpu_count() or 1
     resumed = sum(task.resume for task in tasks)
     print(
@@ -125,14 +125,25 @@ def run_sweep(
     return exits.OK if (summary["status"] == "completed").all() else exits.FAILED
 
 
-def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
-    """Validate every variant before anything runs; what a completed member's run.json holds."""
+def check_variants(sweep: Sweep) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
+    """Validate every variant before anything runs: what a completed member's run.json
+    holds, by variant, and the robot file each variant with ``robot_set`` runs on (text)."""
+    with tempfile.TemporaryDirectory(prefix="sweep-robots-") as scratch:
+        return _checked(sweep, Path(scratch))
+
+
+def _checked(sweep: Sweep, scratch: Path) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
     problems: list[Problem] = []
-    expected = {}
+    expected, robots = {}, {}
     environments = {}  # world -> a variant's graph that runs on it
-    for variant in sweep.variants:
+    for i, variant in enumerate(sweep.variants):
         try:
-            spec, graph = build_graph(sweep.graph_of(variant), variant, sweep.robot)
+            robot = sweep.robot
+            if variant.robot_set:
+                robots[variant.label] = robot_file(sweep.graph_of(variant), variant, robot)
+                robot = str(scratch / f"{i}.yaml")
+                Path(robot).write_text(robots[variant.label], encoding="utf-8")
+            spec, graph = build_graph(sweep.graph_of(variant), variant, robot)
             check_steps(graph, sweep.steps)
         except UserError as exc:
             problems += [p for p in exc.problems if p not in problems]
@@ -151,6 +162,7 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
         expected[variant.label] = {
             "graph_hash": rundir.graph_hash(spec),
             "world": world if graph.environment else None,
+            "robot_set": variant.robot_set,
         }
     if problems:
         raise UserError(problems)
@@ -159,7 +171,7 @@ def _expected(sweep: Sweep) -> dict[str, dict[str, Any]]:
     for world, (spec, graph) in sorted(environments.items()):
         # a bad world file is bad input, found before any member runs
         open_environment(spec, graph, world).close()
-    return expected
+    return expected, robots
 
 
 def _member_state(run: Path, expected: dict[str, Any], steps: int) -> str:

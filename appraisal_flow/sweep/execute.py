@@ -54,6 +54,7 @@ class Task:
     checkpoint_every: int | None = None
     resume: bool = False  # continue the member's run directory from its checkpoint
     robot: str | None = None  # a robot file (else the graph's robot)
+    robot_set: dict[str, Any] = field(default_factory=dict)  # the keys it was made with
 
 
 def run_member(task: Task) -> dict[str, Any]:
@@ -82,6 +83,7 @@ def run_member(task: Task) -> dict[str, Any]:
                 progress=False,
                 checkpoint_every=task.checkpoint_every,
                 overrides=dict(task.overrides),
+                robot_set=dict(task.robot_set),
             )
             result = run_graph(spec, graph, settings)
     except Exception as exc:  # bad input seen only here (a world file) or a bug: the member failed

@@ -11,8 +11,14 @@ A sweep file (``graphs/sweeps/*.yaml``)::
       matrix.threshold: [25, 50, 100]
     variants:                                # optional: named sets of overrides
       - {name: deaf, set: {hits.level: 1023}}
+      - {name: wide, robot_set: {ir.rays_per_sensor: 5, ir.aperture_deg: 40}}
     out: sweeps/fig3                         # optional; relative to the working directory
     checkpoint_every: 10000                  # optional: a stopped member resumes from here
+
+A variant's ``robot_set`` sets keys of its robot file (the sweep's ``robot``, else the
+graph's), dotted as the file nests them; the robot file it makes is checked as a robot file
+is, each problem at its key's line, and each member runs on its own copy of it
+(``robot.yaml`` in its run directory, named by its run.json).
 
 Members are (variants x grid points) x seeds. A member's id is readable and stable:
 ``matrix.threshold=50-s3`` (a short hash is added when the label had to be cleaned).
@@ -32,6 +38,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from appraisal_flow.core.environment import robot_with
 from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import parse_key, parse_value, split_assignment
@@ -60,6 +67,9 @@ class VariantModel(BaseModel):
         None, description="its own graph (bundled name or path), else the sweep's graph"
     )
     set: dict[str, Any] = Field(default_factory=dict, description="block.param -> value")
+    robot_set: dict[str, Any] = Field(
+        default_factory=dict, description="robot file key (ir.rays_per_sensor) -> value"
+    )
 
 
 class SweepFile(BaseModel):
@@ -106,6 +116,8 @@ class Variant:
     overrides: dict[str, Any]
     where: dict[str, Location] = field(default_factory=dict)
     graph: Path | None = None  # the variant's own graph, else the sweep's
+    robot_set: dict[str, Any] = field(default_factory=dict)  # robot file keys it sets
+    robot_where: dict[str, Location] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -114,6 +126,13 @@ class Member:
     variant: str
     overrides: dict[str, Any]
     seed: int
+    robot_set: dict[str, Any] = field(default_factory=dict)
+
+    def plain(self) -> dict[str, Any]:
+        """What member.json and sweep.json's members hold (robot_set only when it is set)."""
+        out = {"id": self.id, "variant": self.variant, "overrides": self.overrides}
+        out["seed"] = self.seed
+        return {**out, **({"robot_set": self.robot_set} if self.robot_set else {})}
 
 
 @dataclass
@@ -141,7 +160,7 @@ class Sweep:
         if count > MAX_MEMBERS:
             raise UserError(Problem(self.where, _too_many(count, "variants x seeds")))
         members = [
-            Member(member_id(v, s), v.label, v.overrides, s)
+            Member(member_id(v, s), v.label, v.overrides, s, v.robot_set)
             for v in self.variants
             for s in self.seeds
         ]
@@ -172,13 +191,15 @@ class Sweep:
             "seeds": self.seeds,
             "source": self.source,
             "variants": [
-                {"label": v.label, "graph": str(self.graph_of(v)), "overrides": v.overrides}
+                {
+                    "label": v.label,
+                    "graph": str(self.graph_of(v)),
+                    "overrides": v.overrides,
+                    **({"robot_set": v.robot_set} if v.robot_set else {}),
+                }
                 for v in self.variants
             ],
-            "members": [
-                {"id": m.id, "variant": m.variant, "overrides": m.overrides, "seed": m.seed}
-                for m in self.members()
-            ],
+            "members": [m.plain() for m in self.members()],
         }
 
 
@@ -186,7 +207,8 @@ def member_id(variant: Variant, seed: int) -> str:
     """``label-sSEED``, the label cleaned for a folder name (plus a hash if it was changed)."""
     label = SAFE.sub("_", variant.label)
     if label != variant.label or len(label) > 80:
-        digest = hashlib.sha1(json.dumps(variant.overrides, sort_keys=True, default=str).encode())
+        what = [variant.overrides, variant.robot_set] if variant.robot_set else variant.overrides
+        digest = hashlib.sha1(json.dumps(what, sort_keys=True, default=str).encode())
         label = f"{label[:60]}-{digest.hexdigest()[:8]}"
     return f"{label}-s{seed}"
 
@@ -194,11 +216,24 @@ def member_id(variant: Variant, seed: int) -> str:
 def build_graph(
     graph_file: Path, variant: Variant, robot: str | None = None
 ) -> tuple[GraphSpec, Graph]:
-    """Load the graph, apply the variant's overrides, validate against the robot (else the
-    graph's): what one member runs."""
+    """Load the graph, apply the variant's overrides, validate against the robot file (else
+    the graph's robot): what one member runs. A variant's ``robot_set`` is not applied
+    here: ``robot`` is the file ``robot_file`` made for it."""
     spec = load_graph(graph_file)
     spec.set_params((k, v, variant.where.get(k, HERE)) for k, v in variant.overrides.items())
     return spec, validate(spec, robot)
+
+
+def robot_file(graph_file: Path, variant: Variant, robot: str | None = None) -> str:
+    """The text of the robot file a variant with ``robot_set`` runs on: ``robot`` (else the
+    graph's robot) with its keys set, checked; each problem at its key in the sweep file."""
+    if robot is not None:
+        base = resolve(robot, "robot")
+    else:
+        spec = load_graph(graph_file)
+        where = spec.where.get("robot", Location(spec.source, 1, 1))
+        base = resolve(spec.robot or "khepera", "robot", where)
+    return robot_with(base, variant.robot_set, variant.robot_where)
 
 
 # -- parsing values ---------------------------------------------------------------------
@@ -325,6 +360,8 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
             None
             if v.graph is None
             else resolve(v.graph, "graph", data["variants"][i].value_at("graph"), beside=path),
+            dict(v.robot_set),
+            _locations(data["variants"][i].get("robot_set")),
         )
         for i, v in enumerate(model.variants)
     ]
@@ -385,6 +422,8 @@ def combine(
                     {**base.overrides, **values},
                     {**base.where, **{k: where.get(k, HERE) for k in values}},
                     base.graph,
+                    base.robot_set,
+                    base.robot_where,
                 )
             )
     return variants
