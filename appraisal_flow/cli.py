@@ -208,7 +208,11 @@ def cmd_run(args) -> int:
     from appraisal_flow.run import RunSettings, resume_run, run_graph
 
     where = COMMAND_LINE
-    for option, high in (("steps", MAX_STEPS), ("checkpoint_every", MAX_STEPS)):
+    for option, high in (
+        ("steps", MAX_STEPS),
+        ("checkpoint_every", MAX_STEPS),
+        ("window", MAX_STEPS),
+    ):
         value = getattr(args, option)
         if value is not None and not 1 <= value <= high:
             flag = "--" + option.replace("_", "-")
@@ -226,6 +230,7 @@ def cmd_run(args) -> int:
                 ("--out", args.out),
                 ("--record", args.record),
                 ("--load-state", args.load_state),
+                ("--window", args.window),
             )
             if value
         ]
@@ -264,6 +269,7 @@ def cmd_run(args) -> int:
             checkpoint_every=args.checkpoint_every,
             overrides=dict(parse_set(args.set)),
             report=not args.no_report,
+            window=args.window,
         )
         result = run_graph(spec, graph, settings)
     print(result.summary)
@@ -492,6 +498,13 @@ def _parser() -> argparse.ArgumentParser:
         type=int,
         metavar="N",
         help="write the whole run state to checkpoint.npz every N steps (always at the end)",
+    )
+    p.add_argument(
+        "--window",
+        type=int,
+        metavar="N",
+        help="count the metrics in windows of N steps (default: the graph's, made smaller "
+        "for a run shorter than 10 of them)",
     )
     p.add_argument(
         "--resume",

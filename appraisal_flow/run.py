@@ -69,6 +69,7 @@ class RunSettings:
     checkpoint_every: int | None = None  # steps between checkpoints (None: at the end only)
     overrides: dict[str, Any] = field(default_factory=dict)  # --set, kept in run.json
     robot_set: dict[str, Any] = field(default_factory=dict)  # robot file keys a sweep set
+    window: int | None = None  # metrics windows of this many steps (else the graph's, fitted)
     report: bool = True  # write report.html, the run explorer, at the end (--no-report: not)
     driver: rundir.Driver | None = None  # who drove, when the graph did not (run.json)
 
@@ -138,6 +139,7 @@ def resume_run(
         progress=settings.progress,
         checkpoint_every=settings.checkpoint_every or info.checkpoint_every,
         overrides=dict(info.overrides),
+        robot_set=dict(info.robot_set),
         report=settings.report,
     )
     checkpoint = Location(str(directory / rundir.CHECKPOINT))
@@ -453,7 +455,8 @@ class _Run:
         self.spec, self.graph, self.env, self.settings, self.out = spec, graph, env, settings, out
         self.signals = signals
         self.metrics = check_run_metrics(spec, graph, env)
-        self.metrics["window"] = window_for(settings.steps, self.metrics["window"])
+        declared = self.metrics["window"]
+        self.metrics["window"] = settings.window or window_for(settings.steps, declared)
         record = [*spec.record, *settings.record]
         record += [s for s in metric_sources(self.metrics) if s in graph.port_types]
         self.runner = Runner(graph, env, record=list(dict.fromkeys(record)), debug=settings.debug)

@@ -11,7 +11,8 @@ from appraisal_flow import run, rundir
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
 from appraisal_flow.run import RunSettings, run_graph
-from appraisal_flow.sweep.spec import build_graph, load_sweep
+from appraisal_flow.sweep import check_variants
+from appraisal_flow.sweep.spec import load_sweep
 
 GRAPHS = Path(__file__).resolve().parents[1] / "graphs"
 GRAPH_FILES = sorted(GRAPHS.glob("*.yaml"))
@@ -81,8 +82,9 @@ def test_every_bundled_graph_runs_on_each_world_it_is_run_on(graph, world, tmp_p
 @pytest.mark.parametrize("sweep", [_needs(f) for f in SWEEP_FILES], ids=lambda p: p.stem)
 def test_every_bundled_sweep_builds_each_variant(sweep):
     loaded = load_sweep(sweep)
-    for variant in loaded.variants:
-        build_graph(loaded.graph_of(variant), variant, loaded.robot)
+    expected, robots = check_variants(loaded)  # each on its robot (robot_set: its own file)
+    assert sorted(expected) == sorted(v.label for v in loaded.variants)
+    assert set(robots) == {v.label for v in loaded.variants if v.robot_set}
 
 
 @pytest.mark.parametrize("part", PART_FILES, ids=lambda p: p.stem)

@@ -402,18 +402,23 @@ def _for_good(rows: pd.DataFrame, column: str, window: int) -> str:
 def _golden(member: dict, info: dict, windows: pd.DataFrame, columns: list[str], steps: int) -> str:
     rows = windows[(windows["member"] == member["id"]) & (windows["step_end"] <= steps)]
     keep = [*columns, *[c for c in ("distance_m",) if c in windows and c not in columns]]
+    window = int(rows["step_end"].iloc[0] - rows["step_start"].iloc[0]) if len(rows) else steps
     command = {
         "graph": info.get("graph"),
         "world": info.get("world"),
         "seed": member["seed"],
         "steps": steps,
         "set": member["overrides"],
+        "window": window,  # the member's: a short run would count in smaller ones
     }
+    if member.get("robot_set"):  # the member's own robot file, kept in the sweep
+        command["robot_set"] = member["robot_set"]
     sets = " ".join(f"--set {k}={json.dumps(v)}" for k, v in member["overrides"].items())
+    robot = f" --robot runs/{member['id']}/robot.yaml" if member.get("robot_set") else ""
     lines = [
         f"Numbers to check a reproduction against: member `{member['id']}`'s first "
-        f"{steps:,} steps, which `appraisal-flow run {info.get('graph')} --seed "
-        f"{member['seed']} --steps {steps} {sets}`".rstrip()
+        f"{steps:,} steps, which `appraisal-flow run {info.get('graph')}{robot} --seed "
+        f"{member['seed']} --steps {steps} --window {window} {sets}`".rstrip()
         + " gives again, window by window (tests/models/test_reproduction.py runs it and "
         "fails when a change of the code changes them):",
         "",

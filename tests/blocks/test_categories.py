@@ -7,6 +7,7 @@ from pydantic import ValidationError
 from appraisal_flow.blocks.categories import FuzzyArt
 from appraisal_flow.sim.robot import load_robot
 from appraisal_flow.testing import build_block, check_block
+from tests.support import cli
 
 KHEPERA_IR = {"ir": load_robot().observations()["ir"]}  # 8 readings, 0..1023, front = 6
 
@@ -83,3 +84,19 @@ def test_each_reading_goes_to_the_category_the_textbook_search_picks():
         assert category == (block.made - 1 if expected is None else expected)
         assert created == (expected is None)
         assert block.sizes[category] == pytest.approx(block.weights[category].sum())
+
+
+@pytest.mark.parametrize(
+    ("setting", "words"),
+    [
+        ("art.vigilance=0", "param 'vigilance'"),
+        ("art.vigilance=1.5", "param 'vigilance'"),
+        ("art.categories=0", "param 'categories'"),
+    ],
+)
+def test_exp1_art_refuses_a_vigilance_outside_0_1_or_no_categories_at_the_command_line(
+    setting, words
+):
+    result = cli("validate", "exp1-art", "--set", setting)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.startswith("<command line>") and words in result.stderr

@@ -130,12 +130,12 @@ def check_robot(path: Path):
 
 def check_sweep(path: Path):
     """A sweep file as ``sweep PATH`` checks it before any member runs."""
-    from appraisal_flow.sweep import _expected
+    from appraisal_flow.sweep import check_variants
     from appraisal_flow.sweep.spec import load_sweep
 
     sweep = load_sweep(path)
     sweep.members()
-    _expected(sweep)
+    check_variants(sweep)  # and the robot files its variants' robot_set make
     return sweep
 
 

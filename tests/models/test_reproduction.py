@@ -10,32 +10,63 @@ import re
 import pytest
 
 from appraisal_flow.cli import load
+from appraisal_flow.core.environment import robot_with
+from appraisal_flow.core.files import resolve
 from appraisal_flow.run import RunSettings, run_graph
 from tests.support import ROOT
 
 PAGES = [ROOT / "docs" / "reproduction" / name for name in ("exp1.md", "exp2.md")]
 
 
-def golden(page):
-    """The page's run command and its table of windows: (command, {step_start: row})."""
+def goldens(page):
+    """Each golden member the page states, one per sweep-report part: (command, {step_start:
+    row}), the command as the ``<!-- golden {...} -->`` marker gives it."""
     text = page.read_text(encoding="utf-8")
-    found = re.search(r"<!-- golden (\{.*?\}) -->\s*\n\s*\n(\|.*?)\n\n", text, re.S)
+    found = re.findall(r"<!-- golden (\{.*?\}) -->\s*\n\s*\n(\|.*?)\n\n", text, re.S)
     assert found, f"{page} states no golden member (sweep-report --markdown writes one)"
-    command = json.loads(found.group(1))
-    header, _, *rows = found.group(2).strip().splitlines()
-    names = [c.strip() for c in header.strip("|").split("|")]
-    table = {}
-    for row in rows:
-        cells = [c.strip() for c in row.strip("|").split("|")]
-        table[int(cells[0])] = dict(zip(names[1:], cells[1:]))
-    return command, table
+    stated = []
+    for command, rows in found:
+        header, _, *lines = rows.strip().splitlines()
+        names = [c.strip() for c in header.strip("|").split("|")]
+        table = {}
+        for row in lines:
+            cells = [c.strip() for c in row.strip("|").split("|")]
+            table[int(cells[0])] = dict(zip(names[1:], cells[1:]))
+        stated.append((json.loads(command), table))
+    return stated
 
 
-@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
-def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path, page):
-    command, table = golden(page)
+GOLDENS = [
+    pytest.param(
+        page,
+        command,
+        table,
+        id=f"{page.stem}-{command['graph']}-{command['world']}-{command['steps']}",
+    )
+    for page in PAGES
+    for command, table in goldens(page)
+]
+
+
+def window_of(command, table) -> int:
+    """The windows the page counts in: its command's, else its table's spacing (pages made
+    before the command named it)."""
+    if "window" in command:
+        return command["window"]
+    starts = sorted(table)
+    return starts[1] - starts[0] if len(starts) > 1 else command["steps"]
+
+
+@pytest.mark.parametrize(("page", "command", "table"), GOLDENS)
+def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path, page, command, table):
     sets = [f"{key}={json.dumps(value)}" for key, value in command["set"].items()]
-    spec, graph = load(command["graph"], sets)
+    robot = None
+    if command.get("robot_set"):  # the member ran on the graph's robot with these keys set
+        spec, _ = load(command["graph"], sets)
+        base = resolve(spec.robot or "khepera", "robot")
+        robot = tmp_path / "robot.yaml"
+        robot.write_text(robot_with(base, command["robot_set"], {}), encoding="utf-8")
+    spec, graph = load(command["graph"], sets, None if robot is None else str(robot))
     settings = RunSettings(
         steps=command["steps"],
         seed=command["seed"],
@@ -43,6 +74,7 @@ def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path, pa
         out=tmp_path / "run",
         progress=False,
         report=False,
+        window=window_of(command, table),
     )
     result = run_graph(spec, graph, settings)
     assert result.status == "completed"

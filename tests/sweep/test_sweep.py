@@ -290,6 +290,37 @@ BAD_FILES = {
         5,
         "nope",
     ),
+    "robot_key_unknown": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set: {ir.rayz: 3}\n",
+        5,
+        "unknown key 'ir.rayz' (known: ",
+    ),
+    "robot_key_into_a_value": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set: {ir.range_mm.x: 3}\n",
+        5,
+        "ir.range_mm is a value",
+    ),
+    "robot_value_of_the_wrong_type": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set:\n"
+        "      ir.height_mm: 5\n      ir.rays_per_sensor: many\n",
+        7,
+        "ir.rays_per_sensor: Input should be a valid integer",
+    ),
+    "robot_value_out_of_range": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set: {ir.aperture_deg: 500}\n",
+        5,
+        "ir.aperture_deg: Input should be less than or equal to 120",
+    ),
+    "robot_list_index_beyond_it": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set: {ir.sensors.8.x_mm: 1}\n",
+        5,
+        "ir.sensors is a list of 8",
+    ),
+    "robot_set_not_a_mapping": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set: [ir.height_mm]\n",
+        5,
+        "robot_set",
+    ),
 }
 
 
@@ -527,3 +558,29 @@ def test_the_member_table_says_from_when_a_member_stayed_trapped():
     head, _, row = table.splitlines()
     assert head.endswith("| ratio | stuck steps for good from |")
     assert row == "| m0 | 0 | completed | 4.5 | 2.5 | 0.56 | 200 |"
+
+
+def test_a_variants_robot_set_makes_each_member_run_on_its_own_robot_file(tmp_path, sweep):
+    path = tmp_path / "beams.yaml"
+    path.write_text(
+        "graph: exp1-no-signal\nsteps: 100\nseeds: 0\nvariants:\n  - name: one\n"
+        "  - name: wide\n    robot_set: {ir.rays_per_sensor: 5, ir.aperture_deg: 60}\n"
+    )
+    out = tmp_path / "out"
+    assert sweep("sweep", path, "--out", out, "--quiet", "--workers", 1) == 0
+    wide, one = out / "runs" / "wide-s0", out / "runs" / "one-s0"
+    info = rundir.read_run(wide)
+    assert info.robot == str((wide / "robot.yaml").resolve())
+    assert info.robot_set == {"ir.rays_per_sensor": 5, "ir.aperture_deg": 60}
+    assert rundir.read_member(wide).robot_set == info.robot_set
+    assert "rays_per_sensor: 5" in (wide / "robot.yaml").read_text()
+    assert not (one / "robot.yaml").exists() and rundir.read_run(one).robot_set == {}
+    # run again: completed members are kept; a changed robot_set runs its members again
+    written = {run: (run / "run.json").stat().st_mtime_ns for run in (wide, one)}
+    assert sweep("sweep", path, "--out", out, "--quiet", "--workers", 1) == 0
+    assert {run: (run / "run.json").stat().st_mtime_ns for run in (wide, one)} == written
+    path.write_text(path.read_text().replace("rays_per_sensor: 5", "rays_per_sensor: 3"))
+    assert sweep("sweep", path, "--out", out, "--quiet", "--workers", 1) == 0
+    assert rundir.read_run(wide).robot_set["ir.rays_per_sensor"] == 3
+    assert "rays_per_sensor: 3" in (wide / "robot.yaml").read_text()
+    assert (one / "run.json").stat().st_mtime_ns == written[one]
