@@ -57,8 +57,8 @@ def window_of(command, table) -> int:
     return starts[1] - starts[0] if len(starts) > 1 else command["steps"]
 
 
-@pytest.mark.parametrize(("page", "command", "table"), GOLDENS)
-def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path, page, command, table):
+def check_golden(command, table, tmp_path) -> None:
+    """A fresh run of the golden command gives the table's windows, to the digits shown."""
     sets = [f"{key}={json.dumps(value)}" for key, value in command["set"].items()]
     robot = None
     if command.get("robot_set"):  # the member ran on the graph's robot with these keys set
@@ -88,3 +88,8 @@ def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path, pa
                 f"window at step {start}: {name} is {got}, the page says {stated}: "
                 "the trajectories changed: make the page again (sweep-report DIR --markdown PAGE)"
             )
+
+
+@pytest.mark.parametrize(("page", "command", "table"), GOLDENS)
+def test_a_fresh_run_gives_the_windows_the_reproduction_page_states(tmp_path, page, command, table):
+    check_golden(command, table, tmp_path)

@@ -15,7 +15,9 @@ import pytest
 
 from appraisal_flow import rundir
 from appraisal_flow.core.errors import UserError
+from appraisal_flow.sweep.report import write_markdown
 from appraisal_flow.sweep.spec import load_sweep, parse_seeds, parse_set_values
+from tests.models.test_reproduction import check_golden, goldens
 from tests.support import cli
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -563,8 +565,9 @@ def test_the_member_table_says_from_when_a_member_stayed_trapped():
 def test_a_variants_robot_set_makes_each_member_run_on_its_own_robot_file(tmp_path, sweep):
     path = tmp_path / "beams.yaml"
     path.write_text(
-        "graph: exp1-no-signal\nsteps: 100\nseeds: 0\nvariants:\n  - name: one\n"
+        "graph: exp1-no-signal\nsteps: 100\nseeds: 0\nvariants:\n"
         "  - name: wide\n    robot_set: {ir.rays_per_sensor: 5, ir.aperture_deg: 60}\n"
+        "  - name: one\n"
     )
     out = tmp_path / "out"
     assert sweep("sweep", path, "--out", out, "--quiet", "--workers", 1) == 0
@@ -575,6 +578,11 @@ def test_a_variants_robot_set_makes_each_member_run_on_its_own_robot_file(tmp_pa
     assert rundir.read_member(wide).robot_set == info.robot_set
     assert "rays_per_sensor: 5" in (wide / "robot.yaml").read_text()
     assert not (one / "robot.yaml").exists() and rundir.read_run(one).robot_set == {}
+    # the page's golden member (the first: wide) runs again on the robot file it states
+    write_markdown(out, tmp_path / "page.md", golden_steps=50)
+    [(command, table)] = goldens(tmp_path / "page.md")
+    assert command["robot_set"] == info.robot_set and len(table) == 5
+    check_golden(command, table, tmp_path)
     # run again: completed members are kept; a changed robot_set runs its members again
     written = {run: (run / "run.json").stat().st_mtime_ns for run in (wide, one)}
     assert sweep("sweep", path, "--out", out, "--quiet", "--workers", 1) == 0
