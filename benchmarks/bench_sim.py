@@ -11,6 +11,7 @@ the peak RSS of a 100k-step ``exp1`` run in its own process. Each figure is the 
 the repeats, all measured in this one run.
 
     python benchmarks/bench_sim.py [--world city] [--steps 2000] [--repeats 5]
+                                   [--graphs exp1,exp1-art]
 """
 
 from __future__ import annotations
@@ -120,6 +121,7 @@ def wandered(graph) -> np.ndarray:
 
 
 GRAPHS = (("braitenberg", 0), ("exp1", 0), ("exp1-art", 0), ("exp2-no-schemes", 0), ("exp2", 50))
+BLOCK_TIMED = ("exp1-art", "exp2-no-schemes", "exp2")  # the graphs timed block by block
 PYBULLET_CALLS = ("_ray_batch", "_step", "_motors", "_joint_states", "_contacts")
 SPLIT = ("pybullet", "glue", "recording", "plan", "blocks")
 MODES = ("real", "pybullet replayed", "no recording", "no blocks")
@@ -323,7 +325,13 @@ def main() -> None:
     parser.add_argument("--world", default="city")
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument(
+        "--graphs",
+        default=",".join(name for name, _ in GRAPHS),
+        help="the bundled graphs measured, comma-separated (default: all of them)",
+    )
     args = parser.parse_args()
+    graphs = [(name, schemes) for name, schemes in GRAPHS if name in args.graphs.split(",")]
     loads = (
         ("IR only", None, args.steps, None),
         ("IR, 3-ray beams", None, args.steps, beams_robot(3, 30.0)),
@@ -335,7 +343,7 @@ def main() -> None:
         rates = [steps_per_second(args.world, steps, camera, robot) for _ in range(args.repeats)]
         print(f"{label:18s} {statistics.median(rates):9.0f} steps/s  ({steps} steps per repeat)")
     graph_steps = args.steps * 5
-    for name, schemes in GRAPHS:
+    for name, schemes in graphs:
         figures = [graph_figures(name, graph_steps, schemes) for _ in range(args.repeats)]
         rate = statistics.median(f[0] for f in figures)
         share = statistics.median(f[1] for f in figures)
@@ -345,7 +353,7 @@ def main() -> None:
             f"({graph_steps} steps per repeat, its own world)"
         )
     print("split of a step (by replaying PyBullet's calls, then the blocks' steps):")
-    for name, schemes in GRAPHS:
+    for name, schemes in graphs:
         median = step_split(name, graph_steps, args.repeats, schemes)
         overhead = median["glue"] + median["recording"] + median["plan"]
         shares = "  ".join(f"{part} {median[part]:5.1%}" for part in SPLIT)
@@ -353,7 +361,7 @@ def main() -> None:
             f"  {name:16s} {shares}  -> glue+recording+plan {overhead:5.1%}  "
             f"({median['us_per_step']:.0f} us a step)"
         )
-    for name, schemes in GRAPHS[2:]:
+    for name, schemes in (g for g in graphs if g[0] in BLOCK_TIMED):
         times = sorted(block_times(name, graph_steps, schemes).items(), key=lambda t: -t[1])
         listed = ", ".join(f"{block} {us:.1f}" for block, us in times if us >= 1.0)
         print(f"per block, {name} (us a step, timers around each): {listed}")

@@ -48,6 +48,7 @@ BAD_ARGUMENTS = [
     (["run", "demo", "--steps", "0"], "--steps must be in 1.."),
     (["run", "demo", "--steps", str(10**13)], "--steps must be in 1.."),
     (["run", "demo", "--steps", "many"], "invalid int value"),
+    (["run", "demo", "--window", "0"], "--window must be in 1.."),
     (["run", "demo", "--record", "nope.out"], "--record nope.out: not an output port"),
     (["run", "demo", "--set", "leak.k=!!python/object:os.system x"], "is not allowed"),
     (["run", "demo", "--set", "leak.k=[&a [*a]]"], "cannot read the value"),
