@@ -20,7 +20,7 @@ description: >-
 # Delayed connections: the goal in focus is chosen after the appraisal within a step, so
 # goal significance reads the previous step's goal (focus.goal -> appraisal.goal, delay 1).
 # Everything else flows forward within the step; motion is what the last step's motor
-# commands did, as the robot's sensors report it.
+# commands did, as the robot's wheel encoders count it.
 dt: 0.032
 world: city
 blocks:
@@ -76,7 +76,7 @@ connections:   # env: the robot's sensors and motors, typed by its robot file
   - colour.density -> processes.density
   - colour.position -> processes.position
   - env.danger -> processes.danger
-  - env.travel -> processes.travel
+  - env.encoders -> processes.encoders
   - env.commanded -> processes.commanded
   - processes.stimulus -> appraisal.stimulus
   - processes.threshold -> appraisal.threshold

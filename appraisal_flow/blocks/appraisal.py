@@ -81,7 +81,7 @@ class EmotionalProcesses(Block):
     in  density:    float[c] in [0, 1]     colour class densities (colour_features)
     in  position:   float[c] in [-1, 1]    their mean positions
     in  danger:     bool                   the supervisor's danger signal
-    in  travel:     float[2]               wheel travel actually made last step (mm)
+    in  encoders:   float[2]               what the wheel encoders counted last step (mm)
     in  commanded:  float[2]               wheel travel the motors were commanded (mm)
     out stimulus:   float[p] in [0, 1]     one entry per process, named by process
     out side:       int[p] in [0, 3]       body side of each (front, left, right, behind)
@@ -93,10 +93,18 @@ class EmotionalProcesses(Block):
 
     The paper's processes: IR proximity per body side, the camera's colour features, the
     danger signal, and "an internal appraisal (evaluation of the movement based on the
-    motor commands)": the movement stimulus is 1 - travelled / commanded, so a plate the
-    IR cannot see is felt when the robot pushes against it. While the wheels are commanded
-    less than ``still`` the movement says nothing new and its last appraisal holds: a robot
-    that stopped in front of a plate it could not push still feels blocked.
+    motor commands)": the movement stimulus is 1 - counted / commanded, the encoders' count
+    (both wheels) short of the commanded travel, so a plate the IR cannot see is felt when
+    the robot pushes against it. It reads what a Khepera can know: its wheel encoders
+    (robot file ``encoders``, with their noise and ticks), not the simulator's pose. Of the
+    two readings of "stuck" from encoders, this one compares command with count: the
+    encoders measure the wheels' actual rotation, and a wheel held by a plate turns less
+    than it is driven (the Khepera's small motors stall; integrating the counts into a
+    pose and comparing it with the commanded pose says the same a step later, with the
+    odometry's drift added). A slipping wheel would count as moving: a Khepera cannot feel
+    that, nor does this process. While the wheels are commanded less than ``still`` the
+    movement says nothing new and its last appraisal holds: a robot that stopped in front
+    of a plate it could not push still feels blocked.
     """
 
     class Params(BlockParams):
@@ -121,7 +129,7 @@ class EmotionalProcesses(Block):
     density = In(Vector(None, 0, 1), default=np.zeros(0))
     position = In(Vector(None, -1, 1), default=np.zeros(0))
     danger = In(Event(), default=False)
-    travel = In(Vector(2), default=np.zeros(2))
+    encoders = In(Vector(2), default=np.zeros(2))
     commanded = In(Vector(2), default=np.zeros(2))
     stimulus = Out(Vector(None, 0, 1))
     side = Out(Vector(None, 0, 3, kind="int"))
@@ -216,10 +224,10 @@ class EmotionalProcesses(Block):
         self.teachers = np.array([p.teaches for p, _ in expanded], dtype=bool)
         self.front, self.still = self.params.position_front, max(self.params.still, 1e-9)
 
-    def step(self, ir, density, position, danger, travel, commanded):
+    def step(self, ir, density, position, danger, encoders, commanded):
         wanted = abs(commanded[0]) + abs(commanded[1])
         if wanted > self.still:
-            moved = abs(travel[0]) + abs(travel[1])
+            moved = abs(encoders[0]) + abs(encoders[1])
             self.stuck = min(max(1.0 - moved / wanted, 0.0), 1.0)
         read = []
         if len(self.ir_index):  # the nearest of each IR process's sensors

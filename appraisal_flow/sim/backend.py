@@ -80,6 +80,31 @@ def _digest(blob: np.ndarray) -> np.ndarray:
     return np.frombuffer(hashlib.sha256(blob.tobytes()).digest(), np.uint8).copy()
 
 
+ENCODER_STREAM = 0x656E63  # the encoders' noise: a stream of the reset's seed of its own
+
+
+def _encoder_generator(rng: np.random.Generator) -> np.random.Generator:
+    """A generator for the encoders' noise, derived from the one the reset seeded (without
+    spawning, which would change the seed sequence a later reset is given)."""
+    seed = rng.bit_generator.seed_seq
+    key = (*getattr(seed, "spawn_key", ()), ENCODER_STREAM)
+    return np.random.default_rng(np.random.SeedSequence(seed.entropy, spawn_key=key))
+
+
+def _generator_bytes(rng: np.random.Generator) -> np.ndarray:
+    return np.frombuffer(json.dumps(rng.bit_generator.state).encode(), np.uint8)
+
+
+def _generator(values: dict[str, np.ndarray], key: str) -> np.random.Generator:
+    """A generator put back from its state's JSON bytes, or a ValueError naming the key."""
+    rng = np.random.default_rng()
+    try:
+        rng.bit_generator.state = json.loads(values[key].tobytes())
+    except (ValueError, TypeError, KeyError, RecursionError) as exc:
+        raise ValueError(f"environment state {key!r} is not a random generator's: {exc}") from None
+    return rng
+
+
 def _rgba(color: tuple[float, float, float]) -> list[float]:
     return [*color, 1.0]
 
@@ -123,6 +148,8 @@ class Readings(Mapping):
             "commanded": env.commanded,
             "danger": lambda: env.danger,
         }
+        if env.spec.encoders:
+            self._read["encoders"] = env.encoders
 
     def __getitem__(self, port: str) -> Any:
         return self._read[port]()
@@ -222,6 +249,7 @@ class PyBulletEnvironment:
         self._command_range = (spec.motors.command_min, spec.motors.command_max)
         self._half_base_mm = spec.wheels.base_mm / 2
         self._per_command = spec.motors.mm_per_s_per_unit * self.dt
+        self._encoders = spec.encoders
 
     def _add_body(self, collision: int, visual: int, position, orientation) -> int:
         body = self.client.createMultiBody(
@@ -423,6 +451,8 @@ class PyBulletEnvironment:
 
     def _reset(self, rng: np.random.Generator) -> None:
         self.rng = rng
+        self.encoder_rng = _encoder_generator(rng)
+        self._counts = (0.0, 0.0)
         x, y, theta = self.world.start_pose(rng, self.spec.radius + 0.005)
         if len(self._solids.center) and self._solids.gaps(np.array([x, y, 0.0])).min() < (
             self.spec.radius
@@ -550,7 +580,23 @@ class PyBulletEnvironment:
         moved = max(abs(forward - rotation * half_base), abs(forward + rotation * half_base))
         wrapped = math.atan2(math.sin(theta), math.cos(theta))
         self.supervisor.update((x, y, wrapped), math.hypot(dx, dy), element, commanded, moved)
+        if self._encoders:
+            self._count_wheels(forward * 1000, rotation)
         self.steps += 1
+
+    def _count_wheels(self, forward_mm: float, rotation: float) -> None:
+        """What each wheel's encoder counted over the step, mm: the wheel's rotation (here
+        the travel of its contact point along the heading; the wheels do not slip, so a
+        robot pushing against a plate stalls its wheels), disturbed by the robot file's
+        relative noise and counted in whole ticks. Its own generator, so the IR's noise
+        stays as it was whether or not a robot has encoders."""
+        tick, sd = self._encoders.tick_mm, self._encoders.relative_sd
+        turn = rotation * self._half_base_mm
+        draw_left, draw_right = self.encoder_rng.standard_normal(2).tolist() if sd else (0, 0)
+        self._counts = (
+            round((forward_mm - turn) * (1 + sd * draw_left) / tick) * tick,
+            round((forward_mm + turn) * (1 + sd * draw_right) / tick) * tick,
+        )
 
     def pose(self) -> tuple[float, float, float]:
         """The robot's pose now: x m, y m, heading rad (as PyBullet's joints hold it, not
@@ -598,7 +644,9 @@ class PyBulletEnvironment:
             "steps": np.array(self.steps),
             "clamped_commands": np.array(self.clamped_commands),
             "warned": np.array(self._warned),
-            "rng": np.frombuffer(json.dumps(self.rng.bit_generator.state).encode(), np.uint8),
+            "rng": _generator_bytes(self.rng),
+            "encoder_rng": _generator_bytes(self.encoder_rng),
+            "counts": np.array(self._counts),
         } | {f"supervisor.{key}": value for key, value in self.supervisor.state().items()}
 
     def load_state(self, state: dict[str, np.ndarray]) -> Readings:
@@ -631,13 +679,7 @@ class PyBulletEnvironment:
             for key, value in values.items()
             if key.startswith("supervisor.")
         }
-        rng = np.random.default_rng()
-        try:
-            rng.bit_generator.state = json.loads(values["rng"].tobytes())
-        except (ValueError, TypeError, KeyError, RecursionError) as exc:
-            raise ValueError(
-                f"environment state 'rng' is not a random generator's: {exc}"
-            ) from None
+        rng, encoder_rng = _generator(values, "rng"), _generator(values, "encoder_rng")
         pose = tuple(float(v) for v in values["pose"])
         self._restore_bullet(blob, pose)
         self._pose = pose
@@ -647,7 +689,8 @@ class PyBulletEnvironment:
         self.steps = int(values["steps"])
         self.clamped_commands = int(values["clamped_commands"])
         self._warned = bool(values["warned"])
-        self.rng = rng
+        self.rng, self.encoder_rng = rng, encoder_rng
+        self._counts = tuple(float(v) for v in values["counts"])
         self.supervisor.load_state(supervisor)
         self._row_cache = None
         return self._readings
@@ -668,6 +711,8 @@ class PyBulletEnvironment:
             "clamped_commands": Integer(0),
             "warned": Event(),
             "rng": BYTES,
+            "encoder_rng": BYTES,
+            "counts": Vector(2),
         }
         return types | {f"supervisor.{k}": t for k, t in self.supervisor.state_types().items()}
 
@@ -737,6 +782,10 @@ class PyBulletEnvironment:
         forward, _, rotation = self._motion
         turn = rotation * self._half_base_mm
         return np.array([forward - turn, forward + turn])
+
+    def encoders(self) -> np.ndarray:
+        """What each wheel's encoder counted over the last step, mm (left, right)."""
+        return np.array(self._counts)
 
     def commanded(self) -> np.ndarray:
         """How far each wheel was driven over the last step, mm (command x speed x dt):

@@ -129,6 +129,15 @@ class Camera(Spec):
     max_range_mm: float = Field(gt=0, le=1_000_000)
 
 
+class Encoders(Spec):
+    """Wheel encoders: each counts its wheel's actual rotation in ticks, with noise."""
+
+    tick_mm: float = Field(gt=0, le=100, description="wheel surface travel per encoder tick, mm")
+    relative_sd: float = Field(
+        0.0, ge=0, le=1, description="relative sd of each step's count (slip, irregular ticks)"
+    )
+
+
 class Control(Spec):
     period_s: float = Field(ge=0.0001, le=10)
     substeps: int = Field(ge=1, le=1000)
@@ -162,6 +171,9 @@ class RobotSpec(Spec, Located):
     motors: Motors
     ir: Infrared
     camera: Camera
+    encoders: Encoders | None = Field(
+        None, description="wheel encoders (the port encoders); none: the robot has none"
+    )
     control: Control
     physics: Physics
 
@@ -214,8 +226,10 @@ class RobotSpec(Spec, Located):
         """What the robot senses, each a port type: the IR vector (entries named after the
         sensors, grouped by the file's roles), the camera's bottom row, the motion sensor
         (forward mm, lateral mm, rotation rad over the last step), each wheel's travel and
-        commanded travel (mm over the last step) and the supervisor's danger signal."""
+        commanded travel (mm over the last step), the wheel encoders' counts (mm over the last
+        step, when the file declares encoders) and the supervisor's danger signal."""
         wheels = ("left", "right")
+        encoders = {"encoders": Vector(fields=wheels)} if self.encoders else {}
         return {
             "ir": Vector(
                 len(self.ir.sensors), 0, self.ir_max, fields=self.sensor_names, groups=self.groups
@@ -224,6 +238,7 @@ class RobotSpec(Spec, Located):
             "motion": Vector(fields=("forward", "lateral", "rotation")),
             "travel": Vector(fields=wheels),
             "commanded": Vector(fields=wheels),
+            **encoders,
             "danger": Event(),
         }
 

@@ -106,6 +106,14 @@ camera:
   height: 39
   max_range_mm: 1000          # as the Khepera's: rays beyond this see nothing (black)
 
+# The e-puck's wheel "encoders" are its stepper motors' step counters: 1000 steps per turn
+# of a 41 mm wheel [mech] = 0.129 mm a step. A real stepper's counter counts the steps it
+# was sent; Webots' position sensors (and this backend) count the wheel's actual rotation.
+# Relative noise: an assumed 2 %, as on the Khepera.
+encoders:
+  tick_mm: 0.129
+  relative_sd: 0.02
+
 control:
   # Webots' e-puck controllers step by the world's basic time step, 32 ms by default
   # (e-puck.wbt sets none; e-puck_avoid_obstacles.c steps wb_robot_get_basic_time_step()).

@@ -74,6 +74,13 @@ camera:
   height: 120
   max_range_mm: 1000          # rays beyond this see nothing (black)
 
+# Incremental encoders on the wheel motors (Khepera user manual: 600 pulses per wheel turn,
+# 12 per mm of path). Each step's count is the wheel's actual rotation with a relative
+# Gaussian noise (an assumed 2 %: slip and count irregularity, not measured), in whole ticks.
+encoders:
+  tick_mm: 0.0833
+  relative_sd: 0.02
+
 control:
   period_s: 0.032             # Webots' classic Khepera step
   substeps: 2                 # physics steps per control period

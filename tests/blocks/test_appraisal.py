@@ -142,9 +142,9 @@ def test_each_stimulus_comes_from_its_source():
     ir = np.array([0, 511.5, 1023, 0, 0, 0, 0, 0])
     density = np.array([0.25, 0.5, 0.25])
     position = np.array([-0.8, 0.1, 0.9])
-    travel, commanded = np.array([1.0, 1.0]), np.array([4.0, 4.0])
+    counted, commanded = np.array([1.0, 1.0]), np.array([4.0, 4.0])
     stimulus, side, tendency, threshold, memory, teaches = processes().step(
-        ir, density, position, True, travel, commanded
+        ir, density, position, True, counted, commanded
     )
     assert stimulus.tolist() == [1.0, 0.5, 0.25, 0.5, 0.25, 1.0, 0.75]
     assert side.tolist() == [0, 1, 1, 0, 2, 0, 0]  # red seen left, grey right

@@ -33,7 +33,9 @@ def test_each_registered_environment_passes_gymnasiums_checker_without_a_warning
 def test_the_spaces_are_the_robots_ports_with_their_bounds():
     env = make(robot="epuck")
     space = env.observation_space
-    assert set(space.spaces) == {"ir", "camera_row", "motion", "travel", "commanded", "danger"}
+    assert set(space.spaces) == {
+        "ir", "camera_row", "motion", "travel", "commanded", "encoders", "danger",
+    }  # fmt: skip
     assert space["ir"].shape == (8,) and space["ir"].high.max() == 4095
     assert space["camera_row"].dtype == np.uint8 and space["camera_row"].high.max() == 255
     assert env.action_space.shape == (2,)  # left, right in -1..1: the motors' -20..20

@@ -28,7 +28,7 @@ def test_a_robot_file_names_its_backend_and_the_backend_its_ports():
         assert env.observations() == dict(ports.observations)
         assert env.actions() == dict(ports.actions)
         assert set(ports.observations) == {
-            "ir", "camera_row", "motion", "travel", "commanded", "danger",
+            "ir", "camera_row", "motion", "travel", "commanded", "encoders", "danger",
         }  # fmt: skip
     finally:
         env.close()

@@ -8,7 +8,13 @@ import warnings
 import numpy as np
 import pytest
 
+from appraisal_flow.core.errors import UserError
+from appraisal_flow.core.files import data_dir
+from appraisal_flow.sim.backend import PyBulletEnvironment
+from appraisal_flow.sim.robot import load_robot
 from tests.sim.conftest import drive, khepera_in, make_world
+
+ROBOT_FILE = data_dir("sims") / "robots" / "khepera.yaml"
 
 
 def test_straight_drive_covers_the_commanded_distance(env_for, robot):
@@ -145,3 +151,41 @@ def test_supervisor_marks_turning_in_place_as_spinning_and_driving_as_not(env_fo
     spinning = env.ground_truth()["spinning"]
     assert spinning[1:20].all()
     assert not spinning[21:].any()
+
+
+def test_the_encoders_count_the_commanded_travel_when_free_and_less_against_a_wall(env_for):
+    env = env_for(make_world(x=-0.3))
+    drive(env, 10, 10, 20)
+    free = env.encoders()
+    commanded = env.commanded()
+    assert free == pytest.approx(commanded, rel=0.1) and free.tolist() != commanded.tolist()
+    wall = {"kind": "wall", "center": [0.2, 0.0], "size": [0.01, 1.0], "color": "#808080"}
+    env = env_for(make_world(wall, x=0.15))
+    drive(env, 10, 10, 60)  # pushing on the wall
+    assert np.abs(env.encoders()).max() < 0.2 * env.commanded().min()
+
+
+def test_the_encoders_noise_follows_the_seed_and_leaves_the_ir_noise_as_it_was(robot):
+    def counts_and_ir(seed, spec):
+        env = PyBulletEnvironment(make_world(x=-0.3), spec)
+        env.reset(seed)
+        counts, ir = [], []
+        for _ in range(10):
+            env.step({"left": 10, "right": 9})
+            counts.append(env.encoders().tolist())
+            ir.append(env.ir.tolist())
+        env.close()
+        return counts, ir
+
+    counts, ir = counts_and_ir(3, robot)
+    assert counts == counts_and_ir(3, robot)[0] and counts != counts_and_ir(4, robot)[0]
+    assert ir == counts_and_ir(3, robot.model_copy(update={"encoders": None}))[1]
+
+
+def test_an_encoder_noise_out_of_range_is_an_error_at_its_line(tmp_path):
+    source = ROBOT_FILE.read_text()
+    bad = tmp_path / "robot.yaml"
+    bad.write_text(source.replace("relative_sd: 0.02", "relative_sd: 3"))
+    line = source.splitlines().index("  relative_sd: 0.02") + 1
+    with pytest.raises(UserError, match=f"{bad}:{line}:.*encoders.relative_sd"):
+        load_robot(bad)

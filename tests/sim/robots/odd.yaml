@@ -1,7 +1,7 @@
 # A made-up robot laid out unlike the Khepera and the e-puck, for the test that the bundled
 # graphs run on any robot file that declares the groups: ten IR rangers counted
 # counter-clockwise from the back (two of them in no group), another top reading (2000),
-# another reach (80 mm) and a 96 x 72 camera. Lengths in mm, angles in degrees.
+# another reach (80 mm), a 96 x 72 camera and coarse wheel encoders. Lengths in mm, angles in degrees.
 name: odd
 
 backend: pybullet
@@ -68,6 +68,10 @@ camera:
   width: 96
   height: 72
   max_range_mm: 800
+
+encoders:                       # coarser and noisier than the Khepera's
+  tick_mm: 0.5
+  relative_sd: 0.05
 
 control:
   period_s: 0.05
