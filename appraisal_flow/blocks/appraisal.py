@@ -389,13 +389,24 @@ class GoalSignificance(Block):
 
     in  pleasantness: float[n] in [-1, 1]
     in  goal:         int in [0, goals-1]   the current goal (from goal focus, delayed)
-    out significance: float[n] in [0, 1]    |pleasantness| * relevance[goal, process]
+    in  side:         int[n] in [0, 3]      each process's body side (default: none)
+    in  expected:     float[4: front, left, right, behind]   the goal's expected body
+                                            representation (from goal focus, delayed;
+                                            default: none, every process may matter)
+    out significance: float[n] in [0, 1]    |pleasantness| * relevance[goal, process],
+                                            0 for a process the goal does not need
 
     The paper: "Goal significance accords behavior significance at previous pleasantness,
-    return (if significance > 0 make behavior associate with this process)". Relevance is
-    a learned table, goals x processes, in the block's declared state: each step the
-    current goal's row moves towards 1 for the processes that are significant now
-    ("associated") and relaxes towards ``base`` for the others.
+    return (if significance > 0 make behavior associate with this process)". Our reading,
+    in two parts. What matters to a goal comes from its body pattern: "each goal is defined
+    by a value in the body representation", and a goal needs free the sides it expects no
+    pressure on (at most ``free``). A process felt on a side the goal expects pressure on
+    (turning left expects the obstacle ahead and a little on the right) does not matter to
+    it and gives 0, however it displeases; with ``side`` and ``expected`` unconnected every
+    process may matter. How much a process that may matter does matter is learned, the
+    paper's "associate": a table of relevance, goals x processes, in the block's declared
+    state; each step the current goal's row moves towards 1 for the processes that are
+    significant now and relaxes towards ``base`` for the others.
     """
 
     class Params(BlockParams):
@@ -403,6 +414,9 @@ class GoalSignificance(Block):
         base: float = Field(0.5, ge=0, le=1, description="relevance before any association")
         rate: float = Field(0.05, ge=0, le=1, description="association learning rate")
         relax: float = Field(0.001, ge=0, le=1, description="relaxation towards base per step")
+        free: float = Field(
+            0.1, ge=0, lt=1, description="expected pressure at or below which a side is needed free"
+        )
 
         @property
         def last_goal(self) -> int:
@@ -410,8 +424,20 @@ class GoalSignificance(Block):
 
     pleasantness = In(Vector(None, -1, 1))
     goal = In(Integer(0, "last_goal"), default=0)
+    side = In(Vector(None, 0, 3, kind="int"), default=np.zeros(0, np.int64))
+    expected = In(Vector(None, 0, 1), default=np.zeros(0))
     significance = Out(Vector(None, 0, 1))
     relevance = State(Signal(), doc="goals x processes, learned")
+
+    def check_inputs(self, inputs):
+        side, expected = inputs["side"].shape != (0,), inputs["expected"].shape != (0,)
+        if side != expected:
+            return "connect side and expected together (what the goal needs free, by side)"
+        if side and inputs["side"].shape != inputs["pleasantness"].shape:
+            return ("side", "one side per process: side and pleasantness differ in shape")
+        if expected and inputs["expected"].shape != (len(SIDES),):
+            return ("expected", f"expected is a body pattern of {len(SIDES)} sides: {SIDES}")
+        return None
 
     def resolve_outputs(self, inputs):
         t = inputs["pleasantness"]
@@ -423,11 +449,14 @@ class GoalSignificance(Block):
 
     def reset(self, rng):
         p = self.params
-        self.base, self.rate, self.relax = p.base, p.rate, p.relax
+        self.base, self.rate, self.relax, self.free = p.base, p.rate, p.relax, p.free
 
-    def step(self, pleasantness, goal):
+    def step(self, pleasantness, goal, side, expected):
         row = self.relevance[goal].tolist()
         significance = [abs(p) * w for p, w in zip(pleasantness.tolist(), row)]
+        if len(expected):  # only what the goal needs free matters to it
+            needed = [e <= self.free for e in expected.tolist()]
+            significance = [s if needed[k] else 0.0 for s, k in zip(significance, side.tolist())]
         rate, relax, base = self.rate, self.relax, self.base
         self.relevance[goal] = [
             w + rate * (1.0 - w) if s > 0 else w + relax * (base - w)

@@ -2,7 +2,9 @@
 # significance -> coping, each a block vectorised over the emotional processes (the length
 # of `stimulus`). A graph includes the whole sequence in one line:
 #   appraisal: {include: parts/sec.yaml}
-# and connects to `appraisal.stimulus` and from `appraisal.significance`; the second model
+# and connects to `appraisal.stimulus` and from `appraisal.significance` (and, for goal
+# significance to gate by what the goal needs free, `appraisal.side` and
+# `appraisal.expected`: each process's side and the goal's expected body); the second model
 # includes it twice (the first appraisal over the sensors, the second over changes of the
 # internal state). Override an inner param with params: {novelty: {depth: 32}} or
 # --set appraisal.novelty.depth=32.
@@ -25,6 +27,8 @@ inputs:
   memory: [novelty.memory]
   tendency: [pleasantness.tendency]
   goal: [significance.goal]
+  side: [significance.side]
+  expected: [significance.expected]
 outputs:
   novelty: novelty.novelty
   pleasantness: pleasantness.pleasantness

@@ -7,11 +7,12 @@ import colorsys
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from appraisal_flow.blocks.appraisal import (
+    SIDES,
     Coping,
     EmotionalProcesses,
     GoalSignificance,
@@ -21,7 +22,9 @@ from appraisal_flow.blocks.appraisal import (
 from appraisal_flow.blocks.colour import ColourFeatures, default_classes
 from appraisal_flow.blocks.goals import GoalDecision, GoalFocus
 from appraisal_flow.blocks.stores import BodyRepresentation, InternalState
+from appraisal_flow.core.files import resolve
 from appraisal_flow.core.ports import Array, Vector
+from appraisal_flow.core.spec import load_graph
 from appraisal_flow.testing import InputsMismatch, build_block, check_block
 
 FAST = {"steps": 12, "max_examples": 12}
@@ -248,21 +251,103 @@ def test_pleasantness_keeps_the_contract():
 
 # -- goal significance ---------------------------------------------------------------------
 
+# side and expected unconnected: every process may matter
+UNGATED = {"side": Vector(0, 0, 3, kind="int"), "expected": Vector(0, 0, 1)}
+NO_SIDES, NO_BODY = np.zeros(0, np.int64), np.zeros(0)
+
 
 def test_significance_weighs_displeasure_by_the_learned_relevance_of_the_goal():
     params = {"base": 0.5, "rate": 0.1, "relax": 0.0, "goals": 2}
-    block = started(GoalSignificance, params, pleasantness=Vector(2, -1, 1))
-    first = block.step(np.array([-1.0, 0.0]), 0)
-    second = block.step(np.array([-1.0, 0.0]), 0)
-    other_goal = block.step(np.array([-1.0, 0.0]), 1)
+    block = started(GoalSignificance, params, pleasantness=Vector(2, -1, 1), **UNGATED)
+    ungated = NO_SIDES, NO_BODY
+    first = block.step(np.array([-1.0, 0.0]), 0, *ungated)
+    second = block.step(np.array([-1.0, 0.0]), 0, *ungated)
+    other_goal = block.step(np.array([-1.0, 0.0]), 1, *ungated)
     assert first.tolist() == [0.5, 0.0]
     assert second.tolist() == [0.55, 0.0]  # goal 0 became associated with process 0
     assert other_goal.tolist() == [0.5, 0.0]
     np.testing.assert_allclose(block.relevance, [[0.595, 0.5], [0.55, 0.5]])
 
 
+def test_a_process_on_a_side_the_goal_does_not_need_free_is_not_significant():
+    block = started(
+        GoalSignificance,
+        {"goals": 2},
+        pleasantness=Vector(2, -1, 1),
+        side=Vector(2, 0, 3, kind="int"),
+        expected=Vector(4, 0, 1),
+    )
+    pleasantness, side = np.array([-1.0, -1.0]), np.array([1, 2])  # left, right
+    turning_left = np.array([1.0, 0.0, 0.25, 0.0])  # needs its left free, not its right
+    assert block.step(pleasantness, 0, side, turning_left).tolist() == [0.5, 0.0]
+    assert block.relevance[0, 1] == 0.5  # and nothing associates the goal with it
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    pleasantness=st.lists(st.sampled_from([-1.0, 0.0, 1.0]), min_size=4, max_size=4),
+    side=st.lists(st.integers(0, 3), min_size=4, max_size=4),
+    expected=st.lists(st.sampled_from([0.0, 0.05, 0.25, 1.0]), min_size=4, max_size=4),
+    goal=st.integers(0, 1),
+)
+def test_whatever_its_pleasantness_a_process_matters_only_where_the_goal_needs_it_free(
+    pleasantness, side, expected, goal
+):
+    block = started(
+        GoalSignificance,
+        {"goals": 2, "free": 0.1},
+        pleasantness=Vector(4, -1, 1),
+        side=Vector(4, 0, 3, kind="int"),
+        expected=Vector(4, 0, 1),
+    )
+    significance = block.step(np.array(pleasantness), goal, np.array(side), np.array(expected))
+    for s, p, k in zip(significance.tolist(), pleasantness, side):
+        assert s == (0.5 * abs(p) if expected[k] <= 0.1 else 0.0)
+
+
+def test_turning_left_a_displeasing_process_on_the_right_is_not_significant_nor_coped_with():
+    """The issue's case, with the goal table and process table of the bundled graph."""
+    spec = load_graph(resolve("exp2-no-schemes", "graph"))
+    goals = {g["name"]: g for g in spec.blocks["focus"].params["goals"]}
+    turn_left = list(goals).index("turn_left")
+    processes = spec.blocks["processes"].params["processes"]
+    on_the_right = [SIDES.index(p["side"]) for p in processes if p["side"] == "right"]
+    assert on_the_right  # ir_right, near_right
+    n = len(on_the_right)
+    significance = started(
+        GoalSignificance,
+        {"goals": len(goals)},
+        pleasantness=Vector(n, -1, 1),
+        side=Vector(n, 0, 3, kind="int"),
+        expected=Vector(4, 0, 1),
+    )
+    coping = started(
+        Coping, {"threshold": 2}, significance=Vector(n, 0, 1), pleasantness=Vector(n, -1, 1)
+    )
+    displeased = -np.ones(n)
+    expected = np.array(goals["turn_left"]["expected"], dtype=float)
+    for _ in range(10):
+        s = significance.step(displeased, turn_left, np.array(on_the_right), expected)
+        assert s.tolist() == [0.0] * n
+        assert coping.step(s, displeased).tolist() == [0.0] * n
+    forward = np.array(goals["forward"]["expected"], dtype=float)
+    s = significance.step(displeased, list(goals).index("forward"), np.array(on_the_right), forward)
+    assert (s > 0).all()  # going forward it needs the right free: they matter
+
+
+def test_goal_significance_refuses_a_side_without_the_goals_body():
+    with pytest.raises(InputsMismatch, match="connect side and expected together"):
+        build_block(
+            GoalSignificance,
+            None,
+            {"pleasantness": V, "side": Vector(5, 0, 3, kind="int"), "expected": Vector(0, 0, 1)},
+        )
+
+
 def test_goal_significance_keeps_the_contract():
-    check_block(GoalSignificance, input_types={"pleasantness": V}, **FAST)
+    check_block(GoalSignificance, input_types={"pleasantness": V, **UNGATED}, **FAST)
+    gated = {"side": Vector(5, 0, 3, kind="int"), "expected": Vector(4, 0, 1)}
+    check_block(GoalSignificance, input_types={"pleasantness": V, **gated}, **FAST)
 
 
 # -- coping --------------------------------------------------------------------------------
