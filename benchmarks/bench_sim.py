@@ -97,6 +97,7 @@ def fill_schemes(runner: Runner, n: int) -> None:
                 pattern=np.where(row >= 0.05, row, 0.0),
                 body=np.array([1.0, 0, 0, 0]),
                 goal=0,
+                position=0.0,
                 created=0,
                 matches=0,
                 strength=1.0,

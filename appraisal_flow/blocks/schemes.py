@@ -40,6 +40,7 @@ class Schemes(Block):
     """Learns schemes (a sensory pattern with a body pattern and a goal) and matches them.
 
     in  features:    float[c] in [0, 1]    the colour features now (density per class)
+    in  position:    float[c] in [-1, 1]   their mean positions in the row (default: none)
     in  novelty:     float[c] in [-1, 1]   their novelty (what changed)
     in  body:        float[4: front, left, right, behind]   the body representation
     in  goal:        int in [0, goals-1]   the goal in focus
@@ -52,6 +53,8 @@ class Schemes(Block):
                                            of the schemes that match now, or matched within
                                            the last hold steps (acts_on: body)
     out suggest:     int in [-1, goals-1]  the goal of the best match (acts_on: goal), or -1
+    out where:       float in [-1, 1]      where the best match's colours are in the row now
+                                           (-1 left edge .. 1 right edge; 0 without a match)
     out matched, created, kept, destroyed, extinct: bool   what happened this step
     out count:       int in [0, capacity]  schemes kept
 
@@ -73,6 +76,14 @@ class Schemes(Block):
     An illusion lasts ``hold`` steps after its colours leave the view: the camera sees only
     ahead, so a turn that ends when the colour is out of sight can leave a side of the body
     on the object.
+
+    Position: a scheme holds where its colours were seen when it was learned (their mean
+    position in the row, weighted by the pattern), and its illusion is written where the
+    matched colours are now, the object put where it is seen: beyond ``front`` to the left
+    (or right) of the row's centre, the pattern's strongest pressure goes on the left (or
+    right) side of the body and none on the other, so goal decision turns away from the
+    colour; ahead, the pattern is written as it was learned. Without ``position``
+    connected every illusion is written as learned.
     """
 
     class Params(BlockParams):
@@ -101,6 +112,9 @@ class Schemes(Block):
         )
         extinct_below: float = Field(0.1, ge=0, lt=1, description="strength at which a scheme goes")
         hold: int = Field(0, ge=0, le=10_000, description="steps an illusion outlasts its match")
+        front: float = Field(
+            0.33, ge=0, le=1, description="|position| below this is ahead: the illusion as learned"
+        )
         goals: int = Field(5, ge=1, le=64, description="number of goals")
 
         @property
@@ -108,6 +122,7 @@ class Schemes(Block):
             return self.goals - 1
 
     features = In(Vector(None, 0, 1))
+    position = In(Vector(None, -1, 1), default=np.zeros(0))
     novelty = In(Vector(None, -1, 1))
     body = In(Vector(fields=SIDES, low=0, high=1))
     goal = In(Integer(0, "last_goal"))
@@ -117,6 +132,7 @@ class Schemes(Block):
     teaches = In(Vector(None, kind="bool"), default=np.zeros(0, bool))
     pattern = Out(Vector(fields=SIDES, low=0, high=1))
     suggest = Out(Integer(-1, "last_goal"))
+    where = Out(PortType("float", (), -1, 1))
     matched = Out(Event())
     created = Out(Event())
     kept = Out(Event())
@@ -129,7 +145,9 @@ class Schemes(Block):
     tentative_pattern = State(Vector(None), doc="its sensory pattern")
     tentative_body = State(Vector(fields=SIDES, low=0, high=1), doc="its body pattern so far")
     tentative_created = State(Integer(0, None), doc="when it was made")
+    tentative_position = State(PortType("float", (), -1, 1), doc="where its colours were seen")
     recent_seen = State(Vector(None), doc="the novel stimuli of the last recent + 1 steps, a ring")
+    recent_where = State(Vector(None), doc="where each of them was seen in the row, a ring")
     t = State(Integer(0, None), doc="steps taken")
     held = State(Vector(fields=SIDES, low=0, high=1), doc="the last illusion")
     held_left = State(Integer(0, None), doc="steps it still lasts")
@@ -143,6 +161,9 @@ class Schemes(Block):
             return "features and novelty must cover the same classes"
         if inputs["pleasantness"].shape != inputs["teaches"].shape:
             return "pleasantness and teaches must cover the same processes"
+        position = inputs["position"].shape
+        if position != (0,) and position != inputs["features"].shape:
+            return ("position", "position and features must cover the same classes")
         return None
 
     def check_steps(self, steps):
@@ -159,6 +180,7 @@ class Schemes(Block):
         state["store"] = ResolvedState(self.record_type(inputs))
         state["tentative_pattern"] = ResolvedState(PortType("float", c, 0, 1))
         state["recent_seen"] = ResolvedState(PortType("float", (self.params.recent + 1, *c), 0, 1))
+        state["recent_where"] = ResolvedState(PortType("float", (self.params.recent + 1,), -1, 1))
         return state
 
     def record_type(self, inputs: dict[str, PortType]) -> StateType:
@@ -168,6 +190,7 @@ class Schemes(Block):
             pattern=PortType("float", features.shape, 0, 1, fields=features.fields),
             body=Vector(fields=SIDES, low=0, high=1),
             goal=Integer(0, self.params.last_goal, goal.labels),
+            position=PortType("float", (), -1, 1),
             created=Integer(0, None),
             matches=Integer(0, None),
             strength=PortType("float", (), 0, 1),
@@ -177,21 +200,26 @@ class Schemes(Block):
         self.zero_pattern = np.zeros(len(SIDES))
         self.matched_of, self.matched = (None, None), None  # the last match, and of what
 
-    def step(self, features, novelty, body, goal, displeasure, normal, pleasantness, teaches):
+    def step(
+        self, features, position, novelty, body, goal, displeasure, normal, pleasantness, teaches
+    ):
         p, t = self.params, self.t
         self.t = t + 1
-        # what this step saw: what became visible, or (raw) everything seen
+        # what this step saw: what became visible, or (raw) everything seen; and where
         if p.source == "raw":
             seen = features
         elif novelty.max() > 0:
             seen = np.maximum(novelty, 0.0)
         else:
             seen = None
-        self.recent_seen[t % (p.recent + 1)] = (
-            seen if seen is not None and seen.sum() >= p.least else 0
-        )
+        slot = t % (p.recent + 1)
+        if seen is not None and seen.sum() >= p.least:
+            self.recent_seen[slot] = seen
+            self.recent_where[slot] = _mean_position(seen, position) if len(position) else 0.0
+        else:
+            self.recent_seen[slot], self.recent_where[slot] = 0, 0.0
 
-        matched, illusion, suggest, extinct = self._match(features, displeasure)
+        matched, illusion, suggest, where, extinct = self._match(features, position, displeasure)
         if matched:
             self.held, self.held_left = illusion, p.hold
         elif self.held_left:  # the colours are out of view: the illusion lasts a little
@@ -207,19 +235,21 @@ class Schemes(Block):
             elif t - self.tentative_created >= p.window:
                 self.pending, destroyed = False, True
         elif displeasure and (not teaches.any() or (pleasantness[teaches] < 0).any()):
-            pattern = self._recent_pattern(t)
-            if pattern is not None:
+            picked = self._recent_pattern(t)
+            if picked is not None:
                 self.pending, created = True, True
-                self.tentative_pattern = pattern
+                self.tentative_pattern, self.tentative_position = picked
                 self.tentative_body = np.array(body, dtype=np.float64)
                 self.tentative_created = t
         if len(self.store) > p.capacity:  # full: the weakest makes room
             self.store.remove(int(np.argmin(self.store["strength"])))
             extinct = True
-        return illusion, suggest, matched, created, kept, destroyed, extinct, len(self.store)
+        count = len(self.store)
+        return illusion, suggest, where, matched, created, kept, destroyed, extinct, count
 
-    def _recent_pattern(self, t: int) -> np.ndarray | None:
-        """The stimulus a new scheme takes from the last ``recent`` steps (None: none seen)."""
+    def _recent_pattern(self, t: int) -> tuple[np.ndarray, float] | None:
+        """The stimulus a new scheme takes from the last ``recent`` steps, and where it was
+        seen (None: none seen)."""
         p = self.params
         ring = p.recent + 1  # a stimulus may be ``recent`` steps old
         newest_first = (t - np.arange(min(t + 1, ring))) % ring
@@ -228,13 +258,15 @@ class Schemes(Block):
             return None
         pick = "newest" if p.source == "raw" else p.pick
         k = int(np.argmax(sums > 0) if pick == "newest" else np.argmax(sums))
-        return self.recent_seen[newest_first[k]].copy()
+        slot = newest_first[k]
+        return self.recent_seen[slot].copy(), float(self.recent_where[slot])
 
-    def _match(self, features, displeasure):
-        """(any matched, the illusion, the suggested goal, whether one went extinct)."""
+    def _match(self, features, position, displeasure):
+        """(any matched, the illusion, the suggested goal, where the best match's colours
+        are, whether one went extinct)."""
         p, store = self.params, self.store
         if not len(store):
-            return False, self.zero_pattern, -1, False
+            return False, self.zero_pattern, -1, 0.0, False
         patterns, seen = store["pattern"], features.tobytes()
         if patterns is not self.matched_of[0] or seen != self.matched_of[1]:
             # most steps see what the last one saw, against the same schemes: not again
@@ -243,23 +275,31 @@ class Schemes(Block):
             self.matched_of, self.matched = (patterns, seen), (cover, hits, hits.any())
         cover, hits, any_hit = self.matched
         if not any_hit:
-            return False, self.zero_pattern, -1, False
+            return False, self.zero_pattern, -1, 0.0, False
         strength = store["strength"][hits]
         if displeasure:
             strength = np.minimum(strength + p.reinforce, 1.0)
         else:
             strength = strength - p.fade
-        illusion, suggest = self.zero_pattern, -1
+        illusion, suggest, where = self.zero_pattern, -1, 0.0
+        best = int(np.argmax(np.where(hits, cover, -1.0)))
+        if len(position):  # where each scheme's colours are now
+            overlap = np.minimum(patterns, features)
+            wheres = np.clip(overlap @ position / np.maximum(overlap.sum(axis=1), 1e-12), -1, 1)
+            where = float(wheres[best])
         if p.acts_on == "body":
-            illusion = store["body"][hits].max(axis=0)
+            bodies = store["body"][hits]
+            if len(position):
+                bodies = _placed(bodies, wheres[hits], p.front)
+            illusion = bodies.max(axis=0)
         else:
-            suggest = int(store["goal"][np.argmax(np.where(hits, cover, -1.0))])
+            suggest = int(store["goal"][best])
         store.set_many(hits, strength=strength, matches=store["matches"][hits] + 1)
         strength = store["strength"]
         extinct = strength.min() <= p.extinct_below
         if extinct:
             store.keep(strength > p.extinct_below)
-        return True, illusion, suggest, extinct
+        return True, illusion, suggest, where, extinct
 
     def _keep(self, goal: int) -> None:
         """The tentative scheme is kept with ``goal``, or merged into one just like it."""
@@ -276,6 +316,7 @@ class Schemes(Block):
                     twin,
                     pattern=(kept[twin] + pattern) / 2,
                     body=np.maximum(store["body"][twin], self.tentative_body),
+                    position=(store["position"][twin] + self.tentative_position) / 2,
                     goal=goal,
                     strength=1.0,
                 )
@@ -284,7 +325,24 @@ class Schemes(Block):
             pattern=pattern,
             body=self.tentative_body,
             goal=goal,
+            position=self.tentative_position,
             created=self.tentative_created,
             matches=0,
             strength=1.0,
         )
+
+
+def _mean_position(pattern: np.ndarray, position: np.ndarray) -> float:
+    """Where a colour pattern is in the row: its classes' positions weighted by it."""
+    return min(max(float(pattern @ position / pattern.sum()), -1.0), 1.0)
+
+
+def _placed(bodies: np.ndarray, wheres: np.ndarray, front: float) -> np.ndarray:
+    """Body patterns (one per row) with the object put on the side where its colours are
+    seen now: the strongest of front, left and right on that side, none on the other;
+    a pattern whose colours are ahead stays as it was learned."""
+    placed = bodies.copy()
+    strongest = bodies[:, :3].max(axis=1)
+    for side, other, at in ((1, 2, wheres < -front), (2, 1, wheres > front)):
+        placed[at, side], placed[at, other] = strongest[at], 0.0
+    return placed

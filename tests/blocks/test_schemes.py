@@ -20,6 +20,7 @@ from appraisal_flow.testing import build_block, check_block
 CLASSES = ("blue", "grey", "light")
 TYPES = {
     "features": Vector(3, 0, 1, fields=CLASSES),
+    "position": Vector(3, -1, 1, fields=CLASSES),
     "novelty": Vector(3, -1, 1, fields=CLASSES),
     "pleasantness": Vector(2, -1, 1),
     "teaches": Vector(2, kind="bool"),
@@ -47,12 +48,16 @@ def seen(pattern):
 
 def step(
     block, features=NONE, novelty=NONE, body=CLEAR, goal=0, displeasure=False, normal=False,
-    pleasantness=(-1.0, 0.0), teaches=(True, False),
+    pleasantness=(-1.0, 0.0), teaches=(True, False), position=NONE,
 ):  # fmt: skip
-    names = ("pattern", "suggest", "matched", "created", "kept", "destroyed", "extinct", "count")
+    names = (
+        "pattern", "suggest", "where", "matched", "created", "kept", "destroyed", "extinct",
+        "count",
+    )  # fmt: skip
     out = block.step(
-        np.asarray(features, float), np.asarray(novelty, float), body, goal, displeasure,
-        normal, np.asarray(pleasantness, float), np.asarray(teaches, bool),
+        np.asarray(features, float), np.asarray(position, float), np.asarray(novelty, float),
+        body, goal, displeasure, normal, np.asarray(pleasantness, float),
+        np.asarray(teaches, bool),
     )  # fmt: skip
 
     return dict(zip(names, out))
@@ -164,6 +169,39 @@ def test_a_matching_scheme_writes_its_body_pattern_and_only_then():
     assert seen["matched"] and seen["pattern"].tolist() == BODY.tolist()
     unseen = step(block, [0.1, 0.9, 0.0])  # 20 %: no match, whatever the grey
     assert not unseen["matched"] and unseen["pattern"].tolist() == [0, 0, 0, 0]
+
+
+def test_a_scheme_holds_where_its_colours_were_seen():
+    block = schemes()
+    at = [-0.6, 0.2, 0.0]  # blue seen on the left when it became visible
+    step(block, [0.5, 0.5, 0.0], [0.5, -0.3, 0.0], position=at)
+    step(block, [0.5, 0.5, 0.0], body=BODY, displeasure=True, position=at)
+    step(block, normal=True)
+    assert kept_schemes(block)[0]["position"] == -0.6
+
+
+@pytest.mark.parametrize(
+    "blue_at, illusion",
+    [
+        (-0.7, [0.8, 0.8, 0.0, 0.0]),  # on the left: the object's pressure on the left
+        (0.7, [0.8, 0.0, 0.8, 0.0]),  # on the right: on the right, none on the left
+        (0.1, BODY.tolist()),  # ahead: as learned
+    ],
+)
+def test_an_illusion_is_written_on_the_side_where_its_colour_is_now(blue_at, illusion):
+    block = schemes(match=0.6)
+    episode(block, blue=0.5)
+    now = step(block, [0.4, 0.6, 0.0], position=[blue_at, 0.0, 0.0])
+    assert now["matched"] and now["pattern"].tolist() == illusion
+    assert now["where"] == pytest.approx(blue_at)
+
+
+def test_an_illusion_is_written_as_learned_without_positions():
+    block = build_block(Schemes, {"window": 10}, {**TYPES, "position": Vector(0, -1, 1)})
+    block.reset(np.random.default_rng(0))
+    episode(block, blue=0.5)
+    now = step(block, [0.4, 0.6, 0.0], position=np.zeros(0))
+    assert now["pattern"].tolist() == BODY.tolist() and now["where"] == 0.0
 
 
 def test_an_illusion_outlasts_its_match_by_hold_steps():
