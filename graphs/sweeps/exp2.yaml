@@ -1,10 +1,10 @@
-# The paper's second experiment: the second model with schemes against its four variants,
+# The paper's second experiment: the second model with schemes against its five variants,
 # ten seeds each on city. Run it with
 #   appraisal-flow sweep sweeps/exp2 --out sweeps/exp2
 # and read docs/reproduction/exp2.md for what the figures mean. 40,000 steps a member (21
 # simulated minutes): by then every seed has met the river or a park and a plate more than
-# once, and the last quarter of the run is the metrics' last 10,000-step window. 50 members
-# take about 11 minutes on 2 cores.
+# once, and the comparison is made over the last quarter of the run. 60 members take about
+# 14 minutes on 2 cores.
 graph: exp2                 # graphs/exp2_schemes.yaml: schemes write the body representation
 description: the second experiment, the second model and its variants over 10 seeds
 world: city
@@ -19,5 +19,7 @@ variants:
     graph: exp2-no-fading
   - name: exp2-raw-schemes       # and of the raw colour features: the first trap
     graph: exp2-raw-schemes
+  - name: exp2-gated             # goal significance gated by the goal's body pattern
+    graph: exp2-gated
   - name: exp2-no-schemes        # part 1's graph: the ablation
     graph: exp2-no-schemes
