@@ -6,17 +6,18 @@ description: >-
   its results; goal focus picks one of five goals and goal decision drives the wheels.
   Colours carry no meaning here (their processes are neutral): this is the ablation the
   scheme-learning graphs are measured against.
-# The paper's per-step algorithm, and where each step happens in this graph:
+# The paper's per-step algorithm, line by line, and where each happens in this graph:
 #   do first appraisal sequence (-> check sensors)   processes -> appraisal (parts/sec.yaml:
 #                                                     novelty, pleasantness, significance,
 #                                                     coping)
-#   change body representation                        body
-#   change state                                      state
-#   do schematic process, change body and state      (not in this graph: exp2 adds them)
-#   do second appraisal sequence, change goal focus  (exp2 adds the second sequence)
-#   change goal focus                                 focus
-#   do learning rule                                  (exp2)
-#   do cognitive process                              decision -> motors
+#   change body representation                        appraisal -> body
+#   change state                                      appraisal -> state
+#   do schematic process, change body, change state   (not in this graph: exp2 adds them)
+#   do second appraisal sequence                      (exp2 adds it)
+#   change goal focus                                 focus (from the body and the state)
+#   change state                                      (exp2: the second sequence's results)
+#   do learning rule                                  (exp2: the schemes)
+#   do cognitive process                              focus -> decision -> motors
 # Delayed connections: the goal in focus is chosen after the appraisal within a step, so
 # goal significance reads the previous step's goal (focus.goal -> appraisal.goal, delay 1).
 # Everything else flows forward within the step; motion is what the last step's motor

@@ -5,20 +5,32 @@ description: >-
   the body representation at the time and the goal that brought the state back to
   normal) write an "illusion" into the body representation whenever those colours are
   seen again, on the side of the body where they are seen, so the robot turns away from a
-  river, a park or a plate before it gets there; and the conceptual level, the same appraisal sequence run a second time over
-  changes of the internal state, whose coping feeds goal focus.
-# The paper's per-step algorithm, completed (the first lines are in exp2-no-schemes):
-#   do first appraisal sequence, change body, change state   processes -> appraisal -> body, state
-#   do schematic process (check each scheme's existence)       schemes (matching)
-#   change body representation                                  schemes.pattern -> body.schemes
-#   change state                                                state
-#   do second appraisal sequence (check changes in state)      conceptual (parts/sec.yaml again)
-#   change goal focus                                           conceptual.coping -> focus
-#   do learning rule                                            schemes (learning)
-#   do cognitive process                                        decision -> motors
-# Delays: matching must come before the body representation in a step, learning after the
-# internal state and the goal; one block does both, so its learning reads the previous
-# step's body, goal and state events (delay 1): the learning rule runs one step late.
+  river, a park or a plate before it gets there; and the conceptual level, the same
+  appraisal sequence run a second time over changes of the internal state, whose results
+  change the internal state and whose coping feeds goal focus.
+# The paper's per-step algorithm, line by line, and the blocks that do it in this graph:
+#   do first appraisal sequence (-> check sensors)   processes -> appraisal (parts/sec.yaml)
+#   change body representation                       appraisal -> body
+#   change state                                     appraisal -> state
+#   do schematic process (-> check each scheme)      schemes (matching the colours now)
+#   change body representation                       schemes.pattern -> body.schemes
+#   change state                                     (schemes change no state: the illusion
+#                                                    acts through the body)
+#   do second appraisal sequence (-> changes in state)   conceptual (parts/sec.yaml again)
+#   change goal focus                                conceptual.coping -> focus.conceptual
+#   change state                                     conceptual.coping -> state.second_coping
+#   do learning rule                                 schemes (learning)
+#   do cognitive process                             focus -> decision -> motors
+# The internal state is one memory, changed once a step by both sequences: the second
+# sequence checks the changes of the state as the last step left it (state.state ->
+# conceptual.stimulus, delay 1), so its coping reaches the state and goal focus in the same
+# step, in the algorithm's order. Only its coping: fed back, its pleasantness (the state's
+# pleasantness falling displeases) lowers the state's pleasantness further, a loop that
+# makes strong displeasure recur and keeps a scheme of the floor alive (2 seeds, city:
+# 3 % of the free floor covered; docs/reproduction/exp2.md). Matching must come before the body representation in a
+# step, learning after the internal state and the goal; one block does both, so its
+# learning reads the previous step's body, goal and state events (delay 1): the learning
+# rule runs one step late.
 extends: exp2_appraisal.yaml
 blocks:
   colour_novelty: {type: novelty, params: {depth: 64}}   # what changed in the colours
@@ -47,7 +59,8 @@ connections:
   - appraisal.pleasantness -> schemes.pleasantness
   - processes.teaches -> schemes.teaches
   - schemes.pattern -> body.schemes
-  - state.state -> conceptual.stimulus
+  - {from: state.state, to: conceptual.stimulus, delay: 1}
+  - conceptual.coping -> state.second_coping
   - conceptual_tendency.out -> conceptual.tendency
   - {from: focus.goal, to: conceptual.goal, delay: 1}
   - conceptual.coping -> focus.conceptual

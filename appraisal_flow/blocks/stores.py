@@ -23,12 +23,19 @@ class InternalState(Block):
     """The appraisal state: each check's mean over the processes, smoothed, and its moods.
 
     in  novelty, pleasantness, significance, coping: float[n]   the checks' outputs
+    in  second_novelty, second_pleasantness, second_significance, second_coping: float[k]
+                            the second appraisal sequence's (over the internal state's
+                            changes; default: none)
     out state:              float[4: novelty, pleasantness, significance, coping] in [-1, 1]
     out strong_displeasure: bool   the step the state turns strongly displeased
     out normal:             bool   the step it is back to normal
     out displeased:         bool   strongly displeased, from the first until the second
 
     The paper: "Internal state contains average value returned by each emotional process."
+    The paper's algorithm changes the state after the second sequence as after the first
+    ("do second appraisal sequence ... change goal focus, change state"): the second
+    sequence (over the state itself) joins each mean as one more emotional process, the
+    mean of what its entries say, so its four entries do not outweigh the sensors'.
     Each mean is over the processes with something to say this step (a nonzero value), so
     many neutral processes do not drown one that matters; novelty counts by its size. The
     means are smoothed (an exponential moving average). The state turns strongly displeased
@@ -59,6 +66,10 @@ class InternalState(Block):
     pleasantness = In(Vector(None, -1, 1))
     significance = In(Vector(None, 0, 1))
     coping = In(Vector(None, -1, 1))
+    second_novelty = In(Vector(None, -1, 1), default=np.zeros(0))
+    second_pleasantness = In(Vector(None, -1, 1), default=np.zeros(0))
+    second_significance = In(Vector(None, 0, 1), default=np.zeros(0))
+    second_coping = In(Vector(None, -1, 1), default=np.zeros(0))
     state = Out(Vector(fields=CHECKS, low=-1, high=1))
     strong_displeasure = Out(Event())
     normal = Out(Event())
@@ -70,18 +81,31 @@ class InternalState(Block):
         shapes = {inputs[k].shape for k in CHECKS}
         if len(shapes) > 1:
             return f"the four checks must cover the same processes, got shapes {sorted(shapes)}"
+        second = {inputs[f"second_{k}"].shape for k in CHECKS} - {(0,)}  # (0,): unconnected
+        if len(second) > 1:
+            return f"the second checks connected must cover the same processes: {sorted(second)}"
         return None
 
     def reset(self, rng):
         p = self.params
         self.alpha, self.enter, self.leave = p.smoothing, -p.displeasure, -p.normal
 
-    def step(self, novelty, pleasantness, significance, coping):
+    def step(
+        self,
+        novelty,
+        pleasantness,
+        significance,
+        coping,
+        second_novelty,
+        second_pleasantness,
+        second_significance,
+        second_coping,
+    ):
         means = (
-            _mean_said(np.abs(novelty).tolist()),
-            _mean_said(pleasantness.tolist()),
-            _mean_said(significance.tolist()),
-            _mean_said(coping.tolist()),
+            _mean_said(np.abs(novelty).tolist() + _said(np.abs(second_novelty).tolist())),
+            _mean_said(pleasantness.tolist() + _said(second_pleasantness.tolist())),
+            _mean_said(significance.tolist() + _said(second_significance.tolist())),
+            _mean_said(coping.tolist() + _said(second_coping.tolist())),
         )
         alpha = self.alpha
         value = [v + alpha * (m - v) for v, m in zip(self.value.tolist(), means)]
@@ -92,6 +116,12 @@ class InternalState(Block):
         elif self.moody and value[1] > self.leave:
             self.moody, back = False, True
         return self.value, onset, back, self.moody
+
+
+def _said(values: list[float]) -> list[float]:
+    """The second sequence as one process: the mean of what it says, or nothing."""
+    mean = _mean_said(values)
+    return [mean] if mean else []
 
 
 def _mean_said(values: list[float]) -> float:

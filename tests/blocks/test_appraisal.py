@@ -371,28 +371,50 @@ def test_coping_keeps_the_contract():
 # -- internal state ------------------------------------------------------------------------
 
 CHECK_TYPES = {"novelty": V, "pleasantness": V, "significance": P, "coping": V}
+NO_SECOND = {f"second_{k}": Vector(0, -1, 1) for k in CHECK_TYPES} | {
+    "second_significance": Vector(0, 0, 1)
+}
+SECOND = {"second_novelty": Vector(4, -1, 1), "second_pleasantness": Vector(4, -1, 1)} | {
+    "second_significance": Vector(4, 0, 1),
+    "second_coping": Vector(4, -1, 1),
+}
+NOTHING_SECOND = (np.zeros(0),) * 4
 
 
 def test_the_internal_state_averages_the_processes_that_say_something():
-    block = started(InternalState, {"smoothing": 1.0}, **CHECK_TYPES)
+    block = started(InternalState, {"smoothing": 1.0}, **CHECK_TYPES, **NO_SECOND)
     state, strong, normal, displeased = block.step(
         np.array([0.4, -0.2, 0, 0, 0]),
         np.array([-1.0, -1.0, 1.0, 0, 0]),
         np.array([0.5, 0.25, 0, 0, 0]),
         np.array([1.0, -1.0, 0, 0, 0]),
+        *NOTHING_SECOND,
     )
     assert state.tolist() == [pytest.approx(0.3), pytest.approx(-1 / 3), 0.375, 0.0]
 
 
+def test_the_second_sequence_changes_the_state_as_more_processes_do():
+    block = started(InternalState, {"smoothing": 1.0}, **CHECK_TYPES, **SECOND)
+    five, four = np.zeros(5), np.zeros(4)
+    displeased, rising = np.array([-1.0, -1.0, 0, 0, 0]), np.array([0.0, 1.0, 0, 0])
+    state = block.step(five, displeased, five, five, four, rising, four, four)[0]
+    assert state[1] == pytest.approx(-1 / 3)  # the mean of -1, -1 and the second's +1
+
+
 def test_strong_displeasure_and_normal_come_once_each_with_hysteresis():
     block = started(
-        InternalState, {"smoothing": 0.5, "displeasure": 0.5, "normal": 0.2}, **CHECK_TYPES
+        InternalState,
+        {"smoothing": 0.5, "displeasure": 0.5, "normal": 0.2},
+        **CHECK_TYPES,
+        **NO_SECOND,
     )
     zero = np.zeros(5)
     bad = np.array([-1.0, 0, 0, 0, 0])
     events = []
     for pleasantness in (bad, bad, bad, zero, zero, zero):
-        state, strong, normal, displeased = block.step(zero, pleasantness, zero, zero)
+        state, strong, normal, displeased = block.step(
+            zero, pleasantness, zero, zero, *NOTHING_SECOND
+        )
         events.append((round(state[1], 4), strong, normal, displeased))
     assert events == [
         (-0.5, True, False, True),
@@ -410,7 +432,8 @@ def test_normal_must_lie_below_displeasure():
 
 
 def test_internal_state_keeps_the_contract():
-    check_block(InternalState, input_types=CHECK_TYPES, **FAST)
+    check_block(InternalState, input_types={**CHECK_TYPES, **NO_SECOND}, **FAST)
+    check_block(InternalState, input_types={**CHECK_TYPES, **SECOND}, **FAST)
 
 
 # -- body representation -------------------------------------------------------------------
