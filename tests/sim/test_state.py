@@ -26,9 +26,15 @@ def same(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> list[str]:
 
 
 def run_on(env: PyBulletEnvironment, wanderer: Wanderer, steps: int) -> dict[str, np.ndarray]:
-    """Drive, then everything the steps gave: the records, the IR of every step, the pose."""
+    """Drive, then everything the steps gave: the records, the IR of every step, the pose,
+    the last encoder counts and the encoders' next noise (their generator went on too)."""
     readings = wanderer.drive(env, steps)
-    return env.take_records() | {"ir": readings, "pose": np.array(env.pose())}
+    return env.take_records() | {
+        "ir": readings,
+        "pose": np.array(env.pose()),
+        "encoders": env.encoders(),
+        "encoder_noise": env.encoder_rng.standard_normal(4),
+    }
 
 
 def fresh(world: str, seed: int = 99) -> tuple[PyBulletEnvironment, np.random.Generator]:
@@ -64,7 +70,7 @@ def test_the_state_holds_what_changes_and_a_fresh_environment_takes_all_of_it(en
     env.act()
     state = env.state()
     assert state["bullet"].dtype == np.uint8 and state["bullet"].size > 1000
-    assert {"pose", "motors", "motion", "ir", "steps", "clamped_commands"} <= set(state)
+    assert {"pose", "motors", "motion", "ir", "steps", "clamped_commands", "counts"} <= set(state)
     assert {"supervisor.zone", "supervisor.contact", "supervisor.theta"} <= set(state)
     assert int(state["steps"]) == 201 and tuple(state["pose"]) == env.pose()
     assert int(state["clamped_commands"]) == 1 and bool(state["warned"])
@@ -105,7 +111,10 @@ with np.load(f"{folder}/state.npz") as data:
     env.load_state({key: data[key] for key in data.files})
 wanderer = Wanderer(**saved["wanderer"])
 readings = wanderer.drive(env, saved["steps"])
-np.savez(f"{folder}/resumed.npz", ir=readings, pose=np.array(env.pose()), **env.take_records())
+np.savez(
+    f"{folder}/resumed.npz", ir=readings, pose=np.array(env.pose()), encoders=env.encoders(),
+    encoder_noise=env.encoder_rng.standard_normal(4), **env.take_records(),
+)
 """
 
 
