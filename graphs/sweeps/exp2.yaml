@@ -10,16 +10,16 @@ description: the second experiment, the second model and its variants over 10 se
 world: city
 steps: 40000
 seeds: 0-9
-reference: exp2-no-schemes  # the ablation the others are compared with
+reference: exp2-no-schemes  # the ablation the others are compared with (run second)
 variants:
   - name: exp2
+  - name: exp2-no-schemes        # part 1's graph: the ablation
+    graph: exp2-no-schemes
+  - name: exp2-gated             # goal significance gated by the goal's body pattern
+    graph: exp2-gated
   - name: exp2-control-schemes   # schemes change the goal (the paper's first attempt)
     graph: exp2-control-schemes
   - name: exp2-no-fading         # schemes that never fade: the control for the trap
     graph: exp2-no-fading
   - name: exp2-raw-schemes       # and of the raw colour features: the first trap
     graph: exp2-raw-schemes
-  - name: exp2-gated             # goal significance gated by the goal's body pattern
-    graph: exp2-gated
-  - name: exp2-no-schemes        # part 1's graph: the ablation
-    graph: exp2-no-schemes

@@ -13,11 +13,11 @@ seeds: 0-9
 reference: exp2-no-schemes
 variants:
   - name: exp2
+  - name: exp2-no-schemes
+    graph: exp2-no-schemes
   - name: exp2-control-schemes
     graph: exp2-control-schemes
   - name: exp2-no-fading
     graph: exp2-no-fading
   - name: exp2-raw-schemes
     graph: exp2-raw-schemes
-  - name: exp2-no-schemes
-    graph: exp2-no-schemes

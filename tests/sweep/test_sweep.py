@@ -414,15 +414,15 @@ def test_a_learning_window_longer_than_the_members_is_refused_before_any_runs(
     assert not (tmp_path / "out").exists()
 
 
-def test_the_bundled_exp2_sweep_compares_five_graphs_with_the_ablation():
+def test_the_bundled_exp2_sweep_compares_six_graphs_with_the_ablation():
     from appraisal_flow.sweep.spec import resolve_target
 
     sweep = load_sweep(resolve_target("sweeps/exp2"))
     assert sweep.seeds == list(range(10)) and sweep.reference == "exp2-no-schemes"
     graphs = [sweep.graph_of(v).name for v in sweep.variants]
     assert graphs == [
-        "exp2_schemes.yaml", "exp2_control_schemes.yaml", "exp2_no_fading.yaml",
-        "exp2_raw_schemes.yaml", "exp2_appraisal.yaml",
+        "exp2_schemes.yaml", "exp2_appraisal.yaml", "exp2_gated.yaml",
+        "exp2_control_schemes.yaml", "exp2_no_fading.yaml", "exp2_raw_schemes.yaml",
     ]  # fmt: skip
 
 
