@@ -207,7 +207,7 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
     ]
     part = "\n".join(lines)
     text = page.read_text(encoding="utf-8") if page.is_file() else ""
-    begin, end = f"<!-- sweep-report {name}", f"<!-- /sweep-report {name} -->"
+    begin, end = f"<!-- sweep-report {name}:", f"<!-- /sweep-report {name} -->"  # not exp2_town's
     if begin in text and end in text:
         head, rest = text.split(begin, 1)
         text = head + part + rest.split(end, 1)[1]
