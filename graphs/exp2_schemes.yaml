@@ -6,8 +6,8 @@ description: >-
   normal) write an "illusion" into the body representation whenever those colours are
   seen again, on the side of the body where they are seen, so the robot turns away from a
   river, a park or a plate before it gets there; and the conceptual level, the same
-  appraisal sequence run a second time over changes of the internal state, whose results
-  change the internal state and whose coping feeds goal focus.
+  appraisal sequence run a second time over changes of the internal state, whose coping
+  feeds goal focus.
 # The paper's per-step algorithm, line by line, and the blocks that do it in this graph:
 #   do first appraisal sequence (-> check sensors)   processes -> appraisal (parts/sec.yaml)
 #   change body representation                       appraisal -> body
@@ -18,16 +18,19 @@ description: >-
 #                                                    acts through the body)
 #   do second appraisal sequence (-> changes in state)   conceptual (parts/sec.yaml again)
 #   change goal focus                                conceptual.coping -> focus.conceptual
-#   change state                                     conceptual.coping -> state.second_coping
+#   change state                                     (exp2-conceptual-state: conceptual.coping
+#                                                    -> state.second_coping; see below)
 #   do learning rule                                 schemes (learning)
 #   do cognitive process                             focus -> decision -> motors
-# The internal state is one memory, changed once a step by both sequences: the second
-# sequence checks the changes of the state as the last step left it (state.state ->
-# conceptual.stimulus, delay 1), so its coping reaches the state and goal focus in the same
-# step, in the algorithm's order. Only its coping: fed back, its pleasantness (the state's
-# pleasantness falling displeases) lowers the state's pleasantness further, a loop that
-# makes strong displeasure recur and keeps a scheme of the floor alive (2 seeds, city:
-# 3 % of the free floor covered; docs/reproduction/exp2.md). Matching must come before the body representation in a
+# The second sequence checks the changes of the state as the last step left it
+# (state.state -> conceptual.stimulus, delay 1), so its coping reaches goal focus in the
+# same step. That it also changes the internal state, as the algorithm has it, is the
+# variant exp2-conceptual-state (its coping joins the state's means): not kept here, as it
+# lowered coverage in town (docs/reproduction/exp2.md, "What the paper's checks changed").
+# Fed back whole, the second sequence's pleasantness (the state's pleasantness falling
+# displeases) lowers the state's pleasantness further, a loop that makes strong
+# displeasure recur and keeps a scheme of the floor alive (2 seeds, city: 3 % of the free
+# floor covered). Matching must come before the body representation in a
 # step, learning after the internal state and the goal; one block does both, so its
 # learning reads the previous step's body, goal and state events (delay 1): the learning
 # rule runs one step late.
@@ -60,7 +63,6 @@ connections:
   - processes.teaches -> schemes.teaches
   - schemes.pattern -> body.schemes
   - {from: state.state, to: conceptual.stimulus, delay: 1}
-  - conceptual.coping -> state.second_coping
   - conceptual_tendency.out -> conceptual.tendency
   - {from: focus.goal, to: conceptual.goal, delay: 1}
   - conceptual.coping -> focus.conceptual
