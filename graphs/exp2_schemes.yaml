@@ -4,8 +4,8 @@ description: >-
   learned from strong displeasure (the colours that had just become visible, paired with
   the body representation at the time and the goal that brought the state back to
   normal) write an "illusion" into the body representation whenever those colours are
-  seen again, on the side of the body where they are seen, so the robot turns away from a
-  river, a park or a plate before it gets there; and the conceptual level, the same
+  seen again, so the robot turns away from a river, a park or a plate before it gets
+  there; and the conceptual level, the same
   appraisal sequence run a second time over changes of the internal state, whose coping
   feeds goal focus.
 # The paper's per-step algorithm, line by line, and the blocks that do it in this graph:
@@ -40,8 +40,8 @@ blocks:
   schemes:
     type: schemes
     # learns when a teaching process (the danger signal, the movement) is displeased, from
-    # the newest novelty of the last 100 steps, and where in the row it was seen; a match
-    # writes its illusion on the side where its colours are now (ahead: as learned). An illusion lasts 15 steps (half a second)
+    # the newest novelty of the last 100 steps. A match writes its illusion as it was
+    # learned (exp2-positioned writes it on the side where its colours are now). An illusion lasts 15 steps (half a second)
     # after its colours leave the camera's view, so the turn it starts takes the robot's
     # side clear of the object too.
     params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50,
@@ -53,7 +53,6 @@ blocks:
 connections:
   - colour.density -> colour_novelty.stimulus
   - colour.density -> schemes.features
-  - colour.position -> schemes.position
   - colour_novelty.novelty -> schemes.novelty
   - {from: body.pattern, to: schemes.body, delay: 1}
   - {from: focus.goal, to: schemes.goal, delay: 1}
@@ -66,7 +65,7 @@ connections:
   - conceptual_tendency.out -> conceptual.tendency
   - {from: focus.goal, to: conceptual.goal, delay: 1}
   - conceptual.coping -> focus.conceptual
-record: [schemes.pattern, schemes.where, schemes.matched, schemes.created, schemes.kept, schemes.destroyed]
+record: [schemes.pattern, schemes.matched, schemes.created, schemes.kept, schemes.destroyed]
 metrics:
   columns:
     schemes_created:   {of: schemes.created, agg: sum}
