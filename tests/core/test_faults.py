@@ -21,6 +21,7 @@ from support import ROOT, cli
 import appraisal_flow.run as run_module
 from appraisal_flow import exits, rundir
 from appraisal_flow.cli import load, main
+from appraisal_flow.core.files import data_dir
 from appraisal_flow.run import RunSettings, resume_run, run_graph
 
 STATEFUL = ROOT / "tests" / "graphs" / "valid" / "stateful.yaml"
@@ -336,9 +337,10 @@ def test_a_read_only_or_file_output_is_refused_before_the_run(small_disk, tmp_pa
 def test_a_constant_that_does_not_fit_its_port_is_refused_at_the_connection(tmp_path):
     result = cli("validate", "exp2", "--set", "conceptual_tendency.value=[0, 1, 0]")
     assert result.returncode == 2 and "Traceback" not in result.stderr
-    assert "exp2_schemes.yaml:49:5: block 'conceptual.pleasantness': tendency float[3]" in (
-        result.stderr
-    )
+    lines = (data_dir("graphs") / "exp2_schemes.yaml").read_text().splitlines()
+    line = lines.index("  - conceptual_tendency.out -> conceptual.tendency") + 1
+    message = "block 'conceptual.pleasantness': tendency float[3]"
+    assert f"exp2_schemes.yaml:{line}:5: {message}" in result.stderr
 
 
 def test_a_run_failing_at_its_first_step_keeps_the_blocks_error_first(tmp_path, monkeypatch):
