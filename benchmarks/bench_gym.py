@@ -17,7 +17,7 @@ median of the repeats, the three sides alternating; the ratios are medians of th
 within a repeat. Then the steps/s of ``AsyncVectorEnv`` with 1 and 2 environments (wall
 time, total steps of all environments per second: it needs both cores free).
 
-    python benchmarks/bench_gym.py [--steps 2000] [--repeats 5] [--no-vector]
+    python benchmarks/bench_gym.py [--steps 2000] [--repeats 5] [--no-vector] [--vector-parts]
 """
 
 from __future__ import annotations
@@ -101,13 +101,27 @@ def backend_rate(ports: list[str], steps: int) -> float:
     return rate
 
 
-def vector_rate(count: int, steps: int) -> tuple[float, float]:
+class NoInfo(gym.Wrapper):
+    """The environment with an empty ``info``: what the vector's merging of infos costs."""
+
+    def step(self, action):
+        observation, reward, terminated, truncated, _ = self.env.step(action)
+        return observation, reward, terminated, truncated, {}
+
+
+def vector_rate(
+    count: int, steps: int, info: bool = True, copy: bool = True
+) -> tuple[float, float]:
     """Steps/s of all ``count`` environments in all (wall time), and the CPU time this
     process (AsyncVectorEnv's side: sending actions, receiving results, merging the infos,
-    copying the observations) spends per vector step, in microseconds."""
-    envs = gym.vector.AsyncVectorEnv(
-        [lambda: gym.make("appraisal_flow/Khepera-v0", world="city") for _ in range(count)]
-    )
+    copying the observations) spends per vector step, in microseconds. ``info=False``: each
+    environment gives ``{}``; ``copy=False``: the vector hands out its own arrays."""
+
+    def make():
+        env = gym.make("appraisal_flow/Khepera-v0", world="city")
+        return env if info else NoInfo(env)
+
+    envs = gym.vector.AsyncVectorEnv([make for _ in range(count)], copy=copy)
     envs.reset(seed=list(range(count)))
     actions = np.stack([ACTION] * count)
     start, cpu = time.perf_counter(), time.process_time()
@@ -119,11 +133,28 @@ def vector_rate(count: int, steps: int) -> tuple[float, float]:
     return rate, parent
 
 
+def vector_parts(steps: int, repeats: int) -> None:
+    """2 envs / 1 env with the vector's per-step work on its own side removed piece by piece."""
+    for info, copy in ((True, True), (False, True), (True, False), (False, False)):
+        ratios = []
+        for _ in range(repeats):
+            one, two = vector_rate(1, steps, info, copy), vector_rate(2, steps, info, copy)
+            ratios.append(two[0] / one[0])
+        shown = ", ".join(f"{r:.2f}" for r in ratios)
+        label = f"info {'the ground truth' if info else 'empty'}, copy={copy}"
+        print(f"  {label:<34} 2 envs / 1 env {statistics.median(ratios):.2f}x ({shown})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--no-vector", action="store_true", help="skip AsyncVectorEnv")
+    parser.add_argument(
+        "--vector-parts",
+        action="store_true",
+        help="also 2 envs / 1 env without the info merge and without the observation copy",
+    )
     args = parser.parse_args()
     print(f"medians of {args.repeats} repeats of {args.steps} steps, city; steps per CPU second")
     header = ("reads", "gym env", "run", "backend", "gym / run", "gym / backend")
@@ -151,6 +182,9 @@ def main() -> None:
         print(f"AsyncVectorEnv, {count} env(s): {rate:,.0f} steps/s in all (wall time); ", end="")
         print(f"its own process {parent:.0f} us CPU per vector step")
     print(f"2 envs / 1 env: {ratio:.2f}x")
+    if args.vector_parts:
+        print(f"AsyncVectorEnv's own work removed (medians of {args.repeats} pairs):")
+        vector_parts(args.steps, args.repeats)
 
 
 if __name__ == "__main__":
