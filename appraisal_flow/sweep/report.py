@@ -417,7 +417,8 @@ def _golden(member: dict, info: dict, windows: pd.DataFrame, columns: list[str],
     robot = f" --robot runs/{member['id']}/robot.yaml" if member.get("robot_set") else ""
     lines = [
         f"Numbers to check a reproduction against: member `{member['id']}`'s first "
-        f"{steps:,} steps, which `appraisal-flow run {info.get('graph')}{robot} --seed "
+        f"{steps:,} steps, which `appraisal-flow run {info.get('graph')}{robot} "
+        f"--world {info.get('world')} --seed "
         f"{member['seed']} --steps {steps} --window {window} {sets}`".rstrip()
         + " gives again, window by window (tests/models/test_reproduction.py runs it and "
         "fails when a change of the code changes them):",
