@@ -15,6 +15,7 @@ connections:
   - env.motion -> pilot.motion
   - env.travel -> pilot.travel
   - env.commanded -> pilot.commanded
+  - env.encoders -> pilot.encoders
   - env.danger -> pilot.danger
   - pilot.left -> env.left
   - pilot.right -> env.right

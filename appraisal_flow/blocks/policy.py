@@ -27,6 +27,7 @@ class Policy(Block):
     in  motion:     float[3]      observes (env.ir -> pilot.ir); the rest may stay
     in  travel:     float[2]      unconnected
     in  commanded:  float[2]
+    in  encoders:   float[2]
     in  danger:     bool
     out left, right: float in [low, high]   the commands: the action's -1..1 scaled onto them
 
@@ -61,6 +62,7 @@ class Policy(Block):
     motion = In(Vector(None), default=np.zeros(0))
     travel = In(Vector(None), default=np.zeros(0))
     commanded = In(Vector(None), default=np.zeros(0))
+    encoders = In(Vector(None), default=np.zeros(0))
     danger = In(Event(), default=False)
     left = Out(Scalar("low", "high"))
     right = Out(Scalar("low", "high"))
@@ -88,13 +90,14 @@ class Policy(Block):
         self.action_low = np.asarray(getattr(actions, "low", -1.0), np.float64)
         self.action_high = np.asarray(getattr(actions, "high", 1.0), np.float64)
 
-    def step(self, ir, camera_row, motion, travel, commanded, danger):
+    def step(self, ir, camera_row, motion, travel, commanded, encoders, danger):
         readings = {
             "ir": ir,
             "camera_row": camera_row,
             "motion": motion,
             "travel": travel,
             "commanded": commanded,
+            "encoders": encoders,
             "danger": danger,
         }
         if self.entries:  # a model: its observation, shaped as its space holds it
