@@ -168,7 +168,6 @@ class Truth(Mapping):
     def __init__(self, supervisor: Supervisor):
         self._supervisor = supervisor
         self._index = {name: k for k, name in enumerate(supervisor.columns)}
-        self._names = tuple(supervisor.columns)
 
     def __getitem__(self, column: str) -> Any:
         return self._supervisor.last[self._index[column]]
@@ -181,7 +180,7 @@ class Truth(Mapping):
 
     def copy(self) -> dict[str, Any]:
         """The row as a dict of its own (one ``zip``: what ``dict(truth)`` gives, cheaper)."""
-        return dict(zip(self._names, self._supervisor.last))
+        return dict(zip(self._index, self._supervisor.last))  # the index's keys: row order
 
 
 class PyBulletEnvironment:
