@@ -1,10 +1,10 @@
-# The paper's second experiment: the second model with schemes against its five variants,
+# The paper's second experiment: the second model with schemes against its seven variants,
 # ten seeds each on city. Run it with
 #   appraisal-flow sweep sweeps/exp2 --out sweeps/exp2
 # and read docs/reproduction/exp2.md for what the figures mean. 40,000 steps a member (21
 # simulated minutes): by then every seed has met the river or a park and a plate more than
-# once, and the comparison is made over the last quarter of the run. 60 members take about
-# 14 minutes on 2 cores.
+# once, and the comparison is made over the last quarter of the run. The 80 members take
+# about 12 minutes on 2 idle cores.
 graph: exp2                 # graphs/exp2_schemes.yaml: schemes write the body representation
 description: the second experiment, the second model and its variants over 10 seeds
 world: city
@@ -23,3 +23,7 @@ variants:
     graph: exp2-no-fading
   - name: exp2-raw-schemes       # and of the raw colour features: the first trap
     graph: exp2-raw-schemes
+  - name: exp2-positioned        # schemes know where their colours are: turns away from them
+    graph: exp2-positioned
+  - name: exp2-conceptual-state  # the conceptual level changes the internal state too
+    graph: exp2-conceptual-state

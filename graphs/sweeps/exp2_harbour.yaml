@@ -1,8 +1,9 @@
 # The second experiment in a third city, laid out and coloured by hand unlike city and town
 # and never tuned on: harbour (sims/worlds/harbour.yaml) has an orange basin and channel,
 # yellow docks, red plates and a blue-grey floor. Nothing in the graphs or blocks names a
-# colour, so the schemes are learned again. The model against its ablation only (the
-# acceptance comparison), ten seeds each; 20 members take about 5 minutes on 2 cores.
+# colour, so the schemes are learned again. The model against its ablation (the acceptance
+# comparison) and exp2-positioned, ten seeds each; the 30 members take about 5 minutes on 2
+# idle cores.
 # Run it with
 #   appraisal-flow sweep sweeps/exp2_harbour --out sweeps/exp2_harbour
 graph: exp2
@@ -15,3 +16,5 @@ variants:
   - name: exp2
   - name: exp2-no-schemes
     graph: exp2-no-schemes
+  - name: exp2-positioned        # schemes know where their colours are: turns away from them
+    graph: exp2-positioned

@@ -1,8 +1,9 @@
 # The second experiment in a city it was not tuned on: town (sims/worlds/town.yaml) has
 # another layout, a tan floor, a pink canal, violet parks, green buildings and dark plates. Nothing
 # in the graphs or blocks names a colour, so the schemes must be learned again from the
-# danger signal and the movement. The same five graphs as sweeps/exp2, so that each of
-# its findings is checked in a second world; 50 members take about 13 minutes on 2 cores.
+# danger signal and the movement. The graphs of sweeps/exp2 but exp2-gated, so that each
+# of its findings is checked in a second world; the 70 members take about 11 minutes on 2 idle
+# cores.
 # Run it with
 #   appraisal-flow sweep sweeps/exp2_town --out sweeps/exp2_town
 graph: exp2
@@ -21,3 +22,7 @@ variants:
     graph: exp2-no-fading
   - name: exp2-raw-schemes
     graph: exp2-raw-schemes
+  - name: exp2-positioned        # schemes know where their colours are: turns away from them
+    graph: exp2-positioned
+  - name: exp2-conceptual-state  # the conceptual level changes the internal state too
+    graph: exp2-conceptual-state
