@@ -1,9 +1,8 @@
 # The second experiment in a city it was not tuned on: town (sims/worlds/town.yaml) has
 # another layout, a tan floor, a pink canal, violet parks, green buildings and dark plates. Nothing
 # in the graphs or blocks names a colour, so the schemes must be learned again from the
-# danger signal and the movement. The graphs of sweeps/exp2 but exp2-gated, so that each
-# of its findings is checked in a second world; the 70 members take about 11 minutes on 2 idle
-# cores.
+# danger signal and the movement. The graphs of sweeps/exp2, so that each of its findings
+# is checked in a second world; the 90 members take about 15 minutes on 2 idle cores.
 # Run it with
 #   appraisal-flow sweep sweeps/exp2_town --out sweeps/exp2_town
 graph: exp2
@@ -26,3 +25,7 @@ variants:
     graph: exp2-positioned
   - name: exp2-conceptual-state  # the conceptual level changes the internal state too
     graph: exp2-conceptual-state
+  - name: exp2-gated
+    graph: exp2-gated
+  - name: exp2-gated-felt
+    graph: exp2-gated-felt
