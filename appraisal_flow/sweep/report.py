@@ -400,7 +400,9 @@ def _for_good(rows: pd.DataFrame, column: str, window: int) -> str:
 
 
 def _golden(member: dict, info: dict, windows: pd.DataFrame, columns: list[str], steps: int) -> str:
-    rows = windows[(windows["member"] == member["id"]) & (windows["step_end"] <= steps)]
+    ran = windows[windows["member"] == member["id"]]
+    steps = min(steps, int(ran["step_end"].max())) if len(ran) else steps  # not past its run
+    rows = ran[ran["step_end"] <= steps]
     keep = [*columns, *[c for c in ("distance_m",) if c in windows and c not in columns]]
     window = int(rows["step_end"].iloc[0] - rows["step_start"].iloc[0]) if len(rows) else steps
     command = {
@@ -413,13 +415,13 @@ def _golden(member: dict, info: dict, windows: pd.DataFrame, columns: list[str],
     }
     if member.get("robot_set"):  # the member's own robot file, kept in the sweep
         command["robot_set"] = member["robot_set"]
-    sets = " ".join(f"--set {k}={json.dumps(v)}" for k, v in member["overrides"].items())
+    sets = "".join(f" --set {k}={json.dumps(v)}" for k, v in member["overrides"].items())
     robot = f" --robot runs/{member['id']}/robot.yaml" if member.get("robot_set") else ""
     lines = [
         f"Numbers to check a reproduction against: member `{member['id']}`'s first "
         f"{steps:,} steps, which `appraisal-flow run {info.get('graph')}{robot} "
         f"--world {info.get('world')} --seed "
-        f"{member['seed']} --steps {steps} --window {window} {sets}`".rstrip()
+        f"{member['seed']} --steps {steps} --window {window}{sets}`"
         + " gives again, window by window (tests/models/test_reproduction.py runs it and "
         "fails when a change of the code changes them):",
         "",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -414,15 +415,16 @@ def test_a_learning_window_longer_than_the_members_is_refused_before_any_runs(
     assert not (tmp_path / "out").exists()
 
 
-def test_the_bundled_exp2_sweep_compares_six_graphs_with_the_ablation():
+def test_the_bundled_exp2_sweep_compares_every_variant_with_the_ablation_run_second():
     from appraisal_flow.sweep.spec import resolve_target
 
     sweep = load_sweep(resolve_target("sweeps/exp2"))
     assert sweep.seeds == list(range(10)) and sweep.reference == "exp2-no-schemes"
     graphs = [sweep.graph_of(v).name for v in sweep.variants]
     assert graphs == [
-        "exp2_schemes.yaml", "exp2_appraisal.yaml", "exp2_gated.yaml",
+        "exp2_schemes.yaml", "exp2_appraisal.yaml", "exp2_gated.yaml", "exp2_gated_felt.yaml",
         "exp2_control_schemes.yaml", "exp2_no_fading.yaml", "exp2_raw_schemes.yaml",
+        "exp2_positioned.yaml", "exp2_conceptual_state.yaml",
     ]  # fmt: skip
 
 
@@ -441,6 +443,12 @@ def test_a_variant_sweep_page_compares_the_variants_with_the_reference(tmp_path,
     rows = [r for r in table.splitlines() if r.startswith(("| slow", "| fast"))]
     assert [r.split("|")[1].strip() for r in rows] == ["slow", "fast"]
     assert "%)" in rows[1] and "%)" not in rows[0]  # shares of the reference, not of itself
+    [(command, _)] = goldens(tmp_path / "page.md")
+    assert command["steps"] == 100
+    write_markdown(out, tmp_path / "page.md", golden_steps=100_000)  # longer than the run
+    [(command, table)] = goldens(tmp_path / "page.md")
+    assert command["steps"] == 300 and max(table) < 300
+    assert re.search(r"--window \d+ --set leak.k=0.9`", (tmp_path / "page.md").read_text())
 
 
 def test_the_bundled_fig3_sweep_is_the_first_model_at_threshold_50_over_10_seeds():
