@@ -4,7 +4,7 @@
 # and read docs/reproduction/exp2.md for what the figures mean. 40,000 steps a member (21
 # simulated minutes): by then every seed has met the river or a park and a plate more than
 # once, and the comparison is made over the last quarter of the run. The 90 members take
-# about 15 minutes on 2 idle cores.
+# about 16 minutes on 2 idle cores.
 graph: exp2                 # graphs/exp2_schemes.yaml: schemes write the body representation
 description: the second experiment, the second model and its variants over 10 seeds
 world: city

@@ -2,7 +2,7 @@
 # another layout, a tan floor, a pink canal, violet parks, green buildings and dark plates. Nothing
 # in the graphs or blocks names a colour, so the schemes must be learned again from the
 # danger signal and the movement. The graphs of sweeps/exp2, so that each of its findings
-# is checked in a second world; the 90 members take about 15 minutes on 2 idle cores.
+# is checked in a second world; the 90 members take about 17 minutes on 2 idle cores.
 # Run it with
 #   appraisal-flow sweep sweeps/exp2_town --out sweeps/exp2_town
 graph: exp2
