@@ -125,9 +125,8 @@ def test_report_opens_offline_and_its_cursor_shows_another_step(report, tmp_path
         assert "map" in names and any(str(n).startswith("curve_") for n in names)
         assert any(str(n).startswith("trace_") for n in names)
         canvases = driver.execute_script(
-            "const all = (root) => [...root.querySelectorAll('*')].flatMap("
-            "  e => e.shadowRoot ? [e, ...all(e.shadowRoot)] : [e]);"
-            "return all(document).filter(e => e.tagName === 'CANVAS' && e.width > 0).length"
+            EVERY_ELEMENT
+            + "return all(document).filter(e => e.tagName === 'CANVAS' && e.width > 0).length"
         )
         assert canvases > 3  # the figures were drawn
         panel = f"{BOKEH}.get_model_by_name('cursor_panel').text"
@@ -141,7 +140,20 @@ def test_report_opens_offline_and_its_cursor_shows_another_step(report, tmp_path
         )
         assert pose == pytest.approx(trace)
         driver.save_screenshot(str(tmp_path / "report-step-700.png"))
+        driver.execute_script(f"{BOKEH}.get_model_by_name('cursor').value = 1100")
+        assert wait_for(driver, EVERY_ELEMENT + SLIDER_VALUE) == "1,100"  # as the panel writes it
         assert console_errors(driver) == []
+
+
+EVERY_ELEMENT = """
+const all = (root) => [...root.querySelectorAll('*')].flatMap(
+  e => e.shadowRoot ? [e, ...all(e.shadowRoot)] : [e]);
+"""  # Bokeh draws inside shadow roots: the page's elements and theirs
+SLIDER_VALUE = """
+const value = all(document).find(e => e.classList && e.classList.contains('bk-slider-value'));
+const text = value ? value.textContent.trim() : '';
+return text.replaceAll(',', '') === '1100' && text;  // once it shows the new step
+"""
 
 
 LABEL_SIZES = """

@@ -172,6 +172,7 @@ class _Cursor:
             end=max(stop - 1, start + 1),
             value=start,  # the range's start: the reader moves forward through it
             step=1,
+            format="0,0",  # 190,000, as the panel and the axes write steps
             title="step",
             name="cursor",
             sizing_mode="stretch_width",
