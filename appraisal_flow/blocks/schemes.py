@@ -215,7 +215,7 @@ class Schemes(Block):
         slot = t % (p.recent + 1)
         if seen is not None and seen.sum() >= p.least:
             self.recent_seen[slot] = seen
-            self.recent_where[slot] = _mean_position(seen, position) if len(position) else 0.0
+            self.recent_where[slot] = float(_where(seen, position)) if len(position) else 0.0
         else:
             self.recent_seen[slot], self.recent_where[slot] = 0, 0.0
 
@@ -270,10 +270,11 @@ class Schemes(Block):
         patterns, seen = store["pattern"], features.tobytes()
         if patterns is not self.matched_of[0] or seen != self.matched_of[1]:
             # most steps see what the last one saw, against the same schemes: not again
-            cover = np.minimum(patterns, features).sum(axis=1) / patterns.sum(axis=1)
+            overlap = np.minimum(patterns, features)
+            cover = overlap.sum(axis=1) / patterns.sum(axis=1)
             hits = cover >= p.match
-            self.matched_of, self.matched = (patterns, seen), (cover, hits, hits.any())
-        cover, hits, any_hit = self.matched
+            self.matched_of, self.matched = (patterns, seen), (overlap, cover, hits, hits.any())
+        overlap, cover, hits, any_hit = self.matched
         if not any_hit:
             return False, self.zero_pattern, -1, 0.0, False
         strength = store["strength"][hits]
@@ -284,8 +285,7 @@ class Schemes(Block):
         illusion, suggest, where = self.zero_pattern, -1, 0.0
         best = int(np.argmax(np.where(hits, cover, -1.0)))
         if len(position):  # where each scheme's colours are now
-            overlap = np.minimum(patterns, features)
-            wheres = np.clip(overlap @ position / np.maximum(overlap.sum(axis=1), 1e-12), -1, 1)
+            wheres = _where(overlap, position)
             where = float(wheres[best])
         if p.acts_on == "body":
             bodies = store["body"][hits]
@@ -332,9 +332,10 @@ class Schemes(Block):
         )
 
 
-def _mean_position(pattern: np.ndarray, position: np.ndarray) -> float:
-    """Where a colour pattern is in the row: its classes' positions weighted by it."""
-    return min(max(float(pattern @ position / pattern.sum()), -1.0), 1.0)
+def _where(patterns: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """Where colour patterns are in the row (one pattern, or one per row): their classes'
+    positions weighted by them."""
+    return np.clip(patterns @ position / np.maximum(patterns.sum(axis=-1), 1e-12), -1.0, 1.0)
 
 
 def _placed(bodies: np.ndarray, wheres: np.ndarray, front: float) -> np.ndarray:
