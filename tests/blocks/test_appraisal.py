@@ -520,12 +520,26 @@ def test_goal_focus_keeps_the_contract():
 
 
 def test_goal_decision_merges_unexpected_pressure_into_the_goals_speeds():
-    block = started(GoalDecision)
-    assert block.step(np.array([0.5, 0, 0, 0]), np.zeros(4), np.array([10.0, 10.0])) == (6, 6)
-    assert block.step(np.array([0, 0.5, 0, 0]), np.zeros(4), np.array([10.0, 10.0])) == (15, 5)
+    block, calm = started(GoalDecision), np.zeros(4)
+    go = np.array([10.0, 10.0])
+    assert block.step(np.array([0.5, 0, 0, 0]), np.zeros(4), go, calm) == (6, 6)
+    assert block.step(np.array([0, 0.5, 0, 0]), np.zeros(4), go, calm) == (15, 5)
     wall = np.array([0, 0.5, 0, 0])  # a wall-following goal expects the wall at 0.5
-    assert block.step(np.zeros(4), wall, np.array([9.0, 9.0])) == (4, 14)  # back towards it
-    assert block.step(np.ones(4), np.zeros(4), np.array([20.0, 20.0])) == (18, 18)
+    assert block.step(np.zeros(4), wall, np.array([9.0, 9.0]), calm) == (4, 14)  # back to it
+    assert block.step(np.ones(4), np.zeros(4), np.array([20.0, 20.0]), calm) == (18, 18)
+
+
+def test_the_internal_states_displeasure_slows_the_goal_but_not_the_bodys_steering():
+    # the paper: the state systems influence goal decision directly
+    block = started(GoalDecision, {"caution": 0.5})
+    go, left_pressed = np.array([10.0, 10.0]), np.array([0, 0.5, 0, 0])
+    displeased, pleased = np.array([0, -1.0, 0, 0]), np.array([0, 1.0, 0, 0])
+    assert block.step(np.zeros(4), np.zeros(4), go, displeased) == (5, 5)  # half the speed
+    assert block.step(np.zeros(4), np.zeros(4), go, pleased) == (10, 10)  # pleasure: as is
+    # the body's pressure steers as before (10 and -10 per unit), on the halved speed
+    assert block.step(left_pressed, np.zeros(4), go, displeased) == (10, 0)
+    assert block.step(np.zeros(4), left_pressed, go, displeased) == (0, 10)
+    assert started(GoalDecision).step(np.zeros(4), np.zeros(4), go, displeased) == (10, 10)
 
 
 def test_goal_decision_keeps_the_contract():
