@@ -97,6 +97,16 @@ class Schemes(Block):
         )
         match: float = Field(0.6, gt=0, le=1, description="share of a pattern that must be seen")
         window: int = Field(150, ge=1, le=10_000_000, description="steps for normal to return")
+        body_of: Literal["waiting", "displeasure"] = Field(
+            "waiting",
+            description="the body pattern a scheme keeps: the most of each side while it "
+            "waits for normal (waiting), or as it was at the displeasure",
+        )
+        kept_when: Literal["normal", "gone"] = Field(
+            "normal",
+            description="a tentative scheme is kept when the state is normal again in time "
+            "(normal), or only if its colours are out of view by then too (gone)",
+        )
         recent: int = Field(100, ge=1, le=10_000, description="how old a novel stimulus may be")
         pick: Literal["newest", "strongest"] = Field(
             "newest", description="which novel stimulus of the recent ones a scheme takes"
@@ -228,11 +238,12 @@ class Schemes(Block):
 
         created = kept = destroyed = False
         if self.pending:
-            self.tentative_body = np.maximum(self.tentative_body, body)
-            if normal:
+            if p.body_of == "waiting":
+                self.tentative_body = np.maximum(self.tentative_body, body)
+            if normal and (p.kept_when == "normal" or not self._seen(features)):
                 self._keep(goal)
                 self.pending, kept = False, True
-            elif t - self.tentative_created >= p.window:
+            elif normal or t - self.tentative_created >= p.window:
                 self.pending, destroyed = False, True
         elif displeasure and (not teaches.any() or (pleasantness[teaches] < 0).any()):
             picked = self._recent_pattern(t)
@@ -246,6 +257,11 @@ class Schemes(Block):
             extinct = True
         count = len(self.store)
         return illusion, suggest, where, matched, created, kept, destroyed, extinct, count
+
+    def _seen(self, features: np.ndarray) -> bool:
+        """The tentative scheme's colours are in view now (they would match)."""
+        pattern = self.tentative_pattern
+        return float(np.minimum(pattern, features).sum()) >= self.params.match * pattern.sum()
 
     def _recent_pattern(self, t: int) -> tuple[np.ndarray, float] | None:
         """The stimulus a new scheme takes from the last ``recent`` steps, and where it was

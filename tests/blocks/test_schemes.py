@@ -94,6 +94,21 @@ def test_a_scheme_is_destroyed_when_normal_does_not_return_in_time():
     assert len(block.store) == 0 and not any(e["kept"] for e in events)
 
 
+def test_kept_when_gone_a_scheme_whose_colours_are_still_in_view_at_normal_is_destroyed():
+    # the goal brought the state back but not away from the colours: they were not its cause
+    block = schemes(kept_when="gone")
+    step(block, [0.5, 0.5, 0.0], [0.5, -0.3, 0.0])  # blue became visible
+    step(block, [0.5, 0.5, 0.0], body=BODY, displeasure=True)
+    for _ in range(3):
+        step(block, [0.5, 0.5, 0.0])
+    events = step(block, [0.5, 0.5, 0.0], normal=True)  # blue still ahead
+    assert events["destroyed"] and not events["kept"] and len(block.store) == 0
+    # and kept when the goal took the robot away from them, as in the plain rule
+    block = schemes(kept_when="gone")
+    events = episode(block, normal_after=5)
+    assert [e["kept"] for e in events].index(True) == 7 and len(block.store) == 1
+
+
 def test_raw_schemes_also_learn_what_did_not_change():
     block = schemes(source="raw")
     episode(block)
