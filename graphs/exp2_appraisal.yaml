@@ -17,7 +17,8 @@ description: >-
 #   change goal focus                                 focus (from the body and the state)
 #   change state                                      (exp2: the second sequence's results)
 #   do learning rule                                  (exp2: the schemes)
-#   do cognitive process                              focus -> decision -> motors
+#   do cognitive process                              focus -> decision -> motors (the
+#                                                     body and the state reach both)
 # Delayed connections: the goal in focus is chosen after the appraisal within a step, so
 # goal significance reads the previous step's goal (focus.goal -> appraisal.goal, delay 1).
 # Everything else flows forward within the step; motion is what the last step's motor
@@ -70,6 +71,9 @@ blocks:
     params:  # wheel speeds per unit of unexpected pressure: the front dominates, a side turns
       # away mostly by slowing the far wheel (less forward motion while turning), the rear nudges
       gains: {front: [-14, -14], left: [8, -16], right: [-16, 8], behind: [2, 2]}
+      # the internal state's displeasure slows the goal's own speed: a strongly displeased
+      # state (pleasantness -0.3) takes 15 % off it
+      caution: 0.5
   hits:      {type: hit_detector, params: {threshold: 900}}   # for the metrics only
 connections:   # env: the robot's sensors and motors, typed by its robot file
   - env.camera_row -> colour.rgb
@@ -96,6 +100,7 @@ connections:   # env: the robot's sensors and motors, typed by its robot file
   - body.pattern -> decision.body
   - focus.expected -> decision.expected
   - focus.speed -> decision.speed
+  - state.state -> decision.state   # both state systems reach goal decision, as goal focus
   - decision.left -> env.left
   - decision.right -> env.right
   - env.ir -> hits.ir

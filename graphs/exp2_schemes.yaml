@@ -1,51 +1,58 @@
 name: exp2
 description: >-
-  The paper's second model whole: exp2-no-schemes plus the schematic level, where schemes
-  learned from strong displeasure (the colours that had just become visible, paired with
-  the body representation at the time and the goal that brought the state back to
-  normal) write an "illusion" into the body representation whenever those colours are
-  seen again, so the robot turns away from a river, a park or a plate before it gets
-  there; and the conceptual level, the same
-  appraisal sequence run a second time over changes of the internal state, whose coping
-  feeds goal focus.
+  The paper's second model whole, as the paper writes it: exp2-no-schemes plus the
+  schematic level and the conceptual level. Each time the internal state turns strongly
+  displeased a tentative scheme takes the newest stimulus (the colours that had just become
+  visible, and where in the camera's row they were); if the goal then in focus brings the
+  state back to normal soon, the scheme is kept with the body representation of the
+  moment. Whenever its colours are seen again it writes that pattern into the body
+  representation, on the side where the colours are now (an "illusion" of the object), so
+  the robot turns away from a river, a park or a plate before it gets there. The
+  conceptual level runs the same appraisal sequence over changes of the internal state;
+  its coping changes goal focus and the state. Rows of docs/design.md's table of
+  differences: schemes learn from strong displeasure; a scheme's pattern is what became
+  visible; position; illusions held, fading, merging, capacity; the second sequence.
 # The paper's per-step algorithm, line by line, and the blocks that do it in this graph:
 #   do first appraisal sequence (-> check sensors)   processes -> appraisal (parts/sec.yaml)
 #   change body representation                       appraisal -> body
 #   change state                                     appraisal -> state
-#   do schematic process (-> check each scheme)      schemes (matching the colours now)
+#   do schematic process (-> check each scheme)      schemes (matching the colours now,
+#                                                    placed where they are seen)
 #   change body representation                       schemes.pattern -> body.schemes
 #   change state                                     (schemes change no state: the illusion
 #                                                    acts through the body)
 #   do second appraisal sequence (-> changes in state)   conceptual (parts/sec.yaml again)
 #   change goal focus                                conceptual.coping -> focus.conceptual
-#   change state                                     (exp2-conceptual-state: conceptual.coping
-#                                                    -> state.second_coping; see below)
+#   change state                                     conceptual.coping -> state.second_coping
 #   do learning rule                                 schemes (learning)
 #   do cognitive process                             focus -> decision -> motors
 # The second sequence checks the changes of the state as the last step left it
-# (state.state -> conceptual.stimulus, delay 1), so its coping reaches goal focus in the
-# same step. That it also changes the internal state, as the algorithm has it, is the
-# variant exp2-conceptual-state (its coping joins the state's means): not kept here, as it
-# lowered coverage in town (docs/reproduction/exp2.md, "What the paper's checks changed").
-# Fed back whole, the second sequence's pleasantness (the state's pleasantness falling
-# displeases) lowers the state's pleasantness further, a loop that makes strong
-# displeasure recur and keeps a scheme of the floor alive (2 seeds, city: 3 % of the free
-# floor covered). Matching must come before the body representation in a
-# step, learning after the internal state and the goal; one block does both, so its
-# learning reads the previous step's body, goal and state events (delay 1): the learning
-# rule runs one step late.
+# (state.state -> conceptual.stimulus, delay 1), so its coping reaches goal focus and joins
+# the state's means in the same step (one more emotional process: internal_state's
+# second_* inputs). Only its coping is fed back: fed back whole, the second sequence's
+# pleasantness (the state's pleasantness falling displeases) lowers the state's
+# pleasantness further, a loop that makes strong displeasure recur and keeps a scheme of
+# the floor alive (2 seeds, city: 3 % of the free floor covered). Matching must come before
+# the body representation in a step, learning after the internal state and the goal; one
+# block does both, so its learning reads the previous step's body, goal and state events
+# (delay 1): the learning rule runs one step late.
+# exp2-tuned is the model this graph was before it followed the paper in these points
+# (only the danger and movement processes teach, illusions as learned, the second sequence
+# reaching goal focus alone, no caution in goal decision).
 extends: exp2_appraisal.yaml
 blocks:
   colour_novelty: {type: novelty, params: {depth: 64}}   # what changed in the colours
   schemes:
     type: schemes
-    # learns when a teaching process (the danger signal, the movement) is displeased, from
-    # the newest novelty of the last 100 steps. A match writes its illusion as it was
-    # learned (exp2-positioned writes it on the side where its colours are now). An illusion lasts 15 steps (half a second)
-    # after its colours leave the camera's view, so the turn it starts takes the robot's
-    # side clear of the object too.
+    # learns on every strong displeasure, from the newest novelty of the last 100 steps,
+    # with the body representation at that moment. It is kept if within 150 steps the
+    # state is normal again and its colours are out of view (the goal took the robot away
+    # from them: a colour still in view was not what displeased). A match writes its
+    # illusion on the side where its colours are now (ahead: as it was learned); an
+    # illusion lasts 8 steps (a quarter of a second) after its colours leave the camera's
+    # view, so the turn it starts takes the robot's side clear of the object too.
     params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50,
-             hold: 15}
+             hold: 8, body_of: displeasure, kept_when: gone}
   conceptual: {include: parts/sec.yaml}
   # the conceptual level's tendencies per internal-state field (novelty, pleasantness,
   # significance, coping): pleasantness and coping rising please, the others are neutral
@@ -58,14 +65,15 @@ connections:
   - {from: focus.goal, to: schemes.goal, delay: 1}
   - {from: state.strong_displeasure, to: schemes.displeasure, delay: 1}
   - {from: state.normal, to: schemes.normal, delay: 1}
-  - appraisal.pleasantness -> schemes.pleasantness
-  - processes.teaches -> schemes.teaches
+  - colour.position -> schemes.position
   - schemes.pattern -> body.schemes
   - {from: state.state, to: conceptual.stimulus, delay: 1}
   - conceptual_tendency.out -> conceptual.tendency
   - {from: focus.goal, to: conceptual.goal, delay: 1}
   - conceptual.coping -> focus.conceptual
-record: [schemes.pattern, schemes.matched, schemes.created, schemes.kept, schemes.destroyed]
+  - conceptual.coping -> state.second_coping
+record: [schemes.pattern, schemes.matched, schemes.created, schemes.kept, schemes.destroyed,
+         schemes.where]
 metrics:
   columns:
     schemes_created:   {of: schemes.created, agg: sum}

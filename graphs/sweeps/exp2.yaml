@@ -1,5 +1,7 @@
-# The paper's second experiment: the second model with schemes against its eight variants,
-# ten seeds each on city. Run it with
+# The paper's second experiment: the second model, as the paper writes it, with schemes,
+# against its ablation, the model as it was tuned before (exp2-tuned) and the variants that
+# each take one of the project's additions or readings back, ten seeds each on city. Run
+# it with
 #   appraisal-flow sweep sweeps/exp2 --out sweeps/exp2
 # and read docs/reproduction/exp2.md for what the figures mean. 40,000 steps a member (21
 # simulated minutes): by then every seed has met the river or a park and a plate more than
@@ -15,17 +17,17 @@ variants:
   - name: exp2
   - name: exp2-no-schemes        # part 1's graph: the ablation
     graph: exp2-no-schemes
-  - name: exp2-gated             # goal significance gated by the goal's body pattern
-    graph: exp2-gated
-  - name: exp2-gated-felt        # the same gating for state and coping; the body feels all
-    graph: exp2-gated-felt
-  - name: exp2-control-schemes   # schemes change the goal (the paper's first attempt)
-    graph: exp2-control-schemes
+  - name: exp2-tuned             # the model as tuned before it followed the paper
+    graph: exp2-tuned
+  - name: exp2-teaches           # only the danger signal and the movement start a scheme
+    graph: exp2-teaches
+  - name: exp2-kept-on-normal    # kept on normal even with its colours still in view
+    graph: exp2-kept-on-normal
+  - name: exp2-body-while-waiting  # a scheme keeps the most of the body while it waits
+    graph: exp2-body-while-waiting
+  - name: exp2-no-hold           # illusions last only while their colours are seen
+    graph: exp2-no-hold
   - name: exp2-no-fading         # schemes that never fade: the control for the trap
     graph: exp2-no-fading
   - name: exp2-raw-schemes       # and of the raw colour features: the first trap
     graph: exp2-raw-schemes
-  - name: exp2-positioned        # schemes know where their colours are: turns away from them
-    graph: exp2-positioned
-  - name: exp2-conceptual-state  # the conceptual level changes the internal state too
-    graph: exp2-conceptual-state

@@ -2,7 +2,7 @@
 # and never tuned on: harbour (sims/worlds/harbour.yaml) has an orange basin and channel,
 # yellow docks, red plates and a blue-grey floor. Nothing in the graphs or blocks names a
 # colour, so the schemes are learned again. The model against its ablation (the acceptance
-# comparison) and exp2-positioned, ten seeds each; the 30 members take about 5 minutes on 2
+# comparison) and exp2-tuned, ten seeds each; the 30 members take about 5 minutes on 2
 # idle cores.
 # Run it with
 #   appraisal-flow sweep sweeps/exp2_harbour --out sweeps/exp2_harbour
@@ -16,5 +16,5 @@ variants:
   - name: exp2
   - name: exp2-no-schemes
     graph: exp2-no-schemes
-  - name: exp2-positioned        # schemes know where their colours are: turns away from them
-    graph: exp2-positioned
+  - name: exp2-tuned             # the model as tuned before it followed the paper
+    graph: exp2-tuned

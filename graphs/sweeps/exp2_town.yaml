@@ -1,9 +1,9 @@
-# The second experiment in a city it was not tuned on: town (sims/worlds/town.yaml) has
-# another layout, a tan floor, a pink canal, violet parks, green buildings and dark plates. Nothing
-# in the graphs or blocks names a colour, so the schemes must be learned again from the
-# danger signal and the movement. The graphs of sweeps/exp2, so that each of its findings
-# is checked in a second world; the 90 members take about 17 minutes on 2 idle cores.
-# Run it with
+# The second experiment in another city, town (sims/worlds/town.yaml): laid out and coloured
+# unlike city (a tan floor, a pink canal, violet parks, dark plates; four buildings 7.5 cm from
+# the border, narrow passages). Nothing in the graphs or blocks names a colour, so the
+# schemes are learned again. The model against its ablation, exp2-tuned, the variants that
+# take back one reading each, and the two gated readings of goal significance; ten seeds
+# each, the 80 members take about 15 minutes on 2 idle cores. Run it with
 #   appraisal-flow sweep sweeps/exp2_town --out sweeps/exp2_town
 graph: exp2
 description: the second model and its variants on town, 10 seeds
@@ -15,16 +15,14 @@ variants:
   - name: exp2
   - name: exp2-no-schemes
     graph: exp2-no-schemes
-  - name: exp2-control-schemes
-    graph: exp2-control-schemes
+  - name: exp2-tuned
+    graph: exp2-tuned
+  - name: exp2-teaches
+    graph: exp2-teaches
+  - name: exp2-no-hold
+    graph: exp2-no-hold
   - name: exp2-no-fading
     graph: exp2-no-fading
-  - name: exp2-raw-schemes
-    graph: exp2-raw-schemes
-  - name: exp2-positioned        # schemes know where their colours are: turns away from them
-    graph: exp2-positioned
-  - name: exp2-conceptual-state  # the conceptual level changes the internal state too
-    graph: exp2-conceptual-state
   - name: exp2-gated
     graph: exp2-gated
   - name: exp2-gated-felt

@@ -106,12 +106,17 @@ def test_crossing_a_narrow_river_raw_schemes_learn_the_floor_colour():
     entries, created, patterns, fields = learn_facing_a_river("exp2-raw-schemes", width=0.03)
     assert len(entries) and len(created), (entries, created)
     floor = fields.index(colour_class("#808080"))
-    assert patterns[0][floor] > 0.9  # the row as seen, all floor: the first trap's start
+    # the row as seen, mostly floor: the first trap's start
+    assert int(np.argmax(patterns[0])) == floor and patterns[0][floor] > 0.75
 
 
 @pytest.mark.parametrize(
-    "name", ["exp2", "exp2-control-schemes", "exp2-no-fading", "exp2-raw-schemes"]
-)
+    "name",
+    [
+        "exp2", "exp2-tuned", "exp2-teaches", "exp2-kept-on-normal", "exp2-body-while-waiting",
+        "exp2-no-hold", "exp2-control-schemes", "exp2-no-fading", "exp2-raw-schemes",
+    ],
+)  # fmt: skip
 def test_each_scheme_variant_runs_on_the_city(tmp_path, name):
     out = tmp_path / name
     spec = load_graph(graph_path(name))
@@ -183,3 +188,53 @@ def test_bad_tables_are_reported_at_their_entries(tmp_path):
     assert any(line.startswith(f"{path}:6:") and "expected" in line for line in lines), lines
     assert any(line.startswith(f"{path}:10:") and "side" in line for line in lines), lines
     assert any(line.startswith(f"{path}:11:") and "tendency" in line for line in lines), lines
+
+
+# exp2 is the paper's system: each of the paper's sentences below is one connection of the
+# graph (or its absence), and exp2-tuned keeps the readings the project had before
+PAPERS_WIRING = {
+    # "learn to avoid obstacles from their position": an illusion is placed where its
+    # colours are seen
+    "schemes.position": "colour.position",
+    # "do second appraisal sequence ... change goal focus, change state"
+    "focus.conceptual": "conceptual.coping",
+    "state.second_coping": "conceptual.coping",
+    # "The state systems can influence directly upon these two processes (goal focus and
+    # goal decision box)"
+    "focus.body": "body.pattern",
+    "focus.state": "state.state",
+    "decision.body": "body.pattern",
+    "decision.state": "state.state",
+}
+
+
+def fed_by(name: str) -> dict[str, str]:
+    """What feeds each input of graph ``name``, as the files write the ends."""
+    graph = validate(load_graph(graph_path(name)))
+    return {c.written_ends[1]: c.written_ends[0] for c in graph.feeds.values()}
+
+
+@pytest.mark.parametrize("target, source", PAPERS_WIRING.items())
+def test_exp2_wires_what_the_paper_states(target, source):
+    assert fed_by("exp2").get(target) == source
+
+
+def test_in_exp2_any_strong_displeasure_starts_a_scheme():
+    # "learning occurs each time the mean state contains a strong displeasure value": no
+    # process is singled out as teaching (schemes.teaches unfed: none marked, all teach)
+    feeds = fed_by("exp2")
+    assert feeds["schemes.displeasure"] == "state.strong_displeasure"
+    assert "schemes.teaches" not in feeds
+    graph = validate(load_graph(graph_path("exp2")))
+    assert graph.blocks["decision"].params.caution > 0  # the state slows the goal
+
+
+def test_exp2_tuned_keeps_the_readings_exp2_had_before():
+    feeds = fed_by("exp2-tuned")
+    assert feeds["schemes.teaches"] == "processes.teaches"
+    assert feeds["state.second_coping"] == "silent_second.out"
+    graph = validate(load_graph(graph_path("exp2-tuned")))
+    assert graph.blocks["decision"].params.caution == 0
+    schemes = graph.blocks["schemes"].params
+    assert schemes.front == 1  # every illusion as it was learned
+    assert (schemes.kept_when, schemes.body_of, schemes.hold) == ("normal", "waiting", 15)
