@@ -1,9 +1,9 @@
 # The second experiment in another city, town (sims/worlds/town.yaml): laid out and coloured
 # unlike city (a tan floor, a pink canal, violet parks, dark plates; four buildings 7.5 cm from
 # the border, narrow passages). Nothing in the graphs or blocks names a colour, so the
-# schemes are learned again. The model against its ablation, exp2-tuned, the variants that
-# take back one reading each, and the two gated readings of goal significance; ten seeds
-# each, the 80 members take about 15 minutes on 2 idle cores. Run it with
+# schemes are learned again. The model against its ablation, exp2-tuned, exp2-no-hold
+# (the hold is what the plates need), and the two gated readings of goal significance; ten seeds
+# each, the 60 members take about 11 minutes on 2 idle cores. Run it with
 #   appraisal-flow sweep sweeps/exp2_town --out sweeps/exp2_town
 graph: exp2
 description: the second model and its variants on town, 10 seeds
@@ -17,12 +17,8 @@ variants:
     graph: exp2-no-schemes
   - name: exp2-tuned
     graph: exp2-tuned
-  - name: exp2-teaches
-    graph: exp2-teaches
   - name: exp2-no-hold
     graph: exp2-no-hold
-  - name: exp2-no-fading
-    graph: exp2-no-fading
   - name: exp2-gated
     graph: exp2-gated
   - name: exp2-gated-felt
