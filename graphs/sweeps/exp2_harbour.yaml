@@ -2,8 +2,7 @@
 # and never tuned on: harbour (sims/worlds/harbour.yaml) has an orange basin and channel,
 # yellow docks, red plates and a blue-grey floor. Nothing in the graphs or blocks names a
 # colour, so the schemes are learned again. The model against its ablation (the acceptance
-# comparison) and exp2-tuned, ten seeds each; the 30 members take about 5 minutes on 2
-# idle cores.
+# comparison), ten seeds each; the 20 members take about 4 minutes on 2 idle cores.
 # Run it with
 #   appraisal-flow sweep sweeps/exp2_harbour --out sweeps/exp2_harbour
 graph: exp2
@@ -16,5 +15,3 @@ variants:
   - name: exp2
   - name: exp2-no-schemes
     graph: exp2-no-schemes
-  - name: exp2-tuned             # the model as tuned before it followed the paper
-    graph: exp2-tuned

@@ -422,9 +422,13 @@ def test_the_bundled_exp2_sweep_compares_every_variant_with_the_ablation_run_sec
     assert sweep.seeds == list(range(10)) and sweep.reference == "exp2-no-schemes"
     graphs = [sweep.graph_of(v).name for v in sweep.variants]
     assert graphs == [
-        "exp2_schemes.yaml", "exp2_appraisal.yaml", "exp2_tuned.yaml", "exp2_teaches.yaml",
-        "exp2_kept_on_normal.yaml", "exp2_body_while_waiting.yaml", "exp2_no_hold.yaml",
-        "exp2_no_fading.yaml", "exp2_raw_schemes.yaml",
+        "exp2_schemes.yaml", "exp2_appraisal.yaml", "exp2_tuned.yaml",
+    ]
+    readings = load_sweep(resolve_target("sweeps/exp2_readings"))
+    assert readings.reference == "exp2"
+    assert [readings.graph_of(v).name for v in readings.variants] == [
+        "exp2_schemes.yaml", "exp2_teaches.yaml", "exp2_kept_on_normal.yaml",
+        "exp2_body_while_waiting.yaml", "exp2_no_hold.yaml", "exp2_no_fading.yaml",
     ]  # fmt: skip
 
 
