@@ -109,6 +109,19 @@ def test_kept_when_gone_a_scheme_whose_colours_are_still_in_view_at_normal_is_de
     assert [e["kept"] for e in events].index(True) == 7 and len(block.store) == 1
 
 
+def test_a_scheme_keeps_the_body_of_its_displeasure_or_the_most_of_each_side_while_waiting():
+    def kept_body(**params):
+        block = schemes(**params)
+        step(block, [0.5, 0.5, 0.0], [0.5, -0.3, 0.0])  # blue became visible
+        step(block, [0.5, 0.5, 0.0], body=BODY, displeasure=True)  # pressed ahead
+        step(block, body=np.array([0.2, 0.9, 0.9, 0.0]))  # turning out: both sides pressed
+        step(block, normal=True)
+        return list(kept_schemes(block)[0]["body"].values())
+
+    assert kept_body() == [0.8, 0.9, 0.9, 0.0]  # the most of each side while it waited
+    assert kept_body(body_of="displeasure") == [0.8, 0.0, 0.1, 0.0]  # as it was then
+
+
 def test_raw_schemes_also_learn_what_did_not_change():
     block = schemes(source="raw")
     episode(block)
