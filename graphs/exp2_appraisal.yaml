@@ -71,9 +71,11 @@ blocks:
     params:  # wheel speeds per unit of unexpected pressure: the front dominates, a side turns
       # away mostly by slowing the far wheel (less forward motion while turning), the rear nudges
       gains: {front: [-14, -14], left: [8, -16], right: [-16, 8], behind: [2, 2]}
-      # the internal state's displeasure slows the goal's own speed: a strongly displeased
-      # state (pleasantness -0.3) takes 15 % off it
-      caution: 0.5
+      # the internal state's displeasure urges the goal on: a strongly displeased state
+      # (pleasantness -0.3) adds 15 % to the goal's own speed, so the robot does not linger
+      # where it is displeased (slowing instead made it linger in narrow passages, where
+      # its IR hit onsets rose: docs/design.md, the state in goal decision)
+      urgency: 0.5
   hits:      {type: hit_detector, params: {threshold: 900}}   # for the metrics only
 connections:   # env: the robot's sensors and motors, typed by its robot file
   - env.camera_row -> colour.rgb

@@ -38,7 +38,7 @@ description: >-
 # (delay 1): the learning rule runs one step late.
 # exp2-tuned is the model this graph was before it followed the paper in these points
 # (only the danger and movement processes teach, illusions as learned, the second sequence
-# reaching goal focus alone, no caution in goal decision).
+# reaching goal focus alone, no urgency in goal decision).
 extends: exp2_appraisal.yaml
 blocks:
   colour_novelty: {type: novelty, params: {depth: 64}}   # what changed in the colours

@@ -19,7 +19,7 @@ blocks:
   # the second sequence says nothing to the state: a process that is always 0 adds nothing
   # to the state's means
   silent_second: {type: constant, params: {value: [0, 0, 0, 0]}}
-  decision: {params: {caution: 0}}
+  decision: {params: {urgency: 0}}
 connections:
   - processes.teaches -> schemes.teaches
   - appraisal.pleasantness -> schemes.pleasantness

@@ -158,7 +158,7 @@ class GoalDecision(Block):
     in  state:    float[4: novelty, pleasantness, significance, coping]   the internal
                   state (default: calm, all 0)
     out left, right: int in [-limit, limit]
-                  speed * (1 - caution * displeasure) + gains . (body - expected), rounded
+                  speed * (1 + urgency * displeasure) + gains . (body - expected), rounded
 
     Pressure beyond what the goal expects pushes away from its side (by default a left
     pressure turns right, a front pressure slows down); pressure short of what it expects
@@ -166,16 +166,20 @@ class GoalDecision(Block):
 
     The paper: "The state systems can influence directly upon these two processes (goal
     focus and goal decision box)". The body representation reaches goal decision as the
-    pressure above; the internal state reaches it as caution: the state's displeasure (its
-    pleasantness below 0) takes ``caution`` of it off the goal's own speed, so a displeased
-    robot moves on more slowly while the body's pressure still steers it.
+    pressure above; the internal state reaches it as urgency: the state's displeasure (its
+    pleasantness below 0) adds ``urgency`` of it to the goal's own speed, so a displeased
+    robot moves on, and does not linger where it is displeased, while the body's pressure
+    still steers it (a negative urgency slows it instead).
     """
 
     class Params(BlockParams):
         gains: Gains = Field(default_factory=Gains, description="wheel speeds per side")
         limit: int = Field(20, ge=1, le=1000, description="largest wheel speed either way")
-        caution: float = Field(
-            0.0, ge=0, le=1, description="share of the goal's speed a full displeasure takes off"
+        urgency: float = Field(
+            0.0,
+            ge=-1,
+            le=1,
+            description="share of the goal's speed a full displeasure adds (below 0: takes off)",
         )
 
         @property
@@ -194,15 +198,15 @@ class GoalDecision(Block):
         rows = [g.front, g.left, g.right, g.behind]
         self.to_left = [r[0] for r in rows]
         self.to_right = [r[1] for r in rows]
-        self.limit, self.caution = self.params.limit, self.params.caution
+        self.limit, self.urgency = self.params.limit, self.params.urgency
 
     def step(self, body, expected, speed, state):
         delta = [b - e for b, e in zip(body.tolist(), expected.tolist())]
         base_left, base_right = speed.tolist()
         pleasantness = float(state[1])
-        if pleasantness < 0 and self.caution:
-            calm = 1.0 + self.caution * pleasantness
-            base_left, base_right = base_left * calm, base_right * calm
+        if pleasantness < 0 and self.urgency:
+            urged = 1.0 - self.urgency * pleasantness
+            base_left, base_right = base_left * urged, base_right * urged
         left = round(base_left + sum(w * d for w, d in zip(self.to_left, delta)))
         right = round(base_right + sum(w * d for w, d in zip(self.to_right, delta)))
         limit = self.limit

@@ -529,16 +529,18 @@ def test_goal_decision_merges_unexpected_pressure_into_the_goals_speeds():
     assert block.step(np.ones(4), np.zeros(4), np.array([20.0, 20.0]), calm) == (18, 18)
 
 
-def test_the_internal_states_displeasure_slows_the_goal_but_not_the_bodys_steering():
+def test_the_internal_states_displeasure_urges_the_goal_on_but_leaves_the_steering():
     # the paper: the state systems influence goal decision directly
-    block = started(GoalDecision, {"caution": 0.5})
+    block = started(GoalDecision, {"urgency": 0.5})
     go, left_pressed = np.array([10.0, 10.0]), np.array([0, 0.5, 0, 0])
     displeased, pleased = np.array([0, -1.0, 0, 0]), np.array([0, 1.0, 0, 0])
-    assert block.step(np.zeros(4), np.zeros(4), go, displeased) == (5, 5)  # half the speed
+    assert block.step(np.zeros(4), np.zeros(4), go, displeased) == (15, 15)  # half again
     assert block.step(np.zeros(4), np.zeros(4), go, pleased) == (10, 10)  # pleasure: as is
-    # the body's pressure steers as before (10 and -10 per unit), on the halved speed
-    assert block.step(left_pressed, np.zeros(4), go, displeased) == (10, 0)
-    assert block.step(np.zeros(4), left_pressed, go, displeased) == (0, 10)
+    # the body's pressure steers as before (10 and -10 per unit), on the urged speed
+    assert block.step(left_pressed, np.zeros(4), go, displeased) == (20, 10)
+    assert block.step(np.zeros(4), left_pressed, go, displeased) == (10, 20)
+    slowed = started(GoalDecision, {"urgency": -0.5})  # below 0: displeasure slows
+    assert slowed.step(np.zeros(4), np.zeros(4), go, displeased) == (5, 5)
     assert started(GoalDecision).step(np.zeros(4), np.zeros(4), go, displeased) == (10, 10)
 
 

@@ -226,7 +226,7 @@ def test_in_exp2_any_strong_displeasure_starts_a_scheme():
     assert feeds["schemes.displeasure"] == "state.strong_displeasure"
     assert "schemes.teaches" not in feeds
     graph = validate(load_graph(graph_path("exp2")))
-    assert graph.blocks["decision"].params.caution > 0  # the state slows the goal
+    assert graph.blocks["decision"].params.urgency > 0  # the state urges the goal on
 
 
 def test_exp2_tuned_keeps_the_readings_exp2_had_before():
@@ -234,7 +234,7 @@ def test_exp2_tuned_keeps_the_readings_exp2_had_before():
     assert feeds["schemes.teaches"] == "processes.teaches"
     assert feeds["state.second_coping"] == "silent_second.out"
     graph = validate(load_graph(graph_path("exp2-tuned")))
-    assert graph.blocks["decision"].params.caution == 0
+    assert graph.blocks["decision"].params.urgency == 0
     schemes = graph.blocks["schemes"].params
     assert schemes.front == 1  # every illusion as it was learned
     assert (schemes.kept_when, schemes.body_of, schemes.hold) == ("normal", "waiting", 15)
