@@ -455,6 +455,9 @@ class _Run:
         self.spec, self.graph, self.env, self.settings, self.out = spec, graph, env, settings, out
         self.signals = signals
         self.metrics = check_run_metrics(spec, graph, env)
+        count_obstacles = getattr(env, "count_obstacles", None)  # a simulator that can
+        if count_obstacles is not None:  # the radius it counts in, the free floor's count
+            self.metrics.update(count_obstacles(self.metrics.get("obstacle_radius")))
         declared = self.metrics["window"]
         self.metrics["window"] = settings.window or window_for(settings.steps, declared)
         record = [*spec.record, *settings.record]

@@ -22,6 +22,9 @@ keeps only the steps where it is true, e.g. hits by side: ``{of: hits.side, agg:
 value: 1, when: hits.onset}``, and ``unless`` only those where it is false (cells visited
 outside forbidden zones: ``{of: supervisor.cell, agg: distinct, unless: supervisor.danger}``).
 
+``obstacle_radius`` (m, default 0.15) is the distance within which a simulator's
+``obstacles_near`` column counts obstacles (solids and forbidden zones) around the robot.
+
 ``label`` and ``unit`` say what a column is in legends and axes; ``trapped: true`` marks a
 count of steps in a state the robot may not get out of again (stuck, spinning), for
 which a sweep's report gives the step from which each member stayed in it. A plot's ``kind`` is
@@ -66,6 +69,11 @@ PLOT_KEYS = {
 DEFAULT_LAST = 2000  # steps a timeline shows unless it says ``last``
 POSE = ("supervisor.x", "supervisor.y")  # what a trajectory needs from the backend
 DEFAULT_WINDOW = 1000
+SECTION_KEYS = ("window", "columns", "plots", "summary", "obstacle_radius")
+MAX_OBSTACLE_RADIUS = 10.0  # m: a larger radius takes in a whole bundled world many times
+# what a run keeps of the simulator's obstacle count: the radius (m) it counted within and
+# the same count averaged over the free floor (the simulator's ``count_obstacles``)
+OBSTACLE_KEYS = ("obstacle_radius", "obstacles_uniform")
 MIN_WINDOWS = 10  # a run shorter than 10 declared windows is counted in smaller ones
 Resolver = Callable[[str], "tuple[str, int | None] | None"]
 
@@ -91,7 +99,8 @@ def metric_sources(metrics: dict[str, Any]) -> list[str]:
 
 def column_info(metrics: dict[str, Any]) -> dict[str, Any]:
     """What a run keeps of its resolved metrics in ``run.json``: the window, each column's
-    source, aggregate, label and unit, and the plots, so its reports need no graph."""
+    source, aggregate, label and unit, the plots, and a simulator's obstacle radius and
+    free-floor count (``OBSTACLE_KEYS``), so its reports need no graph."""
     keep = ("of", "agg", "label", "unit", "names", "trapped")
     return {
         "window": metrics.get("window", DEFAULT_WINDOW),
@@ -101,7 +110,7 @@ def column_info(metrics: dict[str, Any]) -> dict[str, Any]:
         },
         "plots": metrics.get("plots") or {},
         "summary": metrics.get("summary") or [],
-    }
+    } | {key: metrics[key] for key in OBSTACLE_KEYS if metrics.get(key) is not None}
 
 
 def label_of(name: str, info: dict[str, Any]) -> str:
@@ -166,11 +175,18 @@ def check_metrics(
             f"metrics.window must be a whole number in 1..1e9, got {window!r}",
         )
     for key in metrics:
-        if key not in ("window", "columns", "plots", "summary"):
+        if key not in SECTION_KEYS:
             problems.add(
                 _at(metrics, key, top),
-                f"metrics: unknown key {key!r} (use window, columns, plots, summary)",
+                f"metrics: unknown key {key!r} (use {', '.join(SECTION_KEYS)})",
             )
+    radius = metrics.get("obstacle_radius")
+    if "obstacle_radius" in metrics and not _is_radius(radius):
+        problems.add(
+            _at(metrics, "obstacle_radius", top),
+            f"metrics.obstacle_radius must be a distance in m, above 0 and at most "
+            f"{MAX_OBSTACLE_RADIUS:g}, got {radius!r}",
+        )
     columns = metrics.get("columns") or {}
     if not isinstance(columns, dict):
         problems.add(_at(metrics, "columns", top), "metrics.columns must map a name to {of, agg}")
@@ -208,7 +224,18 @@ def check_metrics(
     ):
         problems.add(_at(metrics, "summary", top), "metrics.summary must list metrics columns")
     problems.raise_if_any(GraphError)
-    return {**metrics, "window": window, "columns": resolved, "plots": resolved_plots}
+    out = {**metrics, "window": window, "columns": resolved, "plots": resolved_plots}
+    if radius is not None:
+        out["obstacle_radius"] = float(radius)
+    return out
+
+
+def _is_radius(value: Any) -> bool:
+    return (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and 0 < value <= MAX_OBSTACLE_RADIUS  # NaN is neither
+    )
 
 
 def _plot(name, plot, known, types, resolve, where, problems) -> dict[str, Any] | None:

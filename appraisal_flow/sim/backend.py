@@ -32,7 +32,7 @@ from appraisal_flow.core.errors import Problem, UserError
 from appraisal_flow.core.ports import Array, Event, Integer, PortType, Vector
 from appraisal_flow.sim.raycast import Fan, Solids
 from appraisal_flow.sim.robot import RobotSpec, load_robot
-from appraisal_flow.sim.supervisor import DEFAULT_METRICS, Supervisor
+from appraisal_flow.sim.supervisor import DEFAULT_METRICS, NEAR_RADIUS, Supervisor
 from appraisal_flow.sim.world import Element, World
 
 
@@ -617,8 +617,17 @@ class PyBulletEnvironment:
 
     def default_metrics(self) -> dict[str, dict[str, Any]]:
         """Metric columns every run on this backend gets: contacts (in all and by element
-        kind), stuck, danger and spinning steps, distance travelled."""
+        kind), stuck, danger and spinning steps, distance travelled, obstacles near."""
         return deepcopy(DEFAULT_METRICS)
+
+    def count_obstacles(self, radius: float | None) -> dict[str, Any]:
+        """Count the obstacles within ``radius`` (m; None: the supervisor's own
+        ``NEAR_RADIUS``) of the robot's centre from now on (the records' ``obstacles_near``):
+        the radius, and the same count averaged over the free floor, where this robot could
+        be put (``Nearby.uniform``), to read a run's against."""
+        radius = NEAR_RADIUS if radius is None else radius
+        uniform = self.supervisor.count_within(radius, self.spec.radius)
+        return {"obstacle_radius": radius, "obstacles_uniform": uniform}
 
     # -- checkpoints ---------------------------------------------------------------------
 
