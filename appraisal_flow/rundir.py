@@ -136,6 +136,8 @@ class MetricsInfo(_Model):
     columns: dict[Text, ColumnInfo] = {}
     plots: dict[Text, PlotInfo] = {}
     summary: list[Text] = []
+    obstacle_radius: Real | None = None  # m: what obstacles_near counts within
+    obstacles_uniform: Real | None = None  # the same count over the free floor
 
 
 class LabelsInfo(_Model):
@@ -477,27 +479,47 @@ def versions() -> dict[str, str]:
     return found
 
 
+CHECKOUT = Path(__file__).resolve().parents[1]  # the git checkout the package runs from, if any
+
+
+def _git(*args: str) -> str | None:
+    """What a git command in the package's checkout prints, or None when it fails (or
+    git is missing, or takes over 10 s)."""
+    try:
+        done = subprocess.run(
+            ["git", "-C", str(CHECKOUT), *args], capture_output=True, text=True, timeout=10
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip() if done.returncode == 0 else None
+
+
 def source_commit() -> str | None:
     """The commit of the git checkout this package runs from, with ``+dirty`` when the
     package, graphs or sims have uncommitted changes; None outside a checkout (a wheel)."""
-    root = Path(__file__).resolve().parents[1]
-    if not (root / ".git").exists():
+    if not (CHECKOUT / ".git").exists():
         return None
-
-    def git(*args: str) -> str | None:
-        try:
-            done = subprocess.run(
-                ["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10
-            )
-        except (OSError, subprocess.SubprocessError):
-            return None
-        return done.stdout.strip() if done.returncode == 0 else None
-
-    head = git("rev-parse", "--short=12", "HEAD")
+    head = _git("rev-parse", "--short=12", "HEAD")
     if not head:
         return None
-    changes = git("status", "--porcelain", "--", "appraisal_flow", "graphs", "sims")
+    changes = _git("status", "--porcelain", "--", "appraisal_flow", "graphs", "sims")
     return f"{head}+dirty" if changes else head
+
+
+def commit_fault(commit: str) -> str | None:
+    """Why ``commit`` (as run.json's ``versions.commit`` names it) is not a commit in the
+    history of the package's checkout's HEAD, or None when it is, or when there is no
+    checkout to look in (a wheel: then only a missing or ``+dirty`` commit can be told)."""
+    if not re.fullmatch(r"[0-9a-f]{7,40}", commit):
+        return "is not a commit id"
+    if not (CHECKOUT / ".git").exists() or _git("rev-parse", "HEAD") is None:
+        return None
+    if _git("cat-file", "-e", f"{commit}^{{commit}}") is None:
+        return f"is not a commit of the repository at {CHECKOUT}"
+    if _git("merge-base", "--is-ancestor", commit, "HEAD") is None:
+        head = _git("rev-parse", "--short=12", "HEAD")
+        return f"is not in the history of {CHECKOUT}'s HEAD ({head})"
+    return None
 
 
 _CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0)

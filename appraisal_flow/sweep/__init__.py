@@ -274,12 +274,18 @@ def cmd_sweep_report(args: argparse.Namespace) -> int:
     if not 1 <= args.golden_steps <= MAX_STEPS:
         message = f"--golden-steps must be in 1..{MAX_STEPS:,}, got {args.golden_steps}"
         raise UserError(Problem(HERE, message))
+    if page is None and args.allow_dirty:
+        raise UserError(Problem(HERE, "--allow-dirty goes with --markdown PAGE (a page's figures)"))
+    if page is not None:  # members from uncommitted or unknown code: refused before writing
+        from appraisal_flow.sweep.report import checked_code
+
+        checked_code(args.directory, args.allow_dirty)
     summary = write_report(args.directory, args.band)
     print(describe(summary, args.directory))
     if page is not None:
         from appraisal_flow.sweep.report import write_markdown
 
-        write_markdown(args.directory, page, args.golden_steps)
+        write_markdown(args.directory, page, args.golden_steps, allow_dirty=args.allow_dirty)
         print(f"-> {page}")
     return exits.OK
 
@@ -345,5 +351,11 @@ def add_sweep_commands(subparsers: Any) -> None:
         default=100_000,
         metavar="N",
         help="steps of the first member the page states for the golden test",
+    )
+    p.add_argument(
+        "--allow-dirty",
+        action="store_true",
+        help="write the page even from members whose code is uncommitted (+dirty) or not a "
+        "commit of this checkout's history; the page names them",
     )
     p.set_defaults(func=cmd_sweep_report)

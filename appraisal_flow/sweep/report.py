@@ -129,17 +129,84 @@ def _one_type(column: pd.Series) -> pd.Series:
 
 # -- a reproduction page's generated part ------------------------------------------------------
 
+
+def code_faults(out: Path) -> list[tuple[str, str]]:
+    """Each started member whose run.json names code a page cannot stand on, as (that
+    run.json, why): no commit, uncommitted changes (``+dirty``), or
+    a commit not in the history of this checkout's HEAD (``rundir.commit_fault``)."""
+    faults, known = [], {}
+    for member in sweep_members(out):
+        info = member_info(out, member)
+        if not info:
+            continue  # never started: nothing of it is on the page
+        commit = (info.get("versions") or {}).get("commit")
+        if not commit:
+            why = "names no commit (made outside a git checkout, or before runs named theirs)"
+        elif commit.endswith("+dirty"):
+            why = f"ran on commit {commit.removesuffix('+dirty')} with uncommitted changes"
+        else:
+            if commit not in known:
+                known[commit] = rundir.commit_fault(commit)
+            why = known[commit] and f"names commit {commit}, which {known[commit]}"
+        if why:
+            run_json = rundir.member_run(out, member["id"]) / rundir.RUN_JSON
+            faults.append((str(run_json), why))
+    return faults
+
+
+def checked_code(out: Path, allow_dirty: bool = False) -> list[tuple[str, str]]:
+    """``code_faults``, refused (a ``UserError`` at each member's run.json) unless
+    ``allow_dirty``: a page's figures come from clean commits of this repository's history."""
+    faults = code_faults(out)
+    if faults and not allow_dirty:
+        raise UserError(
+            [
+                Problem(
+                    Location(run_json),
+                    f"versions.commit: {why}; a page's figures come from a clean commit on "
+                    "main (--allow-dirty writes the page anyway, saying so)",
+                )
+                for run_json, why in faults
+            ]
+        )
+    return faults
+
+
+def _code_note(faults: list[tuple[str, str]]) -> list[str]:
+    """The page's note of the members let through with ``--allow-dirty``, by commit."""
+    members: dict[str, list[str]] = {}
+    for run_json, why in faults:
+        members.setdefault(why, []).append(Path(run_json).parent.name)
+    if not members:
+        return []
+    parts = [f"{len(ids)} member(s) {why} ({', '.join(ids)})" for why, ids in members.items()]
+    note = "; ".join(parts)
+    return [f"**Not from clean commits on main** (written with `--allow-dirty`): {note}.", ""]
+
+
 TRAPPED = 0.9  # share of a window's steps in a trapped column that counts as trapped
+NEAR = "obstacles_near"  # the simulator's obstacle count, read against the free floor's
 
 
-def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: int = 10) -> str:
+def write_markdown(
+    out: Path,
+    page: Path,
+    golden_steps: int = 100_000,
+    blocks: int = 10,
+    allow_dirty: bool = False,
+) -> str:
     """Write the sweep's part of a reproduction page into ``page``, between the markers
     ``<!-- sweep-report NAME -->`` and ``<!-- /sweep-report NAME -->`` (appended when the
     page has none; the page is made when missing). The part: a stamp of the code and
     package versions the members ran with, the band figure of the first summary column, the
     means over ``blocks`` blocks of windows, a table per member (first and last block,
     their ratio, from when it stayed trapped: each ``trapped`` metrics column), and the first
-    member's first ``golden_steps`` steps, window by window, which a test runs again."""
+    member's first ``golden_steps`` steps, window by window, which a test runs again.
+
+    Members from code that is not a clean commit of this checkout's history are refused
+    before anything is written (``checked_code``); ``allow_dirty`` writes the page with a
+    note naming them and their commits."""
+    faults = checked_code(out, allow_dirty)
     summary = write_report(out)
     windows = pd.read_parquet(out / "windows.parquet")
     members = sweep_members(out)
@@ -175,6 +242,9 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
             "",
             _variant_table(drawn, variants, columns, steps - steps // 4, reference, metrics),
             "",
+            *_near_note(
+                drawn[drawn["step_start"] >= steps - steps // 4], "the last quarter", infos, done
+            ),
             *_scheme_table(out, done),
             "The other summary columns per window, mean and band over each variant's seeds:",
             "",
@@ -184,8 +254,9 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
         comparison = [
             f"Means over the {len(done)} completed members, per block of {size * window:,} steps:",
             "",
-            _block_table(drawn, columns, size * window),
+            _block_table(drawn, columns, size * window, metrics),
             "",
+            *_near_note(drawn, "the whole run", infos, done),
         ]
     lines = [
         f"<!-- sweep-report {name}: made by `appraisal-flow sweep-report {name} --markdown "
@@ -193,6 +264,7 @@ def write_markdown(out: Path, page: Path, golden_steps: int = 100_000, blocks: i
         "",
         _stamp(name, members, infos, done),
         "",
+        *_code_note(faults),
         first_figure,
         "",
         *comparison,
@@ -233,7 +305,7 @@ def _page_columns(windows: pd.DataFrame, metrics: dict) -> list[str]:
         p for p in (metrics.get("plots") or {}).values() if p.get("kind", "window") == "window"
     ]
     names = list(metrics.get("summary") or [])
-    names = names[:1] + (plots[0]["columns"] if plots else []) + names[1:]
+    names = names[:1] + (plots[0]["columns"] if plots else []) + names[1:] + [NEAR]
     return [c for c in dict.fromkeys(names) if c in windows]
 
 
@@ -255,7 +327,7 @@ def _stamp(name: str, members: list, infos: dict, done: list) -> str:
     )
 
 
-def _block_table(drawn: pd.DataFrame, columns: list[str], span: int) -> str:
+def _block_table(drawn: pd.DataFrame, columns: list[str], span: int, metrics: dict) -> str:
     means = drawn.groupby("block")[columns].mean()
     head = (
         "| steps | "
@@ -263,8 +335,55 @@ def _block_table(drawn: pd.DataFrame, columns: list[str], span: int) -> str:
         + " |"
     )
     rule = "|---" * (len(means.index) + 1) + "|"
-    rows = [f"| {_words(c)} | " + " | ".join(f"{v:.1f}" for v in means[c]) + " |" for c in columns]
+    rows = [
+        f"| {_words(c)} | " + " | ".join(f"{v:.{_digits(c, metrics)}f}" for v in means[c]) + " |"
+        for c in columns
+    ]
     return "\n".join([head, rule, *rows])
+
+
+def _digits(column: str, metrics: dict[str, Any]) -> int:
+    """Decimals a table gives a column: two for a mean per step (obstacles near, a share),
+    one for the counts and the rest."""
+    agg = ((metrics.get("columns") or {}).get(column) or {}).get("agg", "sum")
+    return 2 if agg in ("mean", "share") else 1
+
+
+def _near_note(rows: pd.DataFrame, span: str, infos: dict, done: list[dict]) -> list[str]:
+    """What ``obstacles_near`` is, and each variant's mean over ``rows`` (the windows
+    ``span`` names) against the same count over the free floor (run.json's
+    ``obstacles_uniform``); nothing for runs that did not count obstacles."""
+    found = {}
+    for member in done if NEAR in rows else []:
+        info = infos[member["id"]]
+        kept = info.get("metrics") or {}
+        if kept.get("obstacles_uniform") is not None:
+            found[(info.get("world"), kept.get("obstacle_radius"))] = kept["obstacles_uniform"]
+    if not found:
+        return []
+    radii = sorted({radius for _, radius in found})
+    floors = "; ".join(
+        f"{uniform:.2f} on `{world}`" + (f" within {radius:g} m" if len(radii) > 1 else "")
+        for (world, radius), uniform in found.items()
+    )
+    text = (
+        f"*obstacles near*: how many obstacles (solids, and the forbidden zones) lie within "
+        f"{', '.join(f'{r:g}' for r in radii)} m of the robot's centre, the mean over the "
+        f"steps; a robot placed uniformly over the free floor (wherever it fits, outside the "
+        f"forbidden zones) has {floors}"
+    )
+    if len(found) == 1:
+        [uniform] = found.values()
+        means = rows.groupby(["variant", "member"])[NEAR].mean().groupby("variant").mean()
+        order = list(dict.fromkeys(m["variant"] for m in done))
+        shares = [
+            f"`{v}` {means[v]:.2f} ({means[v] / uniform:.0%})"
+            for v in order
+            if v in means.index and not pd.isna(means[v])
+        ]
+        if shares and uniform:
+            text += f"; over {span}, and as a share of the free floor's: " + ", ".join(shares)
+    return [text + ".", ""]
 
 
 def _band_figure(out: Path, page: Path, column: str) -> str:
@@ -306,7 +425,8 @@ def _variant_table(
             if pd.isna(mean):  # a column this variant's graph does not have
                 cells.append("-")
                 continue
-            cell = f"{mean:.1f} ± {sd:.1f}"
+            digits = _digits(c, metrics)
+            cell = f"{mean:.{digits}f} ± {sd:.{digits}f}"
             if base is not None and variant != reference and base[c] and not pd.isna(base[c]):
                 cell += f" ({mean / base[c]:.0%})"
             cells.append(cell)

@@ -438,17 +438,148 @@ def test_a_variant_sweep_page_compares_the_variants_with_the_reference(tmp_path,
     )
     out = tmp_path / "out"
     assert sweep("sweep", path, "--out", out, "--quiet", "--workers", "1") == 0
-    part = write_markdown(out, tmp_path / "page.md", golden_steps=100)
+    part = write_markdown(out, tmp_path / "page.md", golden_steps=100, allow_dirty=True)
     table = part.split("as a share of `slow`'s mean:", 1)[1].split("Per member", 1)[0]
     rows = [r for r in table.splitlines() if r.startswith(("| slow", "| fast"))]
     assert [r.split("|")[1].strip() for r in rows] == ["slow", "fast"]
     assert "%)" in rows[1] and "%)" not in rows[0]  # shares of the reference, not of itself
     [(command, _)] = goldens(tmp_path / "page.md")
     assert command["steps"] == 100
-    write_markdown(out, tmp_path / "page.md", golden_steps=100_000)  # longer than the run
+    write_markdown(out, tmp_path / "page.md", golden_steps=100_000, allow_dirty=True)  # > run
     [(command, table)] = goldens(tmp_path / "page.md")
     assert command["steps"] == 300 and max(table) < 300
     assert re.search(r"--window \d+ --set leak.k=0.9`", (tmp_path / "page.md").read_text())
+
+
+# -- a page's figures: obstacles near, and code from clean commits --------------------------------
+
+
+@pytest.fixture(scope="module")
+def avoiders(tmp_path_factory) -> Path:
+    """A finished sweep on the simulator: two variants of the Braitenberg avoider, one seed
+    each, ``slow`` the reference. Tests change copies of it."""
+    from appraisal_flow.cli import main
+
+    folder = tmp_path_factory.mktemp("avoiders")
+    path = folder / "avoiders.yaml"
+    path.write_text(
+        "graph: braitenberg\nsteps: 200\nseeds: 0\nreference: slow\nvariants:\n"
+        "  - {name: slow, set: {vehicle.forward_speed: 5}}\n  - {name: fast}\n"
+    )
+    out = folder / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--quiet", "--workers", "1"]) == 0
+    return out
+
+
+def copy_of(sweep_dir: Path, tmp_path: Path, commits: dict[str, str | None]) -> Path:
+    """A copy of the sweep whose members' run.json name these commits (None: none)."""
+    import shutil
+
+    out = tmp_path / sweep_dir.name
+    shutil.copytree(sweep_dir, out)
+    for member, commit in commits.items():
+        path = out / "runs" / member / "run.json"
+        info = json.loads(path.read_text())
+        info["versions"].pop("commit", None)
+        if commit is not None:
+            info["versions"]["commit"] = commit
+        path.write_text(json.dumps(info))
+    (out / "summary.csv").unlink()
+    return out
+
+
+def head() -> str:
+    commit = rundir._git("rev-parse", "--short=12", "HEAD")
+    if commit is None:
+        pytest.skip("the package does not run from a git checkout")
+    return commit
+
+
+def test_a_page_reads_obstacles_near_against_the_free_floor_for_each_variant(avoiders, tmp_path):
+    out = copy_of(avoiders, tmp_path, {"slow-s0": head(), "fast-s0": head()})
+    part = write_markdown(out, tmp_path / "page.md", golden_steps=50)
+    table = part.split("as a share of `slow`'s mean:", 1)[1].split("*obstacles near*", 1)[0]
+    header, _, slow, fast = [r for r in table.splitlines() if r.startswith("|")]
+    assert header.endswith("| obstacles near |")
+    means = {}
+    for variant, row in (("slow", slow), ("fast", fast)):
+        info = json.loads((out / "runs" / f"{variant}-s0" / "run.json").read_text())
+        windows = pd.read_csv(out / "runs" / f"{variant}-s0" / "metrics.csv")
+        last_quarter = windows[windows["step_start"] >= 150]  # of 200 steps
+        means[variant] = last_quarter["obstacles_near"].mean()
+        assert row.split("|")[-2].strip().startswith(f"{means[variant]:.2f} ± 0.00")
+    uniform = info["metrics"]["obstacles_uniform"]
+    assert info["metrics"]["obstacle_radius"] == 0.15
+    note = part.split("*obstacles near*", 1)[1].split("\n", 1)[0]
+    assert "within 0.15 m of the robot's centre" in note
+    assert f"has {uniform:.2f} on `arena`" in note
+    assert f"`slow` {means['slow']:.2f} ({means['slow'] / uniform:.0%})" in note
+    assert f"`fast` {means['fast']:.2f} ({means['fast'] / uniform:.0%})" in note
+    assert "obstacles_near" in part.split("<!-- golden", 1)[1]  # the golden run states it too
+    assert "Not from clean commits" not in part
+
+
+def not_an_ancestor() -> str:
+    """A commit of the repository that is not in HEAD's history (another branch's)."""
+    found = rundir._git("rev-list", "--all", "--not", "HEAD", "--max-count=1")
+    if not found:
+        pytest.skip("every commit of this repository is in HEAD's history")
+    return found[:12]
+
+
+@pytest.mark.parametrize(
+    ("commit", "why"),
+    [
+        (lambda: f"{head()}+dirty", "with uncommitted changes"),
+        (lambda: None, "names no commit"),
+        (lambda: "0123456789ab", "which is not a commit of the repository at"),
+        (lambda: "--output=x", "which is not a commit id"),
+        (not_an_ancestor, "which is not in the history of"),
+    ],
+    ids=["dirty", "missing", "unknown", "not-an-id", "not-in-history"],
+)
+def test_sweep_report_refuses_a_page_from_uncommitted_or_unknown_code_writing_nothing(
+    avoiders, tmp_path, capsys, commit, why
+):
+    from appraisal_flow.cli import main
+
+    out = copy_of(avoiders, tmp_path, {"slow-s0": head(), "fast-s0": commit()})
+    page = tmp_path / "page.md"
+    assert main(["sweep-report", str(out), "--markdown", str(page)]) == 2
+    [line] = capsys.readouterr().err.splitlines()
+    assert line.startswith(f"{out / 'runs' / 'fast-s0' / 'run.json'}: versions.commit: ")
+    assert why in line and "--allow-dirty" in line and "Traceback" not in line
+    assert not page.exists() and not (out / "summary.csv").exists()  # nothing written
+
+
+def test_allow_dirty_writes_the_page_saying_which_members_and_commits(avoiders, tmp_path):
+    from appraisal_flow.cli import main
+
+    dirty = f"{head()}+dirty"
+    out = copy_of(avoiders, tmp_path, {"slow-s0": head(), "fast-s0": dirty})
+    page = tmp_path / "page.md"
+    args = ["sweep-report", str(out), "--markdown", str(page), "--allow-dirty"]
+    assert main(args) == 0
+    [note] = [line for line in page.read_text().splitlines() if "Not from clean" in line]
+    assert note == (
+        "**Not from clean commits on main** (written with `--allow-dirty`): 1 member(s) ran "
+        f"on commit {head()} with uncommitted changes (fast-s0)."
+    )
+
+
+def test_allow_dirty_goes_with_a_page_and_with_sweep_report_only(avoiders, tmp_path, capsys):
+    from appraisal_flow.cli import main
+
+    out = copy_of(avoiders, tmp_path, {})
+    assert main(["sweep-report", str(out), "--allow-dirty"]) == 2
+    err = capsys.readouterr().err
+    assert "--allow-dirty goes with --markdown PAGE" in err
+    assert not (out / "summary.csv").exists()
+    for command in (["run", "demo", "--steps", "5"], ["sweep", "demo"], ["report", str(out)]):
+        result = cli(*command, "--allow-dirty", "--out", tmp_path / "x")
+        assert result.returncode == 2 and "Traceback" not in result.stderr
+        assert "unrecognized arguments: --allow-dirty" in result.stderr
+        assert not (tmp_path / "x").exists()
 
 
 def test_the_bundled_fig3_sweep_is_the_first_model_at_threshold_50_over_10_seeds():
@@ -587,7 +718,7 @@ def test_a_variants_robot_set_makes_each_member_run_on_its_own_robot_file(tmp_pa
     assert "rays_per_sensor: 5" in (wide / "robot.yaml").read_text()
     assert not (one / "robot.yaml").exists() and rundir.read_run(one).robot_set == {}
     # the page's golden member (the first: wide) runs again on the robot file it states
-    write_markdown(out, tmp_path / "page.md", golden_steps=50)
+    write_markdown(out, tmp_path / "page.md", golden_steps=50, allow_dirty=True)
     [(command, table)] = goldens(tmp_path / "page.md")
     assert command["robot_set"] == info.robot_set and len(table) == 5
     check_golden(command, table, tmp_path)
