@@ -15,6 +15,7 @@ from appraisal_flow.cli import load
 from appraisal_flow.core.errors import GraphError
 from appraisal_flow.reports.metrics import window_for, window_metrics
 from appraisal_flow.run import RunSettings, run_graph
+from appraisal_flow.sim import load_world
 from tests.support import ROOT, cli
 
 
@@ -244,6 +245,48 @@ def test_a_bad_metrics_section_keeps_its_problems_together():
     with pytest.raises(GraphError) as caught:
         check_metrics({"plots": {"x": {"kind": "timeline", "last": 0, "series": []}}}, {}, "f")
     assert "last must be a whole number" in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("radius", "shown"),
+    [
+        ("0", "0"),
+        ("-1", "-1"),
+        (".nan", "nan"),
+        ("1.0e+9", "1000000000.0"),
+        ("'0.15'", "'0.15'"),
+        ("[0.15]", "[0.15]"),
+        ("true", "True"),
+    ],
+)
+def test_an_obstacle_radius_out_of_bounds_is_refused_at_its_line_and_nothing_is_written(
+    tmp_path, capsys, radius, shown
+):
+    from appraisal_flow.cli import main
+
+    graph = graph_with(tmp_path, f"  obstacle_radius: {radius}\n", base="braitenberg.yaml")
+    out = tmp_path / "run"
+    code = main(["run", str(graph), "--steps", "20", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err
+    message = "metrics.obstacle_radius must be a distance in m, above 0 and at most 10"
+    assert f"{graph}:3:3: {message}, got {shown}" in err.splitlines()
+    assert not out.exists()
+
+
+def test_a_run_counts_obstacles_within_its_radius_and_keeps_the_free_floors_count(tmp_path):
+    graph = graph_with(tmp_path, "  obstacle_radius: 1\n", base="braitenberg.yaml")
+    spec, g = load(str(graph), [])
+    result = run_graph(spec, g, RunSettings(steps=20, out=tmp_path / "run", progress=False))
+    assert result.status == "completed"
+    kept = json.loads((tmp_path / "run" / "run.json").read_text())["metrics"]
+    assert kept["obstacle_radius"] == 1.0 and kept["columns"]["obstacles_near"]["agg"] == "mean"
+    world = load_world(spec.world)  # arena: the robot within 1 m of a wall anywhere
+    assert 0 < kept["obstacles_uniform"] <= len(world.elements) + 4
+    trace = pd.read_parquet(tmp_path / "run" / "trace.parquet")
+    assert result.metrics["obstacles_near"].tolist() == [
+        trace["supervisor.obstacles_near"][k : k + 2].mean() for k in range(0, 20, 2)
+    ]  # the mean per window of the steps' counts
 
 
 # 400 random poses per world: what reports.maps.place answered from the map data, when it
