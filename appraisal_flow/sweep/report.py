@@ -132,8 +132,8 @@ def _one_type(column: pd.Series) -> pd.Series:
 
 def code_faults(out: Path) -> list[tuple[str, str]]:
     """Each started member whose run.json names code a page cannot stand on, as (that
-    run.json, why): no commit, uncommitted changes (``+dirty``), or
-    a commit not in the history of this checkout's HEAD (``rundir.commit_fault``)."""
+    run.json, why): no commit, uncommitted changes (``+dirty``), or a commit not in the
+    history of this checkout's HEAD (``rundir.commit_fault``)."""
     faults, known = [], {}
     for member in sweep_members(out):
         info = member_info(out, member)
@@ -173,7 +173,8 @@ def checked_code(out: Path, allow_dirty: bool = False) -> list[tuple[str, str]]:
 
 
 def _code_note(faults: list[tuple[str, str]]) -> list[str]:
-    """The page's note of the members let through with ``--allow-dirty``, by commit."""
+    """The page's note of the members let through with ``--allow-dirty``, grouped by what
+    their run.json says of their code."""
     members: dict[str, list[str]] = {}
     for run_json, why in faults:
         members.setdefault(why, []).append(Path(run_json).parent.name)
@@ -300,7 +301,8 @@ def _graph_metrics(run: Path) -> dict[str, Any]:
 
 
 def _page_columns(windows: pd.DataFrame, metrics: dict) -> list[str]:
-    """The summary columns and those of the graph's first window plot, present in windows."""
+    """The summary columns, those of the graph's first window plot and ``obstacles_near``,
+    those present in windows."""
     plots = [
         p for p in (metrics.get("plots") or {}).values() if p.get("kind", "window") == "window"
     ]
