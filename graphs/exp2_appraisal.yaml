@@ -150,4 +150,4 @@ metrics:
         - {of: state.strong_displeasure, label: strong displeasure}
       last: 20000
       title: The path by the goal in focus
-  summary: [danger_entries, contacts_plate, free_cells_visited, cells_visited, stuck_steps, goal_switches, hit_onsets]
+  summary: [danger_entries, contacts_plate, free_cells_visited, cells_visited, stuck_steps, goal_switches, hit_onsets, obstacles_near]

@@ -109,4 +109,4 @@ metrics:
         - {of: schemes.created, label: scheme created}
       last: 20000
       title: The path by the goal in focus, where schemes matched
-  summary: [danger_entries, contacts_plate, free_cells_visited, cells_visited, stuck_steps, goal_switches, hit_onsets, schemes]
+  summary: [danger_entries, contacts_plate, free_cells_visited, cells_visited, stuck_steps, goal_switches, hit_onsets, obstacles_near, schemes]
