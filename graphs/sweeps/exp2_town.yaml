@@ -1,8 +1,8 @@
 # The second experiment in another city, town (sims/worlds/town.yaml): laid out and coloured
 # unlike city (a tan floor, a pink canal, violet parks, dark plates; four buildings 7.5 cm from
 # the border, narrow passages). Nothing in the graphs or blocks names a colour, so the
-# schemes are learned again. The model against its ablation and exp2-tuned, ten seeds each;
-# the 30 members take about 6 minutes on 2 idle cores. Run it with
+# schemes are learned again. The model against its ablation, ten seeds each; the 20
+# members take about 4 minutes on 2 idle cores. Run it with
 #   appraisal-flow sweep sweeps/exp2_town --out sweeps/exp2_town
 graph: exp2
 description: the second model against its ablation on town, 10 seeds
@@ -14,5 +14,3 @@ variants:
   - name: exp2
   - name: exp2-no-schemes
     graph: exp2-no-schemes
-  - name: exp2-tuned
-    graph: exp2-tuned
