@@ -6,6 +6,9 @@ description: >-
   its results; goal focus picks one of five goals and goal decision drives the wheels.
   Colours carry no meaning here (their processes are neutral): this is the ablation the
   scheme-learning graphs are measured against.
+  Rows of docs/design.md's table of differences: processes, novelty, pleasantness,
+  goal significance, coping, internal state, body representation, goals, goal focus, goal
+  decision, the state in goal decision, the policeman, movement, the camera.
 # The paper's per-step algorithm, line by line, and where each happens in this graph:
 #   do first appraisal sequence (-> check sensors)   processes -> appraisal (parts/sec.yaml:
 #                                                     novelty, pleasantness, significance,

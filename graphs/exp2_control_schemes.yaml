@@ -6,6 +6,7 @@ description: >-
   dwell, the body's fit) may take it back: two controllers of one goal. The paper found it
   unstable: "the robot unable to come back to its initial goal or to continue the
   obstacle avoidance behavior".
+  Row of docs/design.md's table of differences: control schemes.
 extends: exp2_schemes.yaml
 blocks:
   schemes: {params: {acts_on: goal}}

@@ -8,6 +8,7 @@ description: >-
   pressure on, and goal decision, which pulls towards an expected pressure that is not
   there, drives the robot into what it turns or follows: its hit onsets rise (compare
   hit_onsets with exp2's).
+  Row of docs/design.md's table of differences: goal significance.
 extends: exp2_schemes.yaml
 connections:
   # each process's side, and the previous step's goal's expected body (as appraisal.goal)

@@ -6,6 +6,7 @@ description: >-
   body representation, so the pressure a goal expects (the obstacle ahead of a turn, the
   wall beside a wall-following goal) is felt and goal decision does not drive into it.
   Compare hit_onsets with exp2-gated's and the targets with exp2's.
+  Row of docs/design.md's table of differences: goal significance.
 extends: exp2_gated.yaml
 blocks:
   felt: {type: goal_significance, params: {goals: 5}}   # no side, no expected: every process

@@ -5,6 +5,7 @@ description: >-
   another goal fits the body better by more than any fit can (hysteresis 1): after a few
   early changes, which the second appraisal level still makes, the robot keeps one goal
   and its coverage collapses. Compare goal_switches and free_cells_visited with exp2's.
+  Row of docs/design.md's table of differences: goal focus.
 extends: exp2_schemes.yaml
 blocks:
   focus: {params: {coping: -1.0, hysteresis: 1.0}}

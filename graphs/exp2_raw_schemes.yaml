@@ -6,6 +6,7 @@ description: >-
   almost everywhere and the robot stops exploring, which makes danger counts fall for the
   wrong reason (read coverage). With fading on, as in exp2, the schemes the floor matches
   match without displeasure and go extinct: exp2.md has both.
+  Row of docs/design.md's table of differences: a scheme's pattern.
 extends: exp2_no_fading.yaml
 blocks:
   schemes: {params: {source: raw}}
