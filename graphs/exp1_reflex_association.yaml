@@ -4,7 +4,9 @@ description: >-
   (previous sensor configuration -> reflex motor configuration) on every hit step, and
   learned associations above the threshold drive the wheels before a hit happens.
 dt: 0.032
-world: arena
+# the paper's first experiment runs in its city ("a city with buildings, a river, and green
+# spaces"); its plates are the second experiment's, so exp1 runs in the city without them
+world: city_no_plates
 blocks:
   # sensors by the robot file's groups: front is its six front sensors, left to right
   quantizer: {type: ir_quantizer, params: {levels: 5, sensors: [front]}}
@@ -17,6 +19,9 @@ blocks:
   # a measure, not part of the model: reinforcements the next ones contradict (another
   # turn taught for the same sensor configuration within 10,000 steps)
   contradictions: {type: contradictions, params: {window: 10000}}
+# what the association matrix learned from, step by step: the Figure 3 report replays the
+# matrix from these (appraisal_flow/reports/figure3.py) to count learned rows by hit side
+record: [quantizer.config, reflex.config]
 connections:
   - env.ir -> quantizer.ir
   - env.ir -> hits.ir

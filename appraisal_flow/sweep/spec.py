@@ -45,6 +45,7 @@ from appraisal_flow.core.overrides import parse_key, parse_value, split_assignme
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.core.yamlio import YamlMap, load_yaml, problems_of
+from appraisal_flow.reports.figure3 import Claims
 
 HERE = COMMAND_LINE
 SAFE = re.compile(r"[^A-Za-z0-9._=,+-]")
@@ -89,6 +90,9 @@ class SweepFile(BaseModel):
     checkpoint_every: int = Field(DEFAULT_CHECKPOINT_EVERY, ge=1, le=MAX_STEPS)
     reference: str | None = Field(
         None, description="the variant the others are compared with in the report's tables"
+    )
+    claims: Claims | None = Field(
+        None, description="how the report measures Figure 3's claims (reports/figure3.py)"
     )
 
     @field_validator("seeds", mode="before")
@@ -148,6 +152,7 @@ class Sweep:
     checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY
     reference: str | None = None  # the variant the report compares the others with
     robot: str | None = None  # a robot file's path (else the graph's robot)
+    claims: dict[str, Any] | None = None  # how the report measures Figure 3's claims
 
     @property
     def where(self) -> Location:
@@ -200,6 +205,7 @@ class Sweep:
                 for v in self.variants
             ],
             "members": [m.plain() for m in self.members()],
+            **({"claims": self.claims} if self.claims is not None else {}),
         }
 
 
@@ -395,6 +401,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
         model.checkpoint_every,
         model.reference,
         robot,
+        None if model.claims is None else model.claims.model_dump(),
     )
 
 

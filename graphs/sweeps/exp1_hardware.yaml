@@ -1,16 +1,17 @@
-# The paper's hardware remedy for the first model's "no signal" failure: exp1-no-signal (the
-# arena with four stones 8 mm high, below the IR sensors' 14.5 mm) on robots whose IR
-# sensors differ, each set through the robot file (robot_set), measuring unseen_contacts:
-# touches no sensor read as a hit. More rays per sensor and a wider aperture close the
-# blind gaps between the sensors' axes (thin wall ends, posts); sensors placed low (5 mm)
-# see the stones themselves. 5 variants x 4 seeds x 60,000 steps (32 simulated minutes),
+# The paper's hardware remedy for the first model's "no signal" failure, in the paper's
+# city with its plates (exp1-no-signal: low slabs 9 mm high, below the IR sensors' 14.5
+# mm), on robots whose IR sensors differ, each set through the robot file (robot_set),
+# measuring unseen_contacts: touches no sensor read as a hit. More rays per sensor and a
+# wider aperture close the blind gaps between the sensors' axes (building corners met at an
+# angle); sensors placed low (5 mm) see the plates themselves. 5 variants x 4 seeds x
+# 200,000 steps (1.8 simulated hours: the pinning on a plate comes within 200,000 steps),
 # sized to run in under 20 minutes on 2 cores (a 5-ray beam costs about twice a 1-ray one).
-# Run it with
+# exp1_hardware_arena is the same study in arena_low. Run it with
 #   appraisal-flow sweep sweeps/exp1_hardware --out sweeps/exp1_hardware
 #   appraisal-flow sweep-report sweeps/exp1_hardware --markdown docs/reproduction/exp1.md --golden-steps 10000
 graph: exp1-no-signal
-description: exp1-no-signal on robots with more rays, wider beams and low IR sensors
-steps: 60000
+description: exp1-no-signal in the city on robots with more rays, wider beams and low IR sensors
+steps: 200000
 seeds: 0-3
 reference: one-ray
 variants:
@@ -19,7 +20,10 @@ variants:
     robot_set: {ir.rays_per_sensor: 3, ir.aperture_deg: 30}
   - name: rays-5-wide            # 5 rays across 60 deg
     robot_set: {ir.rays_per_sensor: 5, ir.aperture_deg: 60}
-  - name: low                    # the sensors 5 mm above the floor: below a stone's top
+  - name: low                    # the sensors 5 mm above the floor: below a plate's top
     robot_set: {ir.height_mm: 5}
   - name: low-rays-5-wide
     robot_set: {ir.height_mm: 5, ir.rays_per_sensor: 5, ir.aperture_deg: 60}
+claims:
+  changepoint: piecewise-constant
+  penalty: 3.0

@@ -1,18 +1,17 @@
-# The first model beside the paper's cognitive and affective remedies, over 10 seeds of
-# 80,000 steps (43 simulated minutes each): the cognitive one (exp1-art, a Fuzzy ART
+# The first model, in the paper's city (city_no_plates), beside the paper's cognitive and
+# affective remedies, over 10 seeds of 80,000 steps (43 simulated minutes each): the
+# cognitive one (exp1-art, a Fuzzy ART
 # network making the sensor categories), the affective one (exp1-graded, a signal graded
 # by how hard the hit is: how far the reading passed the hit threshold) and the affective
 # one graded by an appraisal (exp1-appraised: the displeasure of the approach, the novelty
 # of the nearest front reading). 80,000 steps, not the 1,000,000 of fig3, so the 40
-# members run in under 20 minutes on 2 cores (about 2,000 steps/s a member, with other
-# work on the machine): that is the start of the learning curve (hits fall from about 90
-# to about 75 a window of 10,000 in exp1), enough to compare how fast each learns, not
-# where each ends. Run it with
+# members run in under 20 minutes on 2 cores: the start of the learning curve, enough to
+# compare how fast each learns, not where each ends. exp1_remedies_arena is the same study
+# in the arena. Run it with
 #   appraisal-flow sweep sweeps/exp1_remedies --out sweeps/exp1_remedies
 #   appraisal-flow sweep-report sweeps/exp1_remedies --markdown docs/reproduction/exp1.md --golden-steps 10000
 graph: exp1
-description: exp1 against its cognitive and affective remedies over 10 seeds
-world: arena
+description: exp1 against its cognitive and affective remedies over 10 seeds, in the city
 steps: 80000
 seeds: 0-9
 reference: exp1
