@@ -17,6 +17,7 @@ moves along a wall on one side (the non-uniform signal's "follows the walls").
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -327,7 +328,7 @@ def sweep_claims(out) -> Claims | None:
     from appraisal_flow import rundir
     from appraisal_flow.core.yamlio import model_of
 
-    path = out / rundir.SWEEP_JSON
+    path = Path(out) / rundir.SWEEP_JSON
     data = rundir.read_json(path).get("claims")
     if data is None:
         return None
@@ -456,16 +457,10 @@ def claims_markdown(name: str, page_name: str, rows: list[dict], claims: Claims)
     return "\n".join(lines)
 
 
-def write_claims(out, page) -> str | None:
-    """Write the claims part of sweep ``out`` into ``page`` (after the sweep's own
-    sweep-report part, or replacing the claims part already there), when the sweep file
-    had a claims section; None when it had none."""
-    from pathlib import Path
-
+def write_claims(out, page, claims: Claims) -> str:
+    """Write the claims part of sweep ``out`` into ``page``: after the sweep's own
+    sweep-report part, or in place of the claims part already there."""
     out, page = Path(out), Path(page)
-    claims = sweep_claims(out)
-    if claims is None:
-        return None
     part = claims_markdown(out.name, page.name, claims_rows(out, claims), claims)
     text = page.read_text(encoding="utf-8") if page.is_file() else ""
     begin, end = f"<!-- claims {out.name}:", f"<!-- /claims {out.name} -->"

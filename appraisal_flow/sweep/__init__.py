@@ -268,18 +268,22 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep_report(args: argparse.Namespace) -> int:
+    from appraisal_flow.reports.figure3 import sweep_claims, write_claims
     from appraisal_flow.sweep.report import describe, write_report
 
     page = output_path(args.markdown, "--markdown") if args.markdown is not None else None
     if not 1 <= args.golden_steps <= MAX_STEPS:
         message = f"--golden-steps must be in 1..{MAX_STEPS:,}, got {args.golden_steps}"
         raise UserError(Problem(HERE, message))
+    claims = sweep_claims(args.directory)  # checked before anything is written
     summary = write_report(args.directory, args.band)
     print(describe(summary, args.directory))
     if page is not None:
         from appraisal_flow.sweep.report import write_markdown
 
         write_markdown(args.directory, page, args.golden_steps)
+        if claims is not None:  # Figure 3's claims, when the sweep file asks for them
+            write_claims(args.directory, page, claims)
         print(f"-> {page}")
     return exits.OK
 
