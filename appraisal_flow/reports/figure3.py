@@ -33,7 +33,8 @@ class Claims(BaseModel):
     changepoint: Literal["piecewise-constant"] = Field(
         "piecewise-constant",
         description="how plateaux are found in the hits per window: a least-squares fit of "
-        "constant segments, each change costing penalty * noise variance * log(windows)",
+        "constant segments on the counts' square-root scale, each change costing penalty * "
+        "noise variance * log(windows)",
     )
     penalty: float = Field(3.0, gt=0, le=1000, description="the cost of one more plateau")
     min_windows: int = Field(3, ge=1, le=1000, description="the shortest plateau, in windows")
@@ -64,13 +65,17 @@ def noise_variance(values) -> float:
 
 
 def plateaux(values, penalty: float, min_windows: int = 1) -> list[tuple[int, int, float]]:
-    """The constant segments ``(start, stop, level)`` that fit ``values`` best by least
-    squares, each segment after the first costing ``penalty * noise variance * log(n)``
-    (a BIC-like cost, so more noise needs larger steps), each at least ``min_windows``
-    long. Optimal partitioning: exact, O(n^2), for the hundred windows of a run."""
+    """The constant segments ``(start, stop, level)`` of counts ``values`` (hits per
+    window): the fit by least squares on the counts' square-root scale (Anscombe's
+    2 sqrt(x + 3/8), where a count's noise is about the same at 80 as at 20), each segment
+    after the first costing ``penalty * noise variance * log(n)`` (a BIC-like cost, so
+    more noise needs larger steps), each at least ``min_windows`` long; levels are the
+    segments' means of ``values``. Optimal partitioning: exact, O(n^2), for the hundred
+    windows of a run."""
     import numpy as np
 
-    x = np.asarray(values, dtype=float)
+    counts = np.asarray(values, dtype=float)
+    x = 2 * np.sqrt(np.maximum(counts, 0) + 3 / 8)
     n = len(x)
     if n == 0:
         return []
@@ -96,7 +101,7 @@ def plateaux(values, penalty: float, min_windows: int = 1) -> list[tuple[int, in
     while j > 0:
         bounds.append((cut[j], j))
         j = cut[j]
-    return [(i, j, float(x[i:j].mean())) for i, j in reversed(bounds)]
+    return [(i, j, float(counts[i:j].mean())) for i, j in reversed(bounds)]
 
 
 # -- the other claims, per member -----------------------------------------------------------

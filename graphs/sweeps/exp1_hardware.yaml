@@ -4,14 +4,14 @@
 # measuring unseen_contacts: touches no sensor read as a hit. More rays per sensor and a
 # wider aperture close the blind gaps between the sensors' axes (building corners met at an
 # angle); sensors placed low (5 mm) see the plates themselves. 5 variants x 4 seeds x
-# 150,000 steps (1.3 simulated hours: the city's plates pin most seeds within it),
+# 100,000 steps (53 simulated minutes: the city's plates pin most seeds within it),
 # sized to run in under 20 minutes on 2 cores (a 5-ray beam costs about twice a 1-ray one).
 # exp1_hardware_arena is the same study in arena_low. Run it with
 #   appraisal-flow sweep sweeps/exp1_hardware --out sweeps/exp1_hardware
 #   appraisal-flow sweep-report sweeps/exp1_hardware --markdown docs/reproduction/exp1.md --golden-steps 10000
 graph: exp1-no-signal
 description: exp1-no-signal in the city on robots with more rays, wider beams and low IR sensors
-steps: 150000
+steps: 100000
 seeds: 0-3
 reference: one-ray
 variants:

@@ -3,14 +3,14 @@
 # = 80 mm/s), how long a front reflex turn lasts (reflex.front_turn_steps, 18 = 101 deg),
 # the hit level (hits.threshold, 900 of 1023: about 6 mm from the body), the IR response
 # curve and rays per sensor (robot_set), the control period (its own graph: 64 ms). 2 seeds
-# of 400,000 steps (3.6 simulated hours), not fig3's 10 of 1,000,000, so the 20 members run
-# in under 20 minutes on 2 cores: read each row as two samples of the first 40% of fig3's
-# run. Run it with
+# of 300,000 steps (2.7 simulated hours), not fig3's 10 of 1,000,000, so the 20 members run
+# in under 20 minutes on 2 cores shared with other work: read each row as two samples of
+# the first 30% of fig3's run. Run it with
 #   appraisal-flow sweep sweeps/exp1_sensitivity --out sweeps/exp1_sensitivity
 #   appraisal-flow sweep-report sweeps/exp1_sensitivity --markdown docs/reproduction/exp1.md --golden-steps 10000
 graph: exp1
 description: Figure 3's claims under the choices the paper leaves open, one at a time
-steps: 400000
+steps: 300000
 seeds: 0-1
 reference: defaults
 variants:
