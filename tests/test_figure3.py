@@ -226,6 +226,7 @@ def test_sweep_report_writes_the_claims_after_the_sweeps_part(tmp_path, capsys):
     assert text.index("<!-- /sweep-report tiny -->") < text.index("<!-- claims tiny:")
     part = text.split("<!-- claims tiny:")[1].split("<!-- /claims tiny -->")[0]
     assert "| base-s0 |" in part and "| base-s1 |" in part and "| base | 2 |" in part
+    assert "(img/tiny_sides.png)" in part and (tmp_path / "img" / "tiny_sides.png").is_file()
     # made again, the part is replaced, not repeated
     assert main(["sweep-report", str(out), "--markdown", str(page), "--golden-steps", "100"]) == 0
     assert page.read_text().count("<!-- claims tiny:") == 1

@@ -256,6 +256,25 @@ def _matrix(run) -> dict | None:
     return params
 
 
+def _pinned_where(run, trace) -> str:
+    """Where a pinned robot ends: what it touches, its position and heading."""
+    import numpy as np
+
+    from appraisal_flow import rundir
+
+    last = trace.rows() - 1
+    columns = ["supervisor.x", "supervisor.y", "supervisor.theta", "supervisor.contact_element"]
+    pose = trace.read(columns, last, last + 1)
+    x, y = float(pose["supervisor.x"][0]), float(pose["supervisor.y"][0])
+    heading = float(np.degrees(pose["supervisor.theta"][0]))
+    element = int(pose["supervisor.contact_element"][0])
+    labels = rundir.read_run(run).labels.get("supervisor.contact_element")
+    touching = ""
+    if labels is not None and 0 <= element - labels.low < len(labels.labels):
+        touching = labels.labels[element - labels.low] + " "
+    return f"{touching}({x:.2f}, {y:.2f}), {heading:.0f} deg"
+
+
 def member_claims(run, claims: Claims) -> dict:
     """Figure 3's claims and the failure measures for one completed run directory."""
     import math
@@ -302,6 +321,14 @@ def member_claims(run, claims: Claims) -> dict:
         radius = load_robot(info.robot).radius if getattr(info, "robot", None) else 0.0275
         shapes = rundir.read_json(run / "map.json").get("shapes") or []
         walls = wall_following(trace.read(POSE), shapes, radius, claims.wall_mm / 1000)
+    learned_at = {"side": None, "front": None}  # rows learned by each window's end
+    if learned is not None:
+        both = np.sort(np.concatenate([learned[1], learned[-1]]))
+        learned_at = {
+            "side": np.searchsorted(both, ends, side="left"),
+            "front": np.searchsorted(np.sort(learned[0]), ends, side="left"),
+        }
+    where = _pinned_where(run, trace) if pinned_from is not None else None
     falling = slope + 2 * se < 0
     near_zero = 0 < last <= claims.near_zero * first
     return {
@@ -323,8 +350,16 @@ def member_claims(run, claims: Claims) -> dict:
         "slowly_to_zero": bool(falling and near_zero),
         "pinned_from": pinned_from,
         "pinned_windows": pinned_windows,
+        "pinned_at": where,
         "wall_left": walls[0],
         "wall_right": walls[1],
+        "series": {
+            "ends": ends,
+            "side": side,
+            "front": metrics["hits_front"].to_numpy(float),
+            "learned_side": learned_at["side"],
+            "learned_front": learned_at["front"],
+        },
     }
 
 
@@ -394,14 +429,15 @@ def claims_markdown(name: str, page_name: str, rows: list[dict], claims: Claims)
         f"{claims.tail:.0%} of the run the hits still fall (slope and two standard errors "
         f"below 0; hits per window per 100,000 steps) and the last tenth holds at most "
         f"{claims.near_zero:.0%} of the first's hits, but not none. Pinned for good: from "
-        "the first of the windows, to the end, with every step stuck and no hit. Along a "
+        "the first of the windows, to the end, with every step stuck and no hit (at: what "
+        "it touches at the end, where, heading). Along a "
         f"wall: the share of steps moving with a solid within {claims.wall_mm:g} mm of the "
         "body's edge, 60-120 degrees to its left / right.",
         "",
         "| member | hits first | last | (a) side halved by | front halved by | side rows "
         "half learned by | front | (a) | (b) plateaux | (b) | (c) tail slope | (c) | "
-        "pinned for good from | windows pinned | along a wall left / right |",
-        "|---" * 15 + "|",
+        "pinned for good from | windows pinned | pinned at | along a wall left / right |",
+        "|---" * 16 + "|",
     ]
     for r in rows:
         learned = [_step(r["side_learned"]), _step(r["front_learned"])]
@@ -422,6 +458,7 @@ def claims_markdown(name: str, page_name: str, rows: list[dict], claims: Claims)
             _yes(r["slowly_to_zero"]),
             _step(r["pinned_from"]),
             str(r["pinned_windows"]),
+            r["pinned_at"] or "",
             walls,
         ]
         lines.append("| " + " | ".join(cells) + " |")
@@ -462,11 +499,56 @@ def claims_markdown(name: str, page_name: str, rows: list[dict], claims: Claims)
     return "\n".join(lines)
 
 
+def save_sides(rows: list[dict], path: Path) -> bool:
+    """Claim (a)'s picture, for the first variant's members: side (left and right) and
+    front hit onsets per window, mean over the members, and the rows learned by each side
+    (replayed) by each window's end. False when there is nothing to draw."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.ticker import MaxNLocator
+
+    from appraisal_flow.reports.plots import floor_at_zero, save_figure, step_ticks
+
+    if not rows:
+        return False
+    mine = [r for r in rows if r["variant"] == rows[0]["variant"]]
+    n = min(len(r["series"]["ends"]) for r in mine)
+    ends = mine[0]["series"]["ends"][:n]
+    fig, (hits, learned) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for key, label in (("side", "side (left + right)"), ("front", "front")):
+        hits.plot(ends, np.mean([r["series"][key][:n] for r in mine], axis=0), label=label)
+        replayed = [r["series"][f"learned_{key}"] for r in mine]
+        if all(x is not None for x in replayed):
+            learned.plot(ends, np.mean([x[:n] for x in replayed], axis=0), label=label)
+    hits.set(title="Hit onsets per window, by side", xlabel="step", ylabel="hit onsets")
+    learned.set(
+        title="Rows learned, by the side that taught them", xlabel="step", ylabel="learned rows"
+    )
+    for ax in (hits, learned):
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+        step_ticks(ax.xaxis)
+        floor_at_zero(ax)
+        ax.legend(title=f"mean of {len(mine)} ({mine[0]['variant']})", fontsize=8)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_figure(fig, path, dpi=100)
+    plt.close(fig)
+    return True
+
+
 def write_claims(out, page, claims: Claims) -> str:
     """Write the claims part of sweep ``out`` into ``page``: after the sweep's own
     sweep-report part, or in place of the claims part already there."""
     out, page = Path(out), Path(page)
-    part = claims_markdown(out.name, page.name, claims_rows(out, claims), claims)
+    rows = claims_rows(out, claims)
+    part = claims_markdown(out.name, page.name, rows, claims)
+    image = page.parent / "img" / f"{out.name}_sides.png"
+    if save_sides(rows, image):
+        figure = f"![side and front hits and learned rows per window](img/{image.name})"
+        head, tail = part.split("\n\n", 1)
+        part = f"{head}\n\n{figure}\n\n{tail}"
     text = page.read_text(encoding="utf-8") if page.is_file() else ""
     begin, end = f"<!-- claims {out.name}:", f"<!-- /claims {out.name} -->"
     after = f"<!-- /sweep-report {out.name} -->"

@@ -123,10 +123,14 @@ def test_exp1_same_seed_gives_the_same_trajectory_bit_for_bit():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_exp1_learning_makes_hits_fall(seed, tmp_path):
     """Hits in the last 50k-step window are clearly below the first (about 2.5 min of CPU
-    for the three seeds; opt in with ``-m slow``)."""
+    for the three seeds; opt in with ``-m slow``). In the arena: in exp1's city one IR ray
+    per sensor leaves building corners unseen, and a robot pinned on one hits less too,
+    without having learned anything."""
     spec = load_graph(graph_path("exp1"))
     spec.metrics["window"] = 50_000
-    settings = RunSettings(steps=400_000, seed=seed, out=tmp_path, progress=False, report=False)
+    settings = RunSettings(
+        steps=400_000, seed=seed, world="arena", out=tmp_path, progress=False, report=False
+    )
     result = run_graph(spec, validate(spec), settings)
     hits = result.metrics["hit_onsets"]
     assert hits.iloc[-1] < 0.75 * hits.iloc[0], hits.tolist()
