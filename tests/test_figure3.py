@@ -48,6 +48,17 @@ def test_plateaux_finds_one_level_in_flat_noise_and_in_zeros():
     assert plateaux(np.zeros(20), penalty=3.0) == [(0, 20, 0.0)]
 
 
+def test_a_long_stretch_of_zeros_does_not_make_every_small_change_a_plateau():
+    """A robot pinned for half its run: the zeros' differences are all 0, and the noise is
+    taken as at least a Poisson count's, so the hits before it stay one plateau."""
+    rng = np.random.default_rng(6)
+    hits = np.concatenate([rng.poisson(25, 50), np.zeros(50)])
+    assert [(i, j) for i, j, _ in plateaux(hits, penalty=3.0, min_windows=3)] == [
+        (0, 50),
+        (50, 100),
+    ]
+
+
 def test_a_larger_penalty_never_finds_more_plateaux_and_segments_are_long_enough():
     rng = np.random.default_rng(5)
     decay = 80 * np.exp(-np.arange(100) / 30) + rng.normal(0, 3, 100)

@@ -69,7 +69,8 @@ def plateaux(values, penalty: float, min_windows: int = 1) -> list[tuple[int, in
     window): the fit by least squares on the counts' square-root scale (Anscombe's
     2 sqrt(x + 3/8), where a count's noise is about the same at 80 as at 20), each segment
     after the first costing ``penalty * noise variance * log(n)`` (a BIC-like cost, so
-    more noise needs larger steps), each at least ``min_windows`` long; levels are the
+    more noise needs larger steps; the variance at least 1, a Poisson count's on that
+    scale), each at least ``min_windows`` long; levels are the
     segments' means of ``values``. Optimal partitioning: exact, O(n^2), for the hundred
     windows of a run."""
     import numpy as np
@@ -80,7 +81,9 @@ def plateaux(values, penalty: float, min_windows: int = 1) -> list[tuple[int, in
     if n == 0:
         return []
     least = max(1, min(min_windows, n))
-    beta = penalty * max(noise_variance(x), 1e-12) * np.log(max(n, 2))
+    # the noise's variance, at least a Poisson count's on this scale (1): a run pinned for
+    # long, its windows all 0, would otherwise make every small change look real
+    beta = penalty * max(noise_variance(x), 1.0) * np.log(max(n, 2))
     sums = np.concatenate([[0.0], np.cumsum(x)])
     squares = np.concatenate([[0.0], np.cumsum(x * x)])
 
@@ -343,7 +346,9 @@ def member_claims(run, claims: Claims) -> dict:
         "side_first": side_halved is not None
         and (front_halved is None or side_halved < front_halved),
         "plateaux": len(segments),
-        "three_plateaux": len(segments) == 3,
+        "three_plateaux": len(segments) == 3
+        and segments[0][2] > segments[1][2] > segments[2][2]
+        and pinned_from is None,
         "tail_slope": slope * per_100k,
         "falling": bool(falling),
         "near_zero": bool(near_zero),
@@ -425,7 +430,8 @@ def claims_markdown(name: str, page_name: str, rows: list[dict], claims: Claims)
         "pass the threshold). (b) plateaux: constant segments of the hits per window, "
         f"fitted by least squares ({claims.changepoint}, each change costing "
         f"{claims.penalty:g} x the noise variance x log(windows), at least "
-        f"{claims.min_windows} windows each). (c) slowly to zero: over the last "
+        f"{claims.min_windows} windows each); the claim holds for three, each lower than the "
+        "one before, the robot not pinned for good. (c) slowly to zero: over the last "
         f"{claims.tail:.0%} of the run the hits still fall (slope and two standard errors "
         f"below 0; hits per window per 100,000 steps) and the last tenth holds at most "
         f"{claims.near_zero:.0%} of the first's hits, but not none. Pinned for good: from "
