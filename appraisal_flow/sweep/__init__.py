@@ -268,6 +268,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep_report(args: argparse.Namespace) -> int:
+    from appraisal_flow.reports.figure3 import sweep_claims, write_claims
     from appraisal_flow.sweep.report import describe, write_report
 
     page = output_path(args.markdown, "--markdown") if args.markdown is not None else None
@@ -280,12 +281,15 @@ def cmd_sweep_report(args: argparse.Namespace) -> int:
         from appraisal_flow.sweep.report import checked_code
 
         checked_code(args.directory, args.allow_dirty)
+    claims = sweep_claims(args.directory)  # checked before anything is written
     summary = write_report(args.directory, args.band)
     print(describe(summary, args.directory))
     if page is not None:
         from appraisal_flow.sweep.report import write_markdown
 
         write_markdown(args.directory, page, args.golden_steps, allow_dirty=args.allow_dirty)
+        if claims is not None:  # Figure 3's claims, when the sweep file asks for them
+            write_claims(args.directory, page, claims)
         print(f"-> {page}")
     return exits.OK
 
