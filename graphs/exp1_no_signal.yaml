@@ -6,5 +6,6 @@ description: >-
   against a plate it gets no hit, no reflex, and the default forward motion keeps it
   there. unseen_contacts counts the touches no sensor read. arena_low (the arena with four
   low stones) is the same failure in the first model's older world.
+  Row of docs/design.md's table of differences: no signal.
 extends: exp1_reflex_association.yaml
 world: city

@@ -7,6 +7,7 @@ description: >-
   the city every seed of sweeps/exp1_failures from 20,000 steps on, moving along a wall
   on 1% of its steps or fewer; docs/reproduction/exp1.md). The paper's "no signal", on one
   side.
+  Row of docs/design.md's table of differences: wall following.
 extends: exp1_reflex_association.yaml
 blocks:
   hits: {params: {sensors: [left_half], sides: [1, 1, 0]}}

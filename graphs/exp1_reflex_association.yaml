@@ -3,6 +3,8 @@ description: >-
   The paper's first model: a reflex turns away from hits, an association matrix learns
   (previous sensor configuration -> reflex motor configuration) on every hit step, and
   learned associations above the threshold drive the wheels before a hit happens.
+  Rows of docs/design.md's table of differences: the world, three plateaux, side
+  before front, the tail, the open choices.
 dt: 0.032
 # the paper's first experiment runs in its city ("a city with buildings, a river, and green
 # spaces"); its plates are the second experiment's, so exp1 runs in the city without them
