@@ -232,14 +232,15 @@ def test_sweep_report_writes_the_claims_after_the_sweeps_part(tmp_path, capsys):
     path.write_text("graph: exp1\nsteps: 400\nseeds: 0-1\nclaims: {penalty: 3}\n")
     out, page = tmp_path / "tiny", tmp_path / "page.md"
     assert main(["sweep", str(path), "--out", str(out), "--workers", "1", "--quiet"]) == 0
-    assert main(["sweep-report", str(out), "--markdown", str(page), "--golden-steps", "100"]) == 0
+    report = ["sweep-report", str(out), "--markdown", str(page), "--allow-dirty"]  # a test tree
+    assert main([*report, "--golden-steps", "100"]) == 0
     text = page.read_text()
     assert text.index("<!-- /sweep-report tiny -->") < text.index("<!-- claims tiny:")
     part = text.split("<!-- claims tiny:")[1].split("<!-- /claims tiny -->")[0]
     assert "| base-s0 |" in part and "| base-s1 |" in part and "| base | 2 |" in part
     assert "(img/tiny_sides.png)" in part and (tmp_path / "img" / "tiny_sides.png").is_file()
     # made again, the part is replaced, not repeated
-    assert main(["sweep-report", str(out), "--markdown", str(page), "--golden-steps", "100"]) == 0
+    assert main([*report, "--golden-steps", "100"]) == 0
     assert page.read_text().count("<!-- claims tiny:") == 1
     # a claims section broken in sweep.json is an error there, and the page is left alone
     info = json.loads((out / "sweep.json").read_text())
@@ -247,7 +248,7 @@ def test_sweep_report_writes_the_claims_after_the_sweeps_part(tmp_path, capsys):
     (out / "sweep.json").write_text(json.dumps(info))
     before = page.read_text()
     capsys.readouterr()
-    assert main(["sweep-report", str(out), "--markdown", str(page)]) == 2
+    assert main(report) == 2
     assert "sweep.json" in capsys.readouterr().err and page.read_text() == before
 
 

@@ -96,12 +96,13 @@ def test_a_timeline_records_what_it_draws_and_draws_it(tmp_path):
 
 @pytest.fixture(scope="module")
 def exp1_result(tmp_path_factory):
-    """exp1 for 2,500 steps, counted in windows of 200 (too short for its 1,000): the last
-    window is partial, 100 steps."""
+    """exp1 for 2,500 steps in the arena (walls and cylinders, no zones), counted in windows
+    of 200 (too short for its 1,000): the last window is partial, 100 steps."""
     out = tmp_path_factory.mktemp("exp1") / "run"
     spec, graph = load("exp1")
     spec.metrics["window"] = 1000
-    result = run_graph(spec, graph, RunSettings(steps=2500, out=out, progress=False))
+    settings = RunSettings(steps=2500, world="arena", out=out, progress=False)
+    result = run_graph(spec, graph, settings)
     assert result.status == "completed"
     return result
 

@@ -230,6 +230,7 @@ def wall_following(pose: dict, shapes: list[dict], radius: float, wall: float):
 
 REPLAYED = ["quantizer.config", "reflex.config", "hits.hit", "hits.side", "matrix.learned"]
 POSE = ["supervisor.x", "supervisor.y", "supervisor.theta", "supervisor.distance"]
+KHEPERA_RADIUS = 0.0275  # m: the robot of a run whose map.json does not give its radius
 POSE += ["supervisor.spinning"]
 
 
@@ -285,7 +286,6 @@ def member_claims(run, claims: Claims) -> dict:
     import numpy as np
 
     from appraisal_flow import rundir
-    from appraisal_flow.sim.robot import load_robot
 
     metrics = rundir.read_metrics(run)
     hits = metrics["hit_onsets"].to_numpy(dtype=float)
@@ -320,9 +320,9 @@ def member_claims(run, claims: Claims) -> dict:
             halves[name] = int(times[math.ceil(len(times) / 2) - 1]) if len(times) else None
     walls = (None, None)
     if all(c in columns for c in POSE):
-        info = rundir.read_run(run)
-        radius = load_robot(info.robot).radius if getattr(info, "robot", None) else 0.0275
-        shapes = rundir.read_json(run / "map.json").get("shapes") or []
+        world = rundir.read_json(run / rundir.MAP)
+        radius = world.get("robot_radius", KHEPERA_RADIUS)  # a run before maps kept it
+        shapes = world.get("shapes") or []
         walls = wall_following(trace.read(POSE), shapes, radius, claims.wall_mm / 1000)
     learned_at = {"side": None, "front": None}  # rows learned by each window's end
     if learned is not None:

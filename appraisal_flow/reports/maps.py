@@ -7,7 +7,8 @@ each a dict with ``kind``, ``name``, ``color``, ``center`` [x, y] m, ``size`` [x
 ``radius`` m (a cylinder), ``yaw_deg``, ``height`` m (its top), ``solid`` (it stops the
 robot; else it colours the floor), ``forbidden`` (a zone the supervisor watches) and
 ``border`` (one of the walls around the floor, drawn as the floor's outline). Shapes come in
-the world's order; floor shapes later in the list lie on top.
+the world's order; floor shapes later in the list lie on top. ``robot_radius`` (m, optional)
+is how far the robot's body reaches from its pose.
 
 So the reports draw maps and answer "where was the robot" without building a simulator:
 ``draw_map`` on a matplotlib axes, ``place`` for a pose (the zone it is in and the nearest

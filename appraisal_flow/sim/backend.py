@@ -762,10 +762,11 @@ class PyBulletEnvironment:
     # -- pictures ----------------------------------------------------------------------
 
     def world_map(self) -> dict[str, Any]:
-        """The world as plain data, for the reports to draw and find places in."""
+        """The world as plain data, for the reports to draw and find places in, with the
+        robot's radius (m: how far its body reaches from the pose)."""
         from appraisal_flow.sim.maps import world_map
 
-        return world_map(self.world)
+        return {**world_map(self.world), "robot_radius": self.spec.radius}
 
     def close(self) -> None:
         if self.client is not None:
