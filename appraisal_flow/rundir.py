@@ -36,6 +36,7 @@ it was. Nothing outside the folder is read, written or deleted.
 from __future__ import annotations
 
 import errno
+import functools
 import hashlib
 import json
 import math
@@ -506,10 +507,13 @@ def source_commit() -> str | None:
     return f"{head}+dirty" if changes else head
 
 
+@functools.lru_cache(maxsize=256)
 def commit_fault(commit: str) -> str | None:
     """Why ``commit`` (as run.json's ``versions.commit`` names it) is not a commit in the
     history of the package's checkout's HEAD, or None when it is, or when there is no
-    checkout to look in (a wheel: then only a missing or ``+dirty`` commit can be told)."""
+    checkout to look in (a wheel: then only a missing or ``+dirty`` commit can be told).
+    Asked once per commit in a process: a sweep's members share a few commits, and the
+    check before a page is written and the page's own note ask the same."""
     if not re.fullmatch(r"[0-9a-f]{7,40}", commit):
         return "is not a commit id"
     if not (CHECKOUT / ".git").exists() or _git("rev-parse", "HEAD") is None:

@@ -273,8 +273,9 @@ class Supervisor:
         """Count the obstacles within ``radius`` (m) of the robot from now on; the same
         count over the free floor for a robot of radius ``clearance`` (``Nearby.uniform``)."""
         nearby = self.nearby
-        self.nearby = Nearby(nearby.solids, nearby.zones, self.size, radius)
-        return self.nearby.uniform(clearance)
+        if radius != nearby.radius:  # the cells are made for one radius
+            self.nearby = nearby = Nearby(nearby.solids, nearby.zones, self.size, radius)
+        return nearby.uniform(clearance)
 
     def reset(self, x: float, y: float) -> None:
         """Forget the records; start in whatever zone (x, y) is in."""

@@ -134,7 +134,7 @@ def code_faults(out: Path) -> list[tuple[str, str]]:
     """Each started member whose run.json names code a page cannot stand on, as (that
     run.json, why): no commit, uncommitted changes (``+dirty``), or a commit not in the
     history of this checkout's HEAD (``rundir.commit_fault``)."""
-    faults, known = [], {}
+    faults = []
     for member in sweep_members(out):
         info = member_info(out, member)
         if not info:
@@ -145,9 +145,8 @@ def code_faults(out: Path) -> list[tuple[str, str]]:
         elif commit.endswith("+dirty"):
             why = f"ran on commit {commit.removesuffix('+dirty')} with uncommitted changes"
         else:
-            if commit not in known:
-                known[commit] = rundir.commit_fault(commit)
-            why = known[commit] and f"names commit {commit}, which {known[commit]}"
+            fault = rundir.commit_fault(commit)
+            why = fault and f"names commit {commit}, which {fault}"
         if why:
             run_json = rundir.member_run(out, member["id"]) / rundir.RUN_JSON
             faults.append((str(run_json), why))
