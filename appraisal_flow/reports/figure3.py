@@ -22,6 +22,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from appraisal_flow.reports.parts import write_part
+
 CHANGEPOINT_METHODS = ("piecewise-constant",)
 
 
@@ -556,16 +558,6 @@ def write_claims(out, page, claims: Claims) -> str:
         figure = f"![side and front hits and learned rows per window](img/{image.name})"
         head, tail = part.split("\n\n", 1)
         part = f"{head}\n\n{figure}\n\n{tail}"
-    text = page.read_text(encoding="utf-8") if page.is_file() else ""
     begin, end = f"<!-- claims {out.name}:", f"<!-- /claims {out.name} -->"
-    after = f"<!-- /sweep-report {out.name} -->"
-    if begin in text and end in text:
-        head, rest = text.split(begin, 1)
-        text = head + part + rest.split(end, 1)[1]
-    elif after in text:
-        head, rest = text.split(after, 1)
-        text = head + after + "\n\n" + part + rest
-    else:
-        text = text + ("\n" if text else "") + part + "\n"
-    page.write_text(text, encoding="utf-8")
+    write_part(page, begin, end, part, after=f"<!-- /sweep-report {out.name} -->")
     return part

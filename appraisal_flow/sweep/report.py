@@ -25,6 +25,7 @@ from appraisal_flow import rundir
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.reports.bands import save_band_plots
 from appraisal_flow.reports.metrics import EXTENSIVE, WINDOW_COLUMNS
+from appraisal_flow.reports.parts import write_part
 
 
 def sweep_members(out: Path) -> list[dict[str, Any]]:
@@ -278,14 +279,8 @@ def write_markdown(
         f"<!-- /sweep-report {name} -->",
     ]
     part = "\n".join(lines)
-    text = page.read_text(encoding="utf-8") if page.is_file() else ""
     begin, end = f"<!-- sweep-report {name}:", f"<!-- /sweep-report {name} -->"  # not exp2_town's
-    if begin in text and end in text:
-        head, rest = text.split(begin, 1)
-        text = head + part + rest.split(end, 1)[1]
-    else:
-        text = text + ("\n" if text else "") + part + "\n"
-    page.write_text(text, encoding="utf-8")
+    write_part(page, begin, end, part)
     return part
 
 
