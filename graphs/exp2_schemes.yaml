@@ -51,9 +51,11 @@ blocks:
     # from them: a colour still in view was not what displeased). A match writes its
     # illusion on the side where its colours are now (ahead: as it was learned); an
     # illusion lasts 8 steps (a quarter of a second) after its colours leave the camera's
-    # view, so the turn it starts takes the robot's side clear of the object too.
+    # view, so the turn it starts takes the robot's side clear of the object too. A scheme
+    # that matched more than half of the last 1,000 steps (32 s) is of the ground, not of
+    # an object, and goes.
     params: {source: novelty, acts_on: body, match: 0.6, window: 150, recent: 100, capacity: 50,
-             hold: 8, body_of: displeasure, kept_when: gone}
+             hold: 8, body_of: displeasure, kept_when: gone, ground: 0.5, ground_window: 1000}
   conceptual: {include: parts/sec.yaml}
   # the conceptual level's tendencies per internal-state field (novelty, pleasantness,
   # significance, coping): pleasantness and coping rising please, the others are neutral

@@ -14,8 +14,9 @@ description: >-
 extends: exp2_schemes.yaml
 blocks:
   # front 1: every colour counts as ahead, so each illusion is written as it was learned;
-  # a scheme kept on normal alone, with the most of the body while it waited, held 15 steps
-  schemes: {params: {front: 1, kept_when: normal, body_of: waiting, hold: 15}}
+  # a scheme kept on normal alone, with the most of the body while it waited, held 15 steps,
+  # never dropped as the ground
+  schemes: {params: {front: 1, kept_when: normal, body_of: waiting, hold: 15, ground: 1}}
   # the second sequence says nothing to the state: a process that is always 0 adds nothing
   # to the state's means
   silent_second: {type: constant, params: {value: [0, 0, 0, 0]}}

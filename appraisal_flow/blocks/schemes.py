@@ -73,6 +73,9 @@ class Schemes(Block):
     Extinction: each step a kept scheme matches without displeasure it loses ``fade`` of
     its strength, displeasure while it matches gives back ``reinforce``; at
     ``extinct_below`` it is dropped, as is the weakest when a new one finds the store full.
+    Ground: every ``ground_window`` steps a scheme that matched more than ``ground`` of
+    them is dropped too; reinforced by every displeasure it sees, a scheme of the floor
+    would not fade where the robot is displeased all the time (a corner).
     An illusion lasts ``hold`` steps after its colours leave the view: the camera sees only
     ahead, so a turn that ends when the colour is out of sight can leave a side of the body
     on the object.
@@ -121,6 +124,16 @@ class Schemes(Block):
             0.5, ge=0, le=1, description="strength regained by displeasure while matching"
         )
         extinct_below: float = Field(0.1, ge=0, lt=1, description="strength at which a scheme goes")
+        ground: float = Field(
+            1.0,
+            gt=0,
+            le=1,
+            description="most of a ground_window's steps a scheme may match; one that matches "
+            "more is of the ground and goes (1: none goes)",
+        )
+        ground_window: int = Field(
+            1000, ge=1, le=1_000_000, description="steps over which a scheme's matches are counted"
+        )
         hold: int = Field(0, ge=0, le=10_000, description="steps an illusion outlasts its match")
         front: float = Field(
             0.33, ge=0, le=1, description="|position| below this is ahead: the illusion as learned"
@@ -203,6 +216,7 @@ class Schemes(Block):
             position=PortType("float", (), -1, 1),
             created=Integer(0, None),
             matches=Integer(0, None),
+            matches_then=Integer(0, None),
             strength=PortType("float", (), 0, 1),
         )
 
@@ -236,6 +250,9 @@ class Schemes(Block):
             self.held_left -= 1
             illusion = self.held
 
+        if p.ground < 1 and (t + 1) % p.ground_window == 0 and len(self.store):
+            extinct = self._forget_ground(t) or extinct
+
         created = kept = destroyed = False
         if self.pending:
             if p.body_of == "waiting":
@@ -257,6 +274,18 @@ class Schemes(Block):
             extinct = True
         count = len(self.store)
         return illusion, suggest, where, matched, created, kept, destroyed, extinct, count
+
+    def _forget_ground(self, t: int) -> bool:
+        """Drops the schemes that matched more than ``ground`` of the last window's steps:
+        what is seen almost all the time is the ground, not an object (a scheme of the floor,
+        kept where walls filled the view). A scheme younger than the window is not judged."""
+        store, n = self.store, self.params.ground_window
+        share = (store["matches"] - store["matches_then"]) / n
+        ground = (store["created"] <= t - n) & (share > self.params.ground)
+        store.set_many(np.ones(len(store), bool), matches_then=store["matches"])
+        if ground.any():
+            store.keep(~ground)
+        return bool(ground.any())
 
     def _seen(self, features: np.ndarray) -> bool:
         """The tentative scheme's colours are in view now (they would match)."""
@@ -344,6 +373,7 @@ class Schemes(Block):
             position=self.tentative_position,
             created=self.tentative_created,
             matches=0,
+            matches_then=0,
             strength=1.0,
         )
 

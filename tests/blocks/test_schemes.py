@@ -277,6 +277,36 @@ def test_displeasure_while_a_scheme_matches_keeps_it_alive():
     assert block.store.record(0)["strength"] == pytest.approx(0.9)
 
 
+def test_a_scheme_that_matches_most_of_a_window_is_of_the_ground_and_goes():
+    # reinforced by a displeasure at every step it is seen, it never fades: only the ground
+    # rule drops it, at the first full window in which it matched more than its share
+    def run(**params):
+        block = schemes(fade=0.3, reinforce=0.5, **params)
+        episode(block)  # kept at step 7
+        events = []
+        for t in range(14, 40):
+            blue_ahead = t < 33 or t % 2  # seen at every step, then at every other one
+            events.append(step(block, [0.5 * blue_ahead, 0.5, 0.0], displeasure=True))
+        return block, events
+
+    block, events = run(ground=0.5, ground_window=10)
+    # windows end at steps 9, 19, 29, 39; created at 2, it is judged from the second on
+    assert [t for t, e in zip(range(14, 40), events) if e["extinct"]] == [19]
+    assert len(block.store) == 0
+    block, events = run()  # the block's default: none goes
+    assert not any(e["extinct"] for e in events) and len(block.store) == 1
+    block, events = run(ground=0.9, ground_window=10)  # matched 10 of 10: more than 0.9
+    assert len(block.store) == 0
+
+
+def test_a_scheme_seen_at_half_the_steps_is_not_of_the_ground():
+    block = schemes(fade=0.0, ground=0.6, ground_window=10)
+    episode(block)
+    events = [step(block, [0.5 * (t % 2), 0.5, 0.0]) for t in range(14, 60)]
+    assert not any(e["extinct"] for e in events) and len(block.store) == 1
+    assert kept_schemes(block)[0]["matches"] == 23
+
+
 def test_a_full_store_drops_its_weakest_scheme():
     block = schemes(capacity=1, merge=0.99)
     episode(block, blue=0.5)
@@ -290,7 +320,17 @@ def test_a_full_store_drops_its_weakest_scheme():
 
 @pytest.mark.parametrize(
     "bad",
-    [{"capacity": 0}, {"match": 0}, {"window": 0}, {"recent": 0}, {"pick": "oldest"}, {"hold": -1}],
+    [
+        {"capacity": 0},
+        {"match": 0},
+        {"window": 0},
+        {"recent": 0},
+        {"pick": "oldest"},
+        {"hold": -1},
+        {"ground": 0},
+        {"ground": 1.5},
+        {"ground_window": 0},
+    ],  # fmt: skip
 )
 def test_bad_learning_params_are_refused(bad):
     with pytest.raises(ValidationError):
