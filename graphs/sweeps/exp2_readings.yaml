@@ -2,7 +2,7 @@
 # exp2 against the variants that each take one reading back, five seeds each on city,
 # compared with exp2 itself. Run it with
 #   appraisal-flow sweep sweeps/exp2_readings --out sweeps/exp2_readings
-# 40,000 steps a member, the last quarter compared; the 35 members take about 7 minutes on 2
+# 40,000 steps a member, the last quarter compared; the 40 members take about 8 minutes on 2
 # idle cores.
 graph: exp2
 description: exp2 against the variants that take back one of its readings, 5 seeds on city
@@ -24,3 +24,5 @@ variants:
     graph: exp2-no-fading
   - name: exp2-no-ground         # no scheme dropped for matching most of the time
     graph: exp2-no-ground
+  - name: exp2-second-to-focus   # the second sequence changes goal focus, not the state
+    graph: exp2-second-to-focus

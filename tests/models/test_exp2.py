@@ -114,8 +114,8 @@ def test_crossing_a_narrow_river_raw_schemes_learn_the_floor_colour():
     "name",
     [
         "exp2", "exp2-tuned", "exp2-teaches", "exp2-kept-on-normal", "exp2-body-while-waiting",
-        "exp2-no-hold", "exp2-no-ground", "exp2-control-schemes", "exp2-no-fading",
-        "exp2-raw-schemes",
+        "exp2-no-hold", "exp2-no-ground", "exp2-second-to-focus", "exp2-control-schemes",
+        "exp2-no-fading", "exp2-raw-schemes",
     ],
 )  # fmt: skip
 def test_each_scheme_variant_runs_on_the_city(tmp_path, name):

@@ -431,7 +431,7 @@ def test_the_bundled_exp2_sweep_compares_every_variant_with_the_ablation_run_sec
     assert [readings.graph_of(v).name for v in readings.variants] == [
         "exp2_schemes.yaml", "exp2_teaches.yaml", "exp2_kept_on_normal.yaml",
         "exp2_body_while_waiting.yaml", "exp2_no_hold.yaml", "exp2_no_fading.yaml",
-        "exp2_no_ground.yaml",
+        "exp2_no_ground.yaml", "exp2_second_to_focus.yaml",
     ]  # fmt: skip
 
 
