@@ -28,6 +28,17 @@ POLICY = "default-src 'self'; img-src 'self' data:; connect-src 'self'"  # nothi
 STATIC = {"index.html": "text/html", "drive.js": "text/javascript", "drive.css": "text/css"}
 MAX_FRAME_BYTES = 64 * 1024  # aiohttp closes a socket whose frame is larger than this
 START_TIMEOUT_S = 10.0
+SHOWN_CHARS = 80  # of a value a client chose, in the log
+MAX_REASON_CHARS = 200  # of why a message was refused (it may name the message's keys)
+
+
+def shown(value: object, limit: int = SHOWN_CHARS) -> str:
+    """A value a client chose (a path, a header, a reason naming its keys) as the log may
+    hold it: its first ``limit`` characters, every control, non-ASCII and backslash
+    character escaped, so that no forged line and no terminal escape sequence gets out."""
+    text = str(value)
+    cut = text[:limit].encode("unicode_escape").decode("ascii")
+    return cut + "..." if len(text) > limit else cut
 
 
 class Server:
@@ -112,15 +123,15 @@ class Server:
         """The token, this server as ``Host``, and no other page's ``Origin``."""
         token = request.match_info.get("token", "")
         if not hmac.compare_digest(token.encode(), self.token.encode()):
-            log.warning("refused a request without the token: %s", request.path[:80])
+            log.warning("refused a request without the token: %s", shown(request.path))
             raise web.HTTPNotFound()
         hosts = {f"{HOST}:{self.port}", f"localhost:{self.port}"}
         if request.host not in hosts:
-            log.warning("refused a request for host %r", request.host[:80])
+            log.warning("refused a request for host %s", shown(request.host))
             raise web.HTTPForbidden()
         origin = request.headers.get("Origin")
         if origin is not None and origin not in {f"http://{h}" for h in hosts}:
-            log.warning("refused a request from origin %r", origin[:80])
+            log.warning("refused a request from origin %s", shown(origin))
             raise web.HTTPForbidden()
         return await handler(request)
 
@@ -172,7 +183,7 @@ class Server:
             read = read_message(message.data, self.session.low, self.session.high)
         except Refused as why:
             self.session.refused += 1
-            log.warning("refused a message: %s", why)
+            log.warning("refused a message: %s", shown(why, MAX_REASON_CHARS))
             self._outbox_now({"type": "refused", "why": str(why)})
             return
         if isinstance(read, Command):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import socket
 
 import aiohttp
 import pytest
@@ -12,15 +13,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from appraisal_flow.drive.messages import MAX_BYTES, Command, Refused, read_message
-from appraisal_flow.drive.server import Server
+from appraisal_flow.drive.server import HOST, Server
 from appraisal_flow.drive.session import Session
 
 HELLO = {"type": "hello", "low": -20.0, "high": 20.0}
 TIMEOUT = aiohttp.ClientTimeout(total=10)
 
 
-@pytest.fixture(scope="module")
-def server():
+def _serving():
     session = Session(-20.0, 20.0)
     session.hello = HELLO
     server = Server(session)
@@ -29,6 +29,28 @@ def server():
         yield server
     finally:
         server.stop()
+
+
+@pytest.fixture(scope="module")
+def server():
+    yield from _serving()
+
+
+@pytest.fixture
+def own_server():
+    """A server of the test's own, whose log holds only what the test did to it."""
+    yield from _serving()
+
+
+def _raw(server, request: bytes) -> bytes:
+    """The status line the server answers ``request`` with, sent as it is over a socket."""
+    with socket.create_connection((HOST, server.port), timeout=10) as client:
+        client.sendall(request)
+        return client.recv(64).split(b"\r\n")[0]
+
+
+def _drive_log(caplog) -> list[str]:
+    return [r.getMessage() for r in caplog.records if r.name == "appraisal_flow.drive"]
 
 
 def _run(coroutine):
@@ -159,3 +181,30 @@ def test_oversized_and_out_of_range_messages_are_refused_and_logged(server, capl
     assert [a["type"] for a in answers] == ["refused"] * 3
     assert "outside the motors' range [-20, 20]" in answers[1]["why"]
     assert sum("refused a message" in r.getMessage() for r in caplog.records) == 3
+
+
+FORGED = "\x1b]0;pwned\x07\ndrive: the driver left\r\u202e"
+
+
+def test_what_a_client_chose_is_logged_escaped(own_server, caplog):
+    path = "/%1b]0;pwned%07%0adrive:%20the%20driver%20left%0d%e2%80%ae/x"
+    assert _raw(own_server, f"GET {path} HTTP/1.1\r\nHost: {HOST}\r\n\r\n".encode()) == (
+        b"HTTP/1.1 404 Not Found"
+    )
+    page = f"GET /{own_server.token}/ HTTP/1.1\r\nHost: "
+    assert _raw(own_server, (page + "\u202eevil\r\n\r\n").encode()).endswith(b"403 Forbidden")
+
+    async def send():
+        async with aiohttp.ClientSession(timeout=TIMEOUT) as client:
+            async with client.ws_connect(own_server.url + "socket") as ws:
+                await _hello(ws)
+                await ws.send_str(json.dumps({"type": "command", "left": 1, "right": 1, FORGED: 1}))
+                return json.loads((await ws.receive(timeout=5)).data)
+
+    assert _run(send())["type"] == "refused"
+    lines = _drive_log(caplog)
+    refused = [line for line in lines if line.startswith("refused")]
+    assert len(refused) == 3, lines
+    assert all(c.isprintable() and c.isascii() for line in lines for c in line), lines
+    assert sum("\\x1b]0;pwned\\x07\\ndrive: the driver left\\r\\u202e" in r for r in refused) == 2
+    assert "\\u202eevil" in refused[1]
