@@ -6,7 +6,9 @@ is refused (404, as for any unknown path), so is one whose ``Host`` is not this 
 DNS-rebinding page) and a socket opened from another page's ``Origin`` (403). One driver at a
 time: a second socket is told the robot is taken, and closed. Every message is read by
 ``messages.read_message``; one refused is answered ``{"type": "refused"}`` and logged, and
-changes nothing.
+changes nothing. One task sends to the driver, a message at a time: the answers waiting (at
+most ``MAX_ANSWERS``), then the newest frame; a driver that does not read is sent no more
+than its socket's buffers hold.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import hmac
 import json
 import secrets
 import threading
+from collections import deque
 from importlib.resources import files
 
 from aiohttp import WSMsgType, web
@@ -28,6 +31,7 @@ POLICY = "default-src 'self'; img-src 'self' data:; connect-src 'self'"  # nothi
 STATIC = {"index.html": "text/html", "drive.js": "text/javascript", "drive.css": "text/css"}
 MAX_FRAME_BYTES = 64 * 1024  # aiohttp closes a socket whose frame is larger than this
 START_TIMEOUT_S = 10.0
+MAX_ANSWERS = 8  # answers waiting to be sent to the driver; more are dropped (it is not reading)
 SHOWN_CHARS = 80  # of a value a client chose, in the log
 MAX_REASON_CHARS = 200  # of why a message was refused (it may name the message's keys)
 
@@ -102,9 +106,9 @@ class Server:
         app.router.add_get("/{token}/{name}", self._page)
         self._sockets: set[web.WebSocketResponse] = set()
         self._driver: web.WebSocketResponse | None = None
-        self._outbox: str | None = None
+        self._outbox: str | None = None  # the newest frame not yet sent
+        self._answers: deque[str] = deque()  # answers to the driver's messages, in order
         self._pending = asyncio.Event()
-        self._answers: set[asyncio.Task] = set()
         self._runner = web.AppRunner(app, access_log=None, handle_signals=False)
         await self._runner.setup()
         site = web.TCPSite(self._runner, HOST, self.port, reuse_address=False)
@@ -169,6 +173,7 @@ class Server:
             self._sockets.discard(ws)
             if self._driver is ws:
                 self._driver = None
+                self._answers.clear()
             if joined:  # gone before its hello too: the robot is free again
                 self.session.leave(ws)
                 log.info("the driver left")
@@ -184,19 +189,20 @@ class Server:
         except Refused as why:
             self.session.refused += 1
             log.warning("refused a message: %s", shown(why, MAX_REASON_CHARS))
-            self._outbox_now({"type": "refused", "why": str(why)})
+            self._answer({"type": "refused", "why": str(why)})
             return
         if isinstance(read, Command):
             self.session.steer(read.left, read.right)
         else:
             self.session.show(read.visible)
 
-    def _outbox_now(self, message: dict) -> None:
-        """An answer to the driver, sent in the background (kept until sent)."""
-        if self._driver is not None:
-            task = asyncio.ensure_future(self._driver.send_str(json.dumps(message)))
-            self._answers.add(task)
-            task.add_done_callback(self._answers.discard)
+    def _answer(self, message: dict) -> None:
+        """An answer to the driver, sent before the next frame; with ``MAX_ANSWERS`` already
+        waiting (a driver that sends and does not read) it is dropped, so that what waits
+        for one client stays bounded."""
+        if self._driver is not None and len(self._answers) < MAX_ANSWERS:
+            self._answers.append(json.dumps(message))
+            self._pending.set()
 
     def _send_threadsafe(self, text: str) -> None:
         """The newest frame for the driver; an older one not yet sent is dropped."""
@@ -210,12 +216,18 @@ class Server:
         self._pending.set()
 
     async def _send_frames(self) -> None:
+        """The one sender to the driver: the answers waiting, then the newest frame; one
+        message at a time, each sent (or failed) before the next is taken."""
         while True:
             await self._pending.wait()
             self._pending.clear()
-            text, self._outbox = self._outbox, None
-            if text is not None and self._driver is not None and not self._driver.closed:
-                try:
-                    await self._driver.send_str(text)
-                except (ConnectionError, RuntimeError):
-                    pass  # the driver is leaving: its socket's handler says so
+            while self._answers or self._outbox is not None:
+                if self._answers:
+                    text = self._answers.popleft()
+                else:
+                    text, self._outbox = self._outbox, None
+                if self._driver is not None and not self._driver.closed:
+                    try:
+                        await self._driver.send_str(text)
+                    except (ConnectionError, RuntimeError):
+                        pass  # the driver is leaving: its socket's handler says so

@@ -4,8 +4,14 @@ origin guard it, one driver at a time, and no message (garbage included) makes i
 from __future__ import annotations
 
 import asyncio
+import base64
+import gc
 import json
+import logging
+import os
 import socket
+import struct
+import time
 
 import aiohttp
 import pytest
@@ -208,3 +214,87 @@ def test_what_a_client_chose_is_logged_escaped(own_server, caplog):
     assert all(c.isprintable() and c.isascii() for line in lines for c in line), lines
     assert sum("\\x1b]0;pwned\\x07\\ndrive: the driver left\\r\\u202e" in r for r in refused) == 2
     assert "\\u202eevil" in refused[1]
+
+
+class _Unread:
+    """The driver's WebSocket opened by hand over a socket with a small receive buffer, that
+    reads only when asked (aiohttp's client reads ahead): a driver that sends and never reads."""
+
+    def __init__(self, server):
+        self.client = socket.socket()
+        self.client.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        self.client.settimeout(10)
+        self.client.connect((HOST, server.port))
+        key = base64.b64encode(os.urandom(16)).decode()
+        self.client.sendall(
+            f"GET /{server.token}/socket HTTP/1.1\r\nHost: {HOST}:{server.port}\r\n"
+            "Upgrade: websocket\r\nConnection: Upgrade\r\n"
+            f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n".encode()
+        )
+        self.read = b""
+        while b"\r\n\r\n" not in self.read:
+            self.read += self.client.recv(4096)
+        self.read = self.read.split(b"\r\n\r\n", 1)[1]
+
+    def send(self, text: str, times: int = 1) -> None:
+        """``text`` in ``times`` text frames (masked with zeros: the mask a client must send)."""
+        data = text.encode()
+        size = bytes([0x80 | len(data)]) if len(data) < 126 else b"\xfe" + len(data).to_bytes(2)
+        self.client.sendall((b"\x81" + size + b"\0\0\0\0" + data) * times)
+
+    def messages(self, quiet_s: float = 2.0) -> list[dict]:
+        """Every text message the server sent, read until it has been quiet ``quiet_s``."""
+        self.client.settimeout(quiet_s)
+        try:
+            while chunk := self.client.recv(1 << 16):
+                self.read += chunk
+        except TimeoutError:
+            pass
+        texts, data = [], self.read
+        while len(data) >= 2:
+            opcode, size, start = data[0] & 0x0F, data[1] & 0x7F, 2
+            if size == 126:
+                size, start = int.from_bytes(data[2:4]), 4
+            elif size == 127:
+                size, start = int.from_bytes(data[2:10]), 10
+            if opcode == 1:
+                texts.append(json.loads(data[start : start + size]))
+            data = data[start + size :]
+        return texts
+
+    def cut(self) -> None:
+        """Gone without a goodbye (a reset, its unread data dropped)."""
+        self.client.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+        self.client.close()
+
+
+FLOOD = 5_000  # refused messages of ~1 KB, their answers as long (the reason names the key)
+REFUSED = json.dumps({"type": "command", "left": 1, "right": 1, "k" * 900: 0})
+
+
+def test_a_driver_that_sends_and_never_reads_is_not_queued_an_answer_a_message(own_server):
+    driver = _Unread(own_server)
+    driver.send(REFUSED, FLOOD)
+    driver.send(json.dumps({"type": "command", "left": 3, "right": 4}))
+    for _ in range(1000):
+        if own_server.session.command == (3.0, 4.0):
+            break
+        time.sleep(0.01)
+    assert own_server.session.refused == FLOOD  # all read, all refused
+    answers = [m for m in driver.messages() if m["type"] == "refused"]
+    driver.cut()
+    assert 0 < len(answers) < FLOOD / 2  # what the buffers held then, not one a message
+
+
+def test_a_driver_gone_with_answers_unsent_leaves_no_traceback(own_server, caplog):
+    driver = _Unread(own_server)
+    driver.send(REFUSED, FLOOD)
+    for _ in range(1000):
+        if own_server.session.refused == FLOOD:
+            break
+        time.sleep(0.01)
+    driver.cut()
+    assert _run(_seat_free(own_server))
+    time.sleep(0.5)
+    gc.collect()  # a task's unretrieved exception is told when the task is collected
+    assert [r.getMessage() for r in caplog.records if r.levelno >= logging.ERROR] == []
