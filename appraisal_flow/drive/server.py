@@ -5,10 +5,10 @@ Every URL is ``http://127.0.0.1:PORT/TOKEN/...`` with a random token: a request 
 is refused (404, as for any unknown path), so is one whose ``Host`` is not this server (a
 DNS-rebinding page) and a socket opened from another page's ``Origin`` (403). One driver at a
 time: a second socket is told the robot is taken, and closed. Every message is read by
-``messages.read_message``; one refused is answered ``{"type": "refused"}`` and logged, and
-changes nothing. One task sends to the driver, a message at a time: the answers waiting (at
-most ``MAX_ANSWERS``), then the newest frame; a driver that does not read is sent no more
-than its socket's buffers hold.
+``messages.read_message``; one refused is answered ``{"type": "refused"}`` and logged (a few
+a second one a line, the rest counted: ``Refusals``), and changes nothing. One task sends
+to the driver, a message at a time: the answers waiting (at most ``MAX_ANSWERS``), then the
+newest frame; a driver that does not read is sent no more than its socket's buffers hold.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ START_TIMEOUT_S = 10.0
 MAX_ANSWERS = 8  # answers waiting to be sent to the driver; more are dropped (it is not reading)
 SHOWN_CHARS = 80  # of a value a client chose, in the log
 MAX_REASON_CHARS = 200  # of why a message was refused (it may name the message's keys)
+LOGGED_PER_S = 5  # refusals logged one a line each second; the others are counted
 
 
 def shown(value: object, limit: int = SHOWN_CHARS) -> str:
@@ -43,6 +44,29 @@ def shown(value: object, limit: int = SHOWN_CHARS) -> str:
     text = str(value)
     cut = text[:limit].encode("unicode_escape").decode("ascii")
     return cut + "..." if len(text) > limit else cut
+
+
+class Refusals:
+    """Refused requests and messages in the drive's log: the first ``LOGGED_PER_S`` of each
+    second one a line, the others counted and told in one line when the second ends
+    (``tick``), so that a flood of them is no flood of lines."""
+
+    def __init__(self):
+        self.said = self.unsaid = 0
+
+    def tell(self, message: str, *args) -> None:
+        if self.said < LOGGED_PER_S:
+            self.said += 1
+            log.warning(message, *args)
+        else:
+            self.unsaid += 1
+
+    def tick(self) -> None:
+        if self.unsaid:
+            log.warning(
+                "refused %s more requests and messages in the last second", f"{self.unsaid:,}"
+            )
+        self.said = self.unsaid = 0
 
 
 class Server:
@@ -109,33 +133,37 @@ class Server:
         self._outbox: str | None = None  # the newest frame not yet sent
         self._answers: deque[str] = deque()  # answers to the driver's messages, in order
         self._pending = asyncio.Event()
+        self._refusals = Refusals()
         self._runner = web.AppRunner(app, access_log=None, handle_signals=False)
         await self._runner.setup()
         site = web.TCPSite(self._runner, HOST, self.port, reuse_address=False)
         await site.start()
         self.port = site._server.sockets[0].getsockname()[1]
         self._sender = asyncio.ensure_future(self._send_frames())
+        self._summary = asyncio.ensure_future(self._summarise())
 
     async def _close(self) -> None:
         for ws in list(self._sockets):
             await ws.close()
         self._sender.cancel()
+        self._summary.cancel()
         await self._runner.cleanup()
+        self._refusals.tick()  # what the last second refused
 
     @web.middleware
     async def _guard(self, request: web.Request, handler):
         """The token, this server as ``Host``, and no other page's ``Origin``."""
         token = request.match_info.get("token", "")
         if not hmac.compare_digest(token.encode(), self.token.encode()):
-            log.warning("refused a request without the token: %s", shown(request.path))
+            self._refusals.tell("refused a request without the token: %s", shown(request.path))
             raise web.HTTPNotFound()
         hosts = {f"{HOST}:{self.port}", f"localhost:{self.port}"}
         if request.host not in hosts:
-            log.warning("refused a request for host %s", shown(request.host))
+            self._refusals.tell("refused a request for host %s", shown(request.host))
             raise web.HTTPForbidden()
         origin = request.headers.get("Origin")
         if origin is not None and origin not in {f"http://{h}" for h in hosts}:
-            log.warning("refused a request from origin %s", shown(origin))
+            self._refusals.tell("refused a request from origin %s", shown(origin))
             raise web.HTTPForbidden()
         return await handler(request)
 
@@ -188,7 +216,7 @@ class Server:
             read = read_message(message.data, self.session.low, self.session.high)
         except Refused as why:
             self.session.refused += 1
-            log.warning("refused a message: %s", shown(why, MAX_REASON_CHARS))
+            self._refusals.tell("refused a message: %s", shown(why, MAX_REASON_CHARS))
             self._answer({"type": "refused", "why": str(why)})
             return
         if isinstance(read, Command):
@@ -203,6 +231,11 @@ class Server:
         if self._driver is not None and len(self._answers) < MAX_ANSWERS:
             self._answers.append(json.dumps(message))
             self._pending.set()
+
+    async def _summarise(self) -> None:
+        while True:
+            await asyncio.sleep(1.0)  # the second that Refusals counts in
+            self._refusals.tick()
 
     def _send_threadsafe(self, text: str) -> None:
         """The newest frame for the driver; an older one not yet sent is dropped."""

@@ -9,6 +9,7 @@ import gc
 import json
 import logging
 import os
+import re
 import socket
 import struct
 import time
@@ -172,11 +173,10 @@ def test_garbage_over_the_socket_is_refused_and_the_server_goes_on(server, garba
     assert _run(flood())  # it still reads and acts on the driver's messages
 
 
-def test_oversized_and_out_of_range_messages_are_refused_and_logged(server, caplog):
+def test_oversized_and_out_of_range_messages_are_refused_and_logged(own_server, caplog):
     async def send(*texts):
-        await _seat_free(server)
         async with aiohttp.ClientSession(timeout=TIMEOUT) as client:
-            async with client.ws_connect(server.url + "socket") as ws:
+            async with client.ws_connect(own_server.url + "socket") as ws:
                 await _hello(ws)
                 for text in texts:
                     await ws.send_str(text)
@@ -298,3 +298,19 @@ def test_a_driver_gone_with_answers_unsent_leaves_no_traceback(own_server, caplo
     time.sleep(0.5)
     gc.collect()  # a task's unretrieved exception is told when the task is collected
     assert [r.getMessage() for r in caplog.records if r.levelno >= logging.ERROR] == []
+
+
+def test_a_flood_of_refusals_is_counted_and_told_in_a_few_lines(own_server, caplog):
+    driver = _Unread(own_server)
+    driver.send("{", FLOOD)
+    for _ in range(1000):
+        if own_server.session.refused == FLOOD:
+            break
+        time.sleep(0.01)
+    driver.cut()
+    own_server.stop()  # it tells what its last second refused
+    lines = [line for line in _drive_log(caplog) if line.startswith("refused")]
+    one_each = [line for line in lines if line.startswith("refused a message")]
+    counts = [re.fullmatch(r"refused ([\d,]+) more .* in the last second", line) for line in lines]
+    counted = [int(found[1].replace(",", "")) for found in counts if found]
+    assert len(lines) < 20 and len(one_each) + sum(counted) == FLOOD, lines
