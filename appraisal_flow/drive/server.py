@@ -16,12 +16,15 @@ from __future__ import annotations
 import asyncio
 import hmac
 import json
+import logging
 import secrets
 import threading
 from collections import deque
 from importlib.resources import files
 
 from aiohttp import WSMsgType, web
+from aiohttp.http_exceptions import HttpProcessingError
+from aiohttp.log import server_logger
 
 from appraisal_flow.drive.messages import Command, Refused, read_message
 from appraisal_flow.drive.session import Session, log
@@ -67,6 +70,22 @@ class Refusals:
                 "refused %s more requests and messages in the last second", f"{self.unsaid:,}"
             )
         self.said = self.unsaid = 0
+
+
+class HttpLog(logging.LoggerAdapter):
+    """aiohttp's log of the requests it answers itself: a malformed one (a line over 8,190
+    bytes, no ``Host``) is answered 400 by aiohttp and told here as a refusal in one line,
+    not a traceback; anything else aiohttp logs as it does."""
+
+    def __init__(self, refusals: Refusals):
+        super().__init__(server_logger)
+        self.refusals = refusals
+
+    def exception(self, msg, *args, exc_info=True, **kwargs) -> None:
+        if isinstance(exc_info, HttpProcessingError):
+            self.refusals.tell("refused a malformed request: %s", shown(exc_info.message))
+        else:
+            super().exception(msg, *args, exc_info=exc_info, **kwargs)
 
 
 class Server:
@@ -134,7 +153,9 @@ class Server:
         self._answers: deque[str] = deque()  # answers to the driver's messages, in order
         self._pending = asyncio.Event()
         self._refusals = Refusals()
-        self._runner = web.AppRunner(app, access_log=None, handle_signals=False)
+        self._runner = web.AppRunner(
+            app, access_log=None, handle_signals=False, logger=HttpLog(self._refusals)
+        )
         await self._runner.setup()
         site = web.TCPSite(self._runner, HOST, self.port, reuse_address=False)
         await site.start()

@@ -314,3 +314,17 @@ def test_a_flood_of_refusals_is_counted_and_told_in_a_few_lines(own_server, capl
     counts = [re.fullmatch(r"refused ([\d,]+) more .* in the last second", line) for line in lines]
     counted = [int(found[1].replace(",", "")) for found in counts if found]
     assert len(lines) < 20 and len(one_each) + sum(counted) == FLOOD, lines
+
+
+def test_malformed_requests_are_answered_400_and_logged_in_a_line(own_server, caplog):
+    long_url = f"GET /{own_server.token}/{'a' * 9000} HTTP/1.1\r\nHost: {HOST}\r\n\r\n"
+    assert _raw(own_server, long_url.encode()) == b"HTTP/1.0 400 Bad Request"
+    no_host = f"GET /{own_server.token}/ HTTP/1.1\r\n\r\n"
+    assert _raw(own_server, no_host.encode()) == b"HTTP/1.0 400 Bad Request"
+    assert _run(_status(own_server.url)) == 200  # it goes on
+    assert [r for r in caplog.records if r.exc_info or r.levelno >= logging.ERROR] == []
+    lines = _drive_log(caplog)
+    assert len(lines) == 2 and all(
+        line.startswith("refused a malformed request: ") for line in lines
+    )
+    assert "8190 bytes" in lines[0] and "Host" in lines[1]
