@@ -157,7 +157,7 @@ class Server:
             app, access_log=None, handle_signals=False, logger=HttpLog(self._refusals)
         )
         await self._runner.setup()
-        site = web.TCPSite(self._runner, HOST, self.port, reuse_address=False)
+        site = web.TCPSite(self._runner, HOST, self.port, reuse_address=True)
         await site.start()
         self.port = site._server.sockets[0].getsockname()[1]
         self._sender = asyncio.ensure_future(self._send_frames())

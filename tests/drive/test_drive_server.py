@@ -328,3 +328,22 @@ def test_malformed_requests_are_answered_400_and_logged_in_a_line(own_server, ca
         line.startswith("refused a malformed request: ") for line in lines
     )
     assert "8190 bytes" in lines[0] and "Host" in lines[1]
+
+
+def test_a_server_stopped_with_its_page_open_can_listen_on_its_port_again_at_once():
+    first = next(servers := _serving())
+    port = first.port
+    page = socket.create_connection((HOST, port), timeout=10)  # a page kept alive
+    page.sendall(f"GET /{first.token}/ HTTP/1.1\r\nHost: {HOST}:{port}\r\n\r\n".encode())
+    assert page.recv(64).startswith(b"HTTP/1.1 200")
+    servers.close()  # the server closes the page's connection first: its side waits
+    while page.recv(1 << 16):  # the page reads to the end, then closes its side
+        pass
+    page.close()
+    again = Server(Session(-20.0, 20.0), port)
+    try:
+        assert again.start() == f"http://{HOST}:{port}/{again.token}/"
+        with pytest.raises(OSError, match="address already in use"):  # not while it listens
+            Server(Session(-20.0, 20.0), port).start()
+    finally:
+        again.stop()
