@@ -18,7 +18,7 @@ from typing import Any
 
 import gymnasium
 import numpy as np
-from gymnasium.error import InvalidAction
+from gymnasium.error import ClosedEnvironmentError, InvalidAction
 
 from appraisal_flow.core.environment import (
     ENV,
@@ -73,6 +73,7 @@ class RobotEnv(gymnasium.Env):
         self.render_mode = render_mode
         self.backend: Environment | None = None
         self.runner = None
+        self.closed = False
         try:
             self._build(robot, world, graph, driver, observe, task, dt)
         except UserError as exc:
@@ -141,6 +142,7 @@ class RobotEnv(gymnasium.Env):
         environment's own generator, seeded by the first seed given). A seed gives the
         start and the draws ``appraisal-flow run --seed`` gives: the backend's seed is the
         first child of ``SeedSequence(seed)``, as a runner's."""
+        self._check_open("reset")
         super().reset(seed=seed)
         start = seed if seed is not None else int(self.np_random.integers(2**63))
         if self.runner is None:
@@ -154,6 +156,7 @@ class RobotEnv(gymnasium.Env):
         return self._observation(({}, self._readings, self._outputs)), {}
 
     def step(self, action):
+        self._check_open("step")
         wheels = self._commands(action)
         if self.runner is None:
             self._readings, truth = self.backend.step(wheels)
@@ -169,6 +172,7 @@ class RobotEnv(gymnasium.Env):
 
     def render(self):
         """The world from above with the robot, an RGB array (``render_mode="rgb_array"``)."""
+        self._check_open("render")
         if self.render_mode != "rgb_array":
             return None
         if self._picture is None:
@@ -178,9 +182,18 @@ class RobotEnv(gymnasium.Env):
         return self._picture.frame(self._pose)
 
     def close(self):
+        self.closed = True
         if self.backend is not None:
             self.backend.close()
             self.backend = None
+
+    def _check_open(self, call: str) -> None:
+        """``ClosedEnvironmentError`` for ``call`` after ``close()``: its robot and world
+        are gone (its physics disconnected)."""
+        if self.closed:
+            raise ClosedEnvironmentError(
+                f"{call}() after close(): the environment is closed (make a new one)"
+            )
 
     # -- inside ------------------------------------------------------------------------
 

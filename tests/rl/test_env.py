@@ -8,7 +8,7 @@ import pytest
 
 gym = pytest.importorskip("gymnasium", reason="the rl extra (gymnasium) is not installed")
 
-from gymnasium.error import InvalidAction  # noqa: E402
+from gymnasium.error import ClosedEnvironmentError, InvalidAction  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from appraisal_flow.core.errors import UserError  # noqa: E402
@@ -165,3 +165,19 @@ def test_an_action_of_the_wrong_shape_or_outside_the_space_is_an_invalid_action(
     with pytest.raises(InvalidAction, match=says):
         env.step(action)
     env.close()
+
+
+@pytest.mark.parametrize("env_id", sorted(IDS))
+def test_step_reset_and_render_after_close_say_the_environment_is_closed(env_id):
+    env = make(env_id, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.close()
+    env.close()  # twice is once
+    calls = {
+        "step": lambda: env.step(env.action_space.sample()),
+        "reset": lambda: env.reset(seed=0),
+        "render": env.render,
+    }
+    for name, call in calls.items():
+        with pytest.raises(ClosedEnvironmentError, match=rf"{name}\(\) after close\(\)"):
+            call()
