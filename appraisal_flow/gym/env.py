@@ -201,13 +201,20 @@ class RobotEnv(gymnasium.Env):
         """The motor commands an action in the action space stands for (-1 a motor's
         lowest command, 1 its highest; in plain floats: on two numbers numpy costs more than
         the arithmetic), else ``InvalidAction`` saying why."""
-        if type(action) is np.ndarray and action.shape == self.action_space.shape:
-            numbers = action.tolist()  # the usual case: an array of the space's shape
+        if (
+            type(action) is np.ndarray
+            and action.dtype.kind == "f"
+            and action.shape == self.action_space.shape
+        ):
+            numbers = action.tolist()  # the usual case: floats in the space's shape
         else:
             try:
                 values = np.asarray(action, dtype=np.float64)
+            except OverflowError:  # an integer beyond float64's range
+                message = f"action {_shown(action)} is outside [-1, 1] ({self._motors()})"
+                raise InvalidAction(message) from None
             except (TypeError, ValueError):
-                message = f"action {action!r} is not numbers ({self._motors()})"
+                message = f"action {_shown(action)} is not numbers ({self._motors()})"
                 raise InvalidAction(message) from None
             if values.shape != self.action_space.shape:
                 raise InvalidAction(
@@ -265,6 +272,15 @@ class _Outputs:
 
     def __getitem__(self, endpoint: str) -> Any:
         return self._runner.value(endpoint)
+
+
+def _shown(value: Any) -> str:
+    """A value in a message: its repr, cut to 80 characters."""
+    try:
+        text = repr(value)
+    except ValueError:  # an integer of over 4,300 digits has none
+        return f"<a {type(value).__name__}>"
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _key(endpoint: str) -> str:

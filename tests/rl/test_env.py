@@ -157,6 +157,10 @@ def test_a_task_file_naming_a_missing_column_is_refused_at_its_line(tmp_path):
         (np.array([1.5, 0], np.float32), r"outside \[-1, 1\]"),
         (np.array([np.nan, 0], np.float32), "outside"),
         ("ahead", "not numbers"),
+        ([10**400, 0], r"action \[1000.*\.\.\. is outside \[-1, 1\]"),  # beyond float64
+        (np.array([10**400, 0], dtype=object), "outside"),
+        ([1e308, 0], "outside"),
+        (["x", 10**5000], "not numbers"),  # too long to print: not printed
     ],
 )
 def test_an_action_of_the_wrong_shape_or_outside_the_space_is_an_invalid_action(action, says):
