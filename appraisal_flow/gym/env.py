@@ -11,7 +11,9 @@ motors): an appraisal reward credits the previous action's outcome, one step lat
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Mapping, Sequence
+from numbers import Real
 from operator import itemgetter
 from pathlib import Path
 from typing import Any
@@ -86,7 +88,7 @@ class RobotEnv(gymnasium.Env):
         if graph is None:
             robot_path = resolve(robot or "khepera", "robot", WHERE)
             world_path = resolve(world or "city", "world", WHERE)
-            self.backend = open_environment(robot_path, world_path, dt or DT)
+            self.backend = open_environment(robot_path, world_path, _seconds(dt))
             ports = {f"{ENV}.{p}": t for p, t in robot_ports(robot_path).observations.items()}
             motors = self.backend.actions()
             self._readings, self._outputs = {}, {}
@@ -272,6 +274,16 @@ class _Outputs:
 
     def __getitem__(self, endpoint: str) -> Any:
         return self._runner.value(endpoint)
+
+
+def _seconds(dt: Any) -> float:
+    """``make``'s ``dt``: a positive finite number of seconds (None: ``DT``), else a located
+    error (a bool is no number of seconds, nor is 0: they were taken as 1 s and as 32 ms)."""
+    if dt is None:
+        return DT
+    if isinstance(dt, Real) and not isinstance(dt, bool) and 0 < dt <= sys.float_info.max:
+        return float(dt)
+    raise UserError(Problem(WHERE, f"dt: {_shown(dt)} is not a positive finite number of seconds"))
 
 
 def _shown(value: Any) -> str:

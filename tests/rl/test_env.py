@@ -133,6 +133,12 @@ def test_render_shows_the_world_from_above_with_the_robot():
         ({"task": {"reward": {"env.ir.l15": "much"}}}, "expected a finite number"),
         ({"task": {"rewards": {}}}, "unknown key 'rewards'"),
         ({"render_mode": "ascii"}, "only 'rgb_array'"),
+        ({"dt": 1e9}, "khepera.yaml:86:3: a control step of 1e+09 s takes"),
+        *(
+            ({"dt": dt}, f"<make>: dt: {dt!r} is not a positive finite number of seconds")
+            for dt in (-0.032, True, 0, 0.0, float("inf"), float("nan"), "0.032", [0.032])
+        ),
+        ({"dt": 10**400}, "<make>: dt: 1000"),
     ],
 )
 def test_bad_arguments_to_make_are_a_gymnasium_error_naming_what_is_wrong(kwargs, says):
