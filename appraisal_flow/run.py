@@ -122,8 +122,13 @@ def resume_run(
 ) -> RunResult:
     """Continue the run in ``directory`` from its checkpoint to ``settings.steps`` steps in
     all (0: the steps it was asked for), appending to its trace, metrics and plots. A run
-    killed while writing its last files (its checkpoint already at the end) is finished."""
+    killed while writing its last files (its checkpoint already at the end) is finished.
+    A person's drive goes on only with its driver (``drive --resume``, whose ``stepping``
+    takes the page's commands): stepped on its own it would park the robot, commands frozen."""
     info = _resumable(directory)
+    if stepping is None and info.driver is not None and info.driver.kind == "person":
+        message = f"a person drove this run: go on with appraisal-flow drive --resume {directory}"
+        raise UserError(Problem(Location(str(directory / rundir.RUN_JSON)), message))
     spec, graph = graph_of_run(directory, info)
     arrays, meta = rundir.read_checkpoint(directory)
     step = _continues(directory, info, spec, meta)

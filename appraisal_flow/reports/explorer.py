@@ -320,10 +320,12 @@ def _header(files: RunView, start: int, stop: int, table: pd.DataFrame, metrics:
     ]
     banner = ""
     if status != "completed":
+        driven = (info.get("driver") or {}).get("kind") == "person"  # its driver goes on
+        command = "drive --resume" if driven else "run --resume"
         banner = (
             f'<p class="af-partial"><b>Partial run</b>: '
             f"{html.escape(status)} after {files.steps:,} of {info.get('steps', 0):,} steps. "
-            "The page shows what it has; `appraisal-flow run --resume` continues it.</p>"
+            f"The page shows what it has; `appraisal-flow {command}` continues it.</p>"
         )
     settings = "".join(f"<tr><th>{k}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
     summary = _summary_rows(table, metrics)

@@ -188,3 +188,24 @@ def test_a_driver_gone_for_good_ends_the_drive_interrupted_with_a_checkpoint(tmp
     info = run_json(out)
     assert info["status"] == "interrupted" and info["steps_done"] >= 10
     assert (out / "checkpoint.npz").is_file()
+
+
+def test_an_interrupted_drive_says_drive_resume_goes_on_and_run_resume_refuses_it(tmp_path, capsys):
+    from appraisal_flow import rundir
+    from appraisal_flow.cli import main
+    from appraisal_flow.reports.explorer import write_run_report
+    from tests.drives import make_drive
+
+    out = make_drive(tmp_path / "alice", 200, report=False)
+    info = rundir.read_run(out).plain()
+    info.update(status="interrupted", steps=400)  # as Ctrl-C leaves a drive
+    rundir.write_run(out, info)
+    write_run_report(out)
+    page = (out / "report.html").read_text()
+    assert "`appraisal-flow drive --resume` continues it" in page and "run --resume" not in page
+
+    assert main(["run", "--resume", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    said = f"{out / 'run.json'}: a person drove this run: go on with appraisal-flow drive --resume"
+    assert said in err and "Traceback" not in err
+    assert rundir.read_run(out).status == "interrupted"  # nothing ran
