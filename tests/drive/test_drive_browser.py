@@ -90,3 +90,83 @@ def test_arrow_keys_drive_the_robot_forward_and_turn_it_left(tmp_path):
     assert np.any(trace["driver.left"][turned:back] == -10)
     # the model ran in the shadow on the same readings, and would have driven otherwise
     assert np.any(trace["decision.left"] != trace["driver.left"])
+
+
+READOUT = """
+const box = (element) => element.getBoundingClientRect();
+const middle = (b) => (b.left + b.right) / 2;
+const seen = {};
+for (const side of ["left", "right"]) {
+  const bar = document.getElementById(side + "-bar");
+  const track = box(bar);
+  const zero = box(bar.querySelector(".zero"));
+  const fill = box(bar.querySelector(".fill"));
+  seen[side] = {
+    left: track.left, right: track.right, top: track.top, width: track.width,
+    zero: middle(zero), zero_height: zero.height,
+    fill_left: fill.left, fill_right: fill.right, fill_width: fill.width,
+  };
+}
+seen.zero_label = middle(box(document.querySelector("#motors .at-zero")));
+seen.camera = box(document.getElementById("camera"));
+seen.sides = [...document.querySelectorAll("#camera-sides span")].map(
+  (e) => ({ text: e.textContent, left: box(e).left, right: box(e).right, top: box(e).top })
+);
+const legend = document.getElementById("ir-legend");
+seen.legend = { text: legend.innerText, height: box(legend).height };
+return seen;
+"""
+
+
+def _commanded(browser, key, left: float) -> dict:
+    """The readout while ``key`` is held, once the page shows the robot at ``left``."""
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    ActionChains(browser).key_down(key).perform()
+    try:
+        wait_in(browser, f"const f = window.drive.frame; return f.left === {left}")
+        wait_in(browser, f"return document.getElementById('left').textContent === '{left:.1f}'")
+        return browser.execute_script(READOUT)
+    finally:
+        ActionChains(browser).key_up(key).perform()
+
+
+def test_the_readout_marks_zero_on_aligned_meters_and_labels_the_rays_and_the_camera(tmp_path):
+    browser_or_skip()
+    from selenium.webdriver.common.keys import Keys
+
+    args = ("--world", "arena", "--steps", "100000", "--out", str(tmp_path / "d"), "--no-report")
+    with started(*args, tmp=tmp_path) as d:
+        with chromium() as browser:
+            browser.get(d.url)
+            wait_in(browser, "return window.drive.status === 'driving' && window.drive.frames > 3")
+            stopped = browser.execute_script(READOUT)
+            back = _commanded(browser, Keys.ARROW_DOWN, -10)
+            ahead = _commanded(browser, Keys.ARROW_UP, 10)
+            browser.save_screenshot(str(tmp_path / "drive-readout.png"))
+            errors = console_errors(browser)
+    assert errors == []
+    left, right = stopped["left"], stopped["right"]
+    # aligned: one track's ends are the other's, one above the other
+    assert left["left"] == pytest.approx(right["left"], abs=0.5)
+    assert left["width"] == pytest.approx(right["width"], abs=0.5) and right["top"] > left["top"]
+    for meter in (left, right):  # 0 of the Khepera's -20..20 is each track's middle, marked
+        assert meter["zero"] == pytest.approx((meter["left"] + meter["right"]) / 2, abs=1.5)
+        assert meter["zero_height"] > 0
+        assert meter["fill_width"] < 1  # a stopped robot shows no bar at all
+    assert stopped["zero_label"] == pytest.approx(left["zero"], abs=1.5)
+    for readout, forward in ((back, False), (ahead, True)):  # -10 and 10: a quarter each way
+        for side in ("left", "right"):
+            m = readout[side]
+            assert m["fill_width"] == pytest.approx(m["width"] / 4, abs=2)
+            if forward:
+                assert m["fill_left"] == pytest.approx(m["zero"], abs=1.5)
+            else:
+                assert m["fill_right"] == pytest.approx(m["zero"], abs=1.5)
+    legend = stopped["legend"]
+    assert "a longer, redder ray: something nearer" in legend["text"] and legend["height"] > 0
+    camera, (on_left, on_right) = stopped["camera"], stopped["sides"]
+    assert "left" in on_left["text"] and "right" in on_right["text"]
+    assert on_left["left"] == pytest.approx(camera["left"], abs=2)
+    assert on_right["right"] == pytest.approx(camera["right"], abs=2)
+    assert on_left["top"] >= camera["bottom"] - 1  # just under the strip

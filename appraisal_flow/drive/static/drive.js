@@ -36,6 +36,7 @@ function receive(message) {
   if (message.type === "hello") {
     drive.hello = message;
     $("steps").textContent = message.steps;
+    showMotorRange(message);
     $("map-view").hidden = !message.map;
     setStatus("driving", "driving: hold the arrow keys");
     send({ type: "visibility", visible: !document.hidden });
@@ -136,13 +137,38 @@ function draw() {
   drawRobot(h, f);
   drawCamera(h, f);
   $("danger").className = "danger " + (f.danger ? "on" : "off");
-  for (const side of ["left", "right"]) {
-    $(side).textContent = f[side].toFixed(1);
-    $(side + "-bar").value = f[side] / h.high;
-  }
+  for (const side of ["left", "right"]) drawMotor(h, side, f[side]);
   $("time").textContent = f.time.toFixed(1);
   $("step").textContent = f.step;
   if (h.map) drawMap(h, f);
+}
+
+function motorPlace(h, command) {
+  // where a command falls along the motor's track, 0 (its lowest) to 1 (its highest)
+  return Math.max(0, Math.min(1, (command - h.low) / (h.high - h.low)));
+}
+
+function showMotorRange(h) {
+  // the tracks' ends are the robot's lowest and highest commands, the zero mark where 0 is
+  $("motors").style.setProperty("--zero", `${100 * motorPlace(h, 0)}%`);
+  $("motor-low").textContent = h.low < 0 ? `${h.low} back` : `${h.low}`;
+  $("motor-high").textContent = h.high > 0 ? `forward ${h.high}` : `${h.high}`;
+  for (const side of ["left", "right"]) {
+    $(side + "-bar").setAttribute("aria-valuemin", h.low);
+    $(side + "-bar").setAttribute("aria-valuemax", h.high);
+  }
+}
+
+function drawMotor(h, side, command) {
+  // a bar from the zero mark to the command: right of it forward, left of it back
+  const zero = motorPlace(h, 0);
+  const at = motorPlace(h, command);
+  const fill = $(side + "-bar").querySelector(".fill");
+  fill.style.left = `${100 * Math.min(zero, at)}%`;
+  fill.style.width = `${100 * Math.abs(at - zero)}%`;
+  fill.classList.toggle("back", command < 0);
+  $(side + "-bar").setAttribute("aria-valuenow", command);
+  $(side).textContent = command.toFixed(1);
 }
 
 function sensorsOf(h) {
