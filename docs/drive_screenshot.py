@@ -35,7 +35,7 @@ def screenshot(target: Path, options: list[str]) -> None:
     try:
         url = re.search(r"http://\S+/", process.stdout.readline())[0]
         with chromium() as browser:
-            browser.set_window_size(1150, 820)
+            browser.set_window_size(1150, 900)
             browser.get(url)
             wait_for(browser, "return window.drive.frames > 3")
             keys = ActionChains(browser)
