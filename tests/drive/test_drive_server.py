@@ -268,6 +268,13 @@ class _Unread:
         self.client.close()
 
 
+def _until(condition, timeout: float = 60.0) -> None:
+    """Until ``condition()`` holds (a flood takes its time on a loaded machine)."""
+    end = time.monotonic() + timeout
+    while not condition() and time.monotonic() < end:
+        time.sleep(0.01)
+
+
 FLOOD = 5_000  # refused messages of ~1 KB, their answers as long (the reason names the key)
 REFUSED = json.dumps({"type": "command", "left": 1, "right": 1, "k" * 900: 0})
 
@@ -276,10 +283,7 @@ def test_a_driver_that_sends_and_never_reads_is_not_queued_an_answer_a_message(o
     driver = _Unread(own_server)
     driver.send(REFUSED, FLOOD)
     driver.send(json.dumps({"type": "command", "left": 3, "right": 4}))
-    for _ in range(1000):
-        if own_server.session.command == (3.0, 4.0):
-            break
-        time.sleep(0.01)
+    _until(lambda: own_server.session.command == (3.0, 4.0))
     assert own_server.session.refused == FLOOD  # all read, all refused
     answers = [m for m in driver.messages() if m["type"] == "refused"]
     driver.cut()
@@ -289,10 +293,7 @@ def test_a_driver_that_sends_and_never_reads_is_not_queued_an_answer_a_message(o
 def test_a_driver_gone_with_answers_unsent_leaves_no_traceback(own_server, caplog):
     driver = _Unread(own_server)
     driver.send(REFUSED, FLOOD)
-    for _ in range(1000):
-        if own_server.session.refused == FLOOD:
-            break
-        time.sleep(0.01)
+    _until(lambda: own_server.session.refused == FLOOD)
     driver.cut()
     assert _run(_seat_free(own_server))
     time.sleep(0.5)
@@ -303,10 +304,7 @@ def test_a_driver_gone_with_answers_unsent_leaves_no_traceback(own_server, caplo
 def test_a_flood_of_refusals_is_counted_and_told_in_a_few_lines(own_server, caplog):
     driver = _Unread(own_server)
     driver.send("{", FLOOD)
-    for _ in range(1000):
-        if own_server.session.refused == FLOOD:
-            break
-        time.sleep(0.01)
+    _until(lambda: own_server.session.refused == FLOOD)
     driver.cut()
     own_server.stop()  # it tells what its last second refused
     lines = [line for line in _drive_log(caplog) if line.startswith("refused")]
