@@ -5,8 +5,10 @@ Every URL is ``http://127.0.0.1:PORT/TOKEN/...`` with a random token: a request 
 is refused (404, as for any unknown path), so is one whose ``Host`` is not this server (a
 DNS-rebinding page) and a socket opened from another page's ``Origin`` (403). One driver at a
 time: a second socket is told the robot is taken, and closed. Every message is read by
-``messages.read_message``; one refused is answered ``{"type": "refused"}`` and logged, and
-changes nothing.
+``messages.read_message``; one refused is answered ``{"type": "refused"}`` and logged (a few
+a second one a line, the rest counted: ``Refusals``), and changes nothing. One task sends
+to the driver, a message at a time: the answers waiting (at most ``MAX_ANSWERS``), then the
+newest frame; a driver that does not read is sent no more than its socket's buffers hold.
 """
 
 from __future__ import annotations
@@ -14,11 +16,15 @@ from __future__ import annotations
 import asyncio
 import hmac
 import json
+import logging
 import secrets
 import threading
+from collections import deque
 from importlib.resources import files
 
 from aiohttp import WSMsgType, web
+from aiohttp.http_exceptions import HttpProcessingError
+from aiohttp.log import server_logger
 
 from appraisal_flow.drive.messages import Command, Refused, read_message
 from appraisal_flow.drive.session import Session, log
@@ -28,6 +34,58 @@ POLICY = "default-src 'self'; img-src 'self' data:; connect-src 'self'"  # nothi
 STATIC = {"index.html": "text/html", "drive.js": "text/javascript", "drive.css": "text/css"}
 MAX_FRAME_BYTES = 64 * 1024  # aiohttp closes a socket whose frame is larger than this
 START_TIMEOUT_S = 10.0
+MAX_ANSWERS = 8  # answers waiting to be sent to the driver; more are dropped (it is not reading)
+SHOWN_CHARS = 80  # of a value a client chose, in the log
+MAX_REASON_CHARS = 200  # of why a message was refused (it may name the message's keys)
+LOGGED_PER_S = 5  # refusals logged one a line each second; the others are counted
+
+
+def shown(value: object, limit: int = SHOWN_CHARS) -> str:
+    """A value a client chose (a path, a header, a reason naming its keys) as the log may
+    hold it: its first ``limit`` characters, every control, non-ASCII and backslash
+    character escaped, so that no forged line and no terminal escape sequence gets out."""
+    text = str(value)
+    cut = text[:limit].encode("unicode_escape").decode("ascii")
+    return cut + "..." if len(text) > limit else cut
+
+
+class Refusals:
+    """Refused requests and messages in the drive's log: the first ``LOGGED_PER_S`` of each
+    second one a line, the others counted and told in one line when the second ends
+    (``tick``), so that a flood of them is no flood of lines."""
+
+    def __init__(self):
+        self.said = self.unsaid = 0
+
+    def tell(self, message: str, *args) -> None:
+        if self.said < LOGGED_PER_S:
+            self.said += 1
+            log.warning(message, *args)
+        else:
+            self.unsaid += 1
+
+    def tick(self) -> None:
+        if self.unsaid:
+            log.warning(
+                "refused %s more requests and messages in the last second", f"{self.unsaid:,}"
+            )
+        self.said = self.unsaid = 0
+
+
+class HttpLog(logging.LoggerAdapter):
+    """aiohttp's log of the requests it answers itself: a malformed one (a line over 8,190
+    bytes, no ``Host``) is answered 400 by aiohttp and told here as a refusal in one line,
+    not a traceback; anything else aiohttp logs as it does."""
+
+    def __init__(self, refusals: Refusals):
+        super().__init__(server_logger)
+        self.refusals = refusals
+
+    def exception(self, msg, *args, exc_info=True, **kwargs) -> None:
+        if isinstance(exc_info, HttpProcessingError):
+            self.refusals.tell("refused a malformed request: %s", shown(exc_info.message))
+        else:
+            super().exception(msg, *args, exc_info=exc_info, **kwargs)
 
 
 class Server:
@@ -91,36 +149,42 @@ class Server:
         app.router.add_get("/{token}/{name}", self._page)
         self._sockets: set[web.WebSocketResponse] = set()
         self._driver: web.WebSocketResponse | None = None
-        self._outbox: str | None = None
+        self._outbox: str | None = None  # the newest frame not yet sent
+        self._answers: deque[str] = deque()  # answers to the driver's messages, in order
         self._pending = asyncio.Event()
-        self._answers: set[asyncio.Task] = set()
-        self._runner = web.AppRunner(app, access_log=None, handle_signals=False)
+        self._refusals = Refusals()
+        self._runner = web.AppRunner(
+            app, access_log=None, handle_signals=False, logger=HttpLog(self._refusals)
+        )
         await self._runner.setup()
-        site = web.TCPSite(self._runner, HOST, self.port, reuse_address=False)
+        site = web.TCPSite(self._runner, HOST, self.port, reuse_address=True)
         await site.start()
         self.port = site._server.sockets[0].getsockname()[1]
         self._sender = asyncio.ensure_future(self._send_frames())
+        self._summary = asyncio.ensure_future(self._summarise())
 
     async def _close(self) -> None:
         for ws in list(self._sockets):
             await ws.close()
         self._sender.cancel()
+        self._summary.cancel()
         await self._runner.cleanup()
+        self._refusals.tick()  # what the last second refused
 
     @web.middleware
     async def _guard(self, request: web.Request, handler):
         """The token, this server as ``Host``, and no other page's ``Origin``."""
         token = request.match_info.get("token", "")
         if not hmac.compare_digest(token.encode(), self.token.encode()):
-            log.warning("refused a request without the token: %s", request.path[:80])
+            self._refusals.tell("refused a request without the token: %s", shown(request.path))
             raise web.HTTPNotFound()
         hosts = {f"{HOST}:{self.port}", f"localhost:{self.port}"}
         if request.host not in hosts:
-            log.warning("refused a request for host %r", request.host[:80])
+            self._refusals.tell("refused a request for host %s", shown(request.host))
             raise web.HTTPForbidden()
         origin = request.headers.get("Origin")
         if origin is not None and origin not in {f"http://{h}" for h in hosts}:
-            log.warning("refused a request from origin %r", origin[:80])
+            self._refusals.tell("refused a request from origin %s", shown(origin))
             raise web.HTTPForbidden()
         return await handler(request)
 
@@ -158,6 +222,7 @@ class Server:
             self._sockets.discard(ws)
             if self._driver is ws:
                 self._driver = None
+                self._answers.clear()
             if joined:  # gone before its hello too: the robot is free again
                 self.session.leave(ws)
                 log.info("the driver left")
@@ -172,20 +237,26 @@ class Server:
             read = read_message(message.data, self.session.low, self.session.high)
         except Refused as why:
             self.session.refused += 1
-            log.warning("refused a message: %s", why)
-            self._outbox_now({"type": "refused", "why": str(why)})
+            self._refusals.tell("refused a message: %s", shown(why, MAX_REASON_CHARS))
+            self._answer({"type": "refused", "why": str(why)})
             return
         if isinstance(read, Command):
             self.session.steer(read.left, read.right)
         else:
             self.session.show(read.visible)
 
-    def _outbox_now(self, message: dict) -> None:
-        """An answer to the driver, sent in the background (kept until sent)."""
-        if self._driver is not None:
-            task = asyncio.ensure_future(self._driver.send_str(json.dumps(message)))
-            self._answers.add(task)
-            task.add_done_callback(self._answers.discard)
+    def _answer(self, message: dict) -> None:
+        """An answer to the driver, sent before the next frame; with ``MAX_ANSWERS`` already
+        waiting (a driver that sends and does not read) it is dropped, so that what waits
+        for one client stays bounded."""
+        if self._driver is not None and len(self._answers) < MAX_ANSWERS:
+            self._answers.append(json.dumps(message))
+            self._pending.set()
+
+    async def _summarise(self) -> None:
+        while True:
+            await asyncio.sleep(1.0)  # the second that Refusals counts in
+            self._refusals.tick()
 
     def _send_threadsafe(self, text: str) -> None:
         """The newest frame for the driver; an older one not yet sent is dropped."""
@@ -199,12 +270,18 @@ class Server:
         self._pending.set()
 
     async def _send_frames(self) -> None:
+        """The one sender to the driver: the answers waiting, then the newest frame; one
+        message at a time, each sent (or failed) before the next is taken."""
         while True:
             await self._pending.wait()
             self._pending.clear()
-            text, self._outbox = self._outbox, None
-            if text is not None and self._driver is not None and not self._driver.closed:
-                try:
-                    await self._driver.send_str(text)
-                except (ConnectionError, RuntimeError):
-                    pass  # the driver is leaving: its socket's handler says so
+            while self._answers or self._outbox is not None:
+                if self._answers:
+                    text = self._answers.popleft()
+                else:
+                    text, self._outbox = self._outbox, None
+                if self._driver is not None and not self._driver.closed:
+                    try:
+                        await self._driver.send_str(text)
+                    except (ConnectionError, RuntimeError):
+                        pass  # the driver is leaving: its socket's handler says so

@@ -11,14 +11,16 @@ motors): an appraisal reward credits the previous action's outcome, one step lat
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Mapping, Sequence
+from numbers import Real
 from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
 import gymnasium
 import numpy as np
-from gymnasium.error import InvalidAction
+from gymnasium.error import ClosedEnvironmentError, InvalidAction
 
 from appraisal_flow.core.environment import (
     ENV,
@@ -73,6 +75,7 @@ class RobotEnv(gymnasium.Env):
         self.render_mode = render_mode
         self.backend: Environment | None = None
         self.runner = None
+        self.closed = False
         try:
             self._build(robot, world, graph, driver, observe, task, dt)
         except UserError as exc:
@@ -85,7 +88,7 @@ class RobotEnv(gymnasium.Env):
         if graph is None:
             robot_path = resolve(robot or "khepera", "robot", WHERE)
             world_path = resolve(world or "city", "world", WHERE)
-            self.backend = open_environment(robot_path, world_path, dt or DT)
+            self.backend = open_environment(robot_path, world_path, _seconds(dt))
             ports = {f"{ENV}.{p}": t for p, t in robot_ports(robot_path).observations.items()}
             motors = self.backend.actions()
             self._readings, self._outputs = {}, {}
@@ -141,6 +144,7 @@ class RobotEnv(gymnasium.Env):
         environment's own generator, seeded by the first seed given). A seed gives the
         start and the draws ``appraisal-flow run --seed`` gives: the backend's seed is the
         first child of ``SeedSequence(seed)``, as a runner's."""
+        self._check_open("reset")
         super().reset(seed=seed)
         start = seed if seed is not None else int(self.np_random.integers(2**63))
         if self.runner is None:
@@ -154,6 +158,7 @@ class RobotEnv(gymnasium.Env):
         return self._observation(({}, self._readings, self._outputs)), {}
 
     def step(self, action):
+        self._check_open("step")
         wheels = self._commands(action)
         if self.runner is None:
             self._readings, truth = self.backend.step(wheels)
@@ -169,6 +174,7 @@ class RobotEnv(gymnasium.Env):
 
     def render(self):
         """The world from above with the robot, an RGB array (``render_mode="rgb_array"``)."""
+        self._check_open("render")
         if self.render_mode != "rgb_array":
             return None
         if self._picture is None:
@@ -178,9 +184,18 @@ class RobotEnv(gymnasium.Env):
         return self._picture.frame(self._pose)
 
     def close(self):
+        self.closed = True
         if self.backend is not None:
             self.backend.close()
             self.backend = None
+
+    def _check_open(self, call: str) -> None:
+        """``ClosedEnvironmentError`` for ``call`` after ``close()``: its robot and world
+        are gone (its physics disconnected)."""
+        if self.closed:
+            raise ClosedEnvironmentError(
+                f"{call}() after close(): the environment is closed (make a new one)"
+            )
 
     # -- inside ------------------------------------------------------------------------
 
@@ -188,13 +203,20 @@ class RobotEnv(gymnasium.Env):
         """The motor commands an action in the action space stands for (-1 a motor's
         lowest command, 1 its highest; in plain floats: on two numbers numpy costs more than
         the arithmetic), else ``InvalidAction`` saying why."""
-        if type(action) is np.ndarray and action.shape == self.action_space.shape:
-            numbers = action.tolist()  # the usual case: an array of the space's shape
+        if (
+            type(action) is np.ndarray
+            and action.dtype.kind == "f"
+            and action.shape == self.action_space.shape
+        ):
+            numbers = action.tolist()  # the usual case: floats in the space's shape
         else:
             try:
                 values = np.asarray(action, dtype=np.float64)
+            except OverflowError:  # an integer beyond float64's range
+                message = f"action {_shown(action)} is outside [-1, 1] ({self._motors()})"
+                raise InvalidAction(message) from None
             except (TypeError, ValueError):
-                message = f"action {action!r} is not numbers ({self._motors()})"
+                message = f"action {_shown(action)} is not numbers ({self._motors()})"
                 raise InvalidAction(message) from None
             if values.shape != self.action_space.shape:
                 raise InvalidAction(
@@ -252,6 +274,25 @@ class _Outputs:
 
     def __getitem__(self, endpoint: str) -> Any:
         return self._runner.value(endpoint)
+
+
+def _seconds(dt: Any) -> float:
+    """``make``'s ``dt``: a positive finite number of seconds (None: ``DT``), else a located
+    error (a bool is no number of seconds, nor is 0: they were taken as 1 s and as 32 ms)."""
+    if dt is None:
+        return DT
+    if isinstance(dt, Real) and not isinstance(dt, bool) and 0 < dt <= sys.float_info.max:
+        return float(dt)
+    raise UserError(Problem(WHERE, f"dt: {_shown(dt)} is not a positive finite number of seconds"))
+
+
+def _shown(value: Any) -> str:
+    """A value in a message: its repr, cut to 80 characters."""
+    try:
+        text = repr(value)
+    except ValueError:  # an integer of over 4,300 digits has none
+        return f"<a {type(value).__name__}>"
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _key(endpoint: str) -> str:

@@ -8,7 +8,7 @@ import pytest
 
 gym = pytest.importorskip("gymnasium", reason="the rl extra (gymnasium) is not installed")
 
-from gymnasium.error import InvalidAction  # noqa: E402
+from gymnasium.error import ClosedEnvironmentError, InvalidAction  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from appraisal_flow.core.errors import UserError  # noqa: E402
@@ -133,6 +133,12 @@ def test_render_shows_the_world_from_above_with_the_robot():
         ({"task": {"reward": {"env.ir.l15": "much"}}}, "expected a finite number"),
         ({"task": {"rewards": {}}}, "unknown key 'rewards'"),
         ({"render_mode": "ascii"}, "only 'rgb_array'"),
+        ({"dt": 1e9}, "khepera.yaml:86:3: a control step of 1e+09 s takes"),
+        *(
+            ({"dt": dt}, f"<make>: dt: {dt!r} is not a positive finite number of seconds")
+            for dt in (-0.032, True, 0, 0.0, float("inf"), float("nan"), "0.032", [0.032])
+        ),
+        ({"dt": 10**400}, "<make>: dt: 1000"),
     ],
 )
 def test_bad_arguments_to_make_are_a_gymnasium_error_naming_what_is_wrong(kwargs, says):
@@ -157,6 +163,10 @@ def test_a_task_file_naming_a_missing_column_is_refused_at_its_line(tmp_path):
         (np.array([1.5, 0], np.float32), r"outside \[-1, 1\]"),
         (np.array([np.nan, 0], np.float32), "outside"),
         ("ahead", "not numbers"),
+        ([10**400, 0], r"action \[1000.*\.\.\. is outside \[-1, 1\]"),  # beyond float64
+        (np.array([10**400, 0], dtype=object), "outside"),
+        ([1e308, 0], "outside"),
+        (["x", 10**5000], "not numbers"),  # too long to print: not printed
     ],
 )
 def test_an_action_of_the_wrong_shape_or_outside_the_space_is_an_invalid_action(action, says):
@@ -165,3 +175,19 @@ def test_an_action_of_the_wrong_shape_or_outside_the_space_is_an_invalid_action(
     with pytest.raises(InvalidAction, match=says):
         env.step(action)
     env.close()
+
+
+@pytest.mark.parametrize("env_id", sorted(IDS))
+def test_step_reset_and_render_after_close_say_the_environment_is_closed(env_id):
+    env = make(env_id, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.close()
+    env.close()  # twice is once
+    calls = {
+        "step": lambda: env.step(env.action_space.sample()),
+        "reset": lambda: env.reset(seed=0),
+        "render": env.render,
+    }
+    for name, call in calls.items():
+        with pytest.raises(ClosedEnvironmentError, match=rf"{name}\(\) after close\(\)"):
+            call()
