@@ -11,8 +11,8 @@ description: >-
   conceptual level runs the same appraisal sequence over changes of the internal state;
   its coping changes goal focus and the state. Rows of docs/design.md's table of
   differences: schemes learn from strong displeasure, a scheme's pattern, a scheme kept,
-  the body a scheme keeps, position, illusions held, fading, merging, capacity, the second
-  sequence, control schemes.
+  the body a scheme keeps, position, illusions held, fading, the ground, merging, capacity,
+  the second sequence, control schemes.
 # The paper's per-step algorithm, line by line, and the blocks that do it in this graph:
 #   do first appraisal sequence (-> check sensors)   processes -> appraisal (parts/sec.yaml)
 #   change body representation                       appraisal -> body
