@@ -58,9 +58,15 @@ def graph_path(name: str) -> Path:
     return resolve(name, "graph")
 
 
-def load(name: str, sets: list[str] | None = None, robot: str | None = None):
+def load(
+    name: str,
+    sets: list[str] | None = None,
+    robot: str | None = None,
+    structure_only: bool = False,
+):
     """Load, override and validate a graph against a robot (``--robot``, else the graph's):
-    (spec, graph).
+    (spec, graph). With ``structure_only``, what needs a module not installed is a note in
+    ``graph.notes`` (``core.validate.validate``), not a problem.
 
     Blocks named by import path (``my_blocks:Leaky``) are found beside the graph file
     or in the current directory, as a user who keeps both together expects.
@@ -75,18 +81,22 @@ def load(name: str, sets: list[str] | None = None, robot: str | None = None):
             sys.path.append(folder)
     spec = load_graph(path)
     spec.set_params((key, value, COMMAND_LINE) for key, value in parse_set(sets or []))
-    return spec, validate(spec, robot)
+    return spec, validate(spec, robot, structure_only)
 
 
 def check(
-    name: str, world: str | None = None, sets: list[str] | None = None, robot: str | None = None
+    name: str,
+    world: str | None = None,
+    sets: list[str] | None = None,
+    robot: str | None = None,
+    structure_only: bool = False,
 ):
     """Everything ``run`` checks before its first step: the graph with its overrides, its
     metrics against the simulator's own columns, the world file and the start pose.
-    Returns (spec, graph)."""
+    Returns (spec, graph); ``structure_only`` as in ``load``."""
     from appraisal_flow.run import check_run_metrics, open_environment
 
-    spec, graph = load(name, sets, robot)
+    spec, graph = load(name, sets, robot, structure_only)
     env = open_environment(spec, graph, world)
     try:
         check_run_metrics(spec, graph, env)
@@ -100,12 +110,16 @@ def check(
 
 
 def cmd_validate(args) -> int:
-    """Every graph given, checked as ``run`` would; all problems of all of them reported."""
+    """Every graph given, checked as ``run`` would; all problems of all of them reported.
+    A check that needs a module not installed here (an optional extra) is a note: the
+    graph's structure is valid, and what it needs to run is said."""
     problems: list[Problem] = []
     for name in args.graphs:
         try:
-            spec, graph = check(name, args.world, args.set, args.robot)
+            spec, graph = check(name, args.world, args.set, args.robot, structure_only=True)
             print(f"{name}: ok ({len(graph.blocks)} blocks, {len(spec.connections)} connections)")
+            for note in graph.notes:
+                print(f"{note.location}: note: {note.message}")
         except UserError as exc:
             problems += exc.problems
     if problems:

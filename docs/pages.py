@@ -70,7 +70,7 @@ def _bundled():
     for name, path in bundled_names("graphs").items():
         spec = load_graph(path)
         source = path.relative_to(ROOT) if path.is_relative_to(ROOT) else Path("graphs", path.name)
-        yield name, spec, validate(spec), source
+        yield name, spec, validate(spec, structure_only=True), source  # optional extras or not
 
 
 def _views(graph) -> str:

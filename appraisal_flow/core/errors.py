@@ -50,13 +50,21 @@ class GraphError(UserError):
 
 
 class Problems:
-    """Collects problems across a validation stage, so every error is reported at once."""
+    """Collects problems across a validation stage, so every error is reported at once.
 
-    def __init__(self) -> None:
+    With ``notes`` (a list), what a stage could not check here is noted there instead of
+    being a problem; without it, it stays a problem."""
+
+    def __init__(self, notes: list[Problem] | None = None) -> None:
         self.items: list[Problem] = []
+        self.notes = notes
 
     def add(self, location: Location, message: str) -> None:
         self.items.append(Problem(location, message))
+
+    def note(self, location: Location, message: str) -> None:
+        """A check left out here (``notes`` must be given), said beside the result."""
+        self.notes.append(Problem(location, message))
 
     def __bool__(self) -> bool:
         return bool(self.items)

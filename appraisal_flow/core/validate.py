@@ -25,7 +25,7 @@ from pydantic import ValidationError
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, UnknownBlockType, block_class
 from appraisal_flow.core.environment import ENV, EnvironmentPorts, robot_ports
-from appraisal_flow.core.errors import Location, Problems, UserError
+from appraisal_flow.core.errors import Location, Problem, Problems, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import apply_overrides
 from appraisal_flow.core.ports import PortType, compatible
@@ -82,6 +82,7 @@ class Graph:
     feeds: Mapping[tuple[str, str], Connection]  # (block, input port) -> its connection
     environment: EnvironmentPorts | None  # the robot's ports, if the graph wires env
     port_types: Mapping[str, PortType] = field(default_factory=dict)  # "block.port" -> type
+    notes: tuple[Problem, ...] = ()  # checks left out (``structure_only``): what needs what
 
     @property
     def output_ports(self) -> set[str]:
@@ -106,12 +107,19 @@ class Graph:
         return None if index is None else (port, index)
 
 
-def validate(spec: GraphSpec, robot: EnvironmentPorts | str | None = None) -> Graph:
+def validate(
+    spec: GraphSpec, robot: EnvironmentPorts | str | None = None, structure_only: bool = False
+) -> Graph:
     """Check a spec; raises ``GraphError`` listing every problem found in one pass.
 
     A graph that wires ``env`` is checked against ``robot``: its ports, or a bundled robot's
-    name or a robot file (default: the graph's ``robot:``, else ``khepera``)."""
-    problems = Problems()
+    name or a robot file (default: the graph's ``robot:``, else ``khepera``).
+
+    With ``structure_only`` (``validate``, the docs), a block's check that needs a module
+    not installed here (an optional extra: the policy block's model file needs ``rl``) is
+    left out and said in ``Graph.notes``; the rest of the graph is checked as ever. Such a
+    graph does not run here: run and sweep validate without it, and refuse it."""
+    problems = Problems(notes=[] if structure_only else None)
     prototypes, rates = _resolve_blocks(spec, problems)
     environment = _environment(spec, robot, problems)
     if environment is not None:
@@ -133,6 +141,7 @@ def validate(spec: GraphSpec, robot: EnvironmentPorts | str | None = None) -> Gr
         MappingProxyType(feeds),
         environment,
         MappingProxyType(port_types),
+        tuple(dict.fromkeys(problems.notes or ())),
     )
     if len(infos) == len(spec.blocks):
         _check_record(graph, problems)
@@ -167,8 +176,13 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems):
         try:
             params = cls.Params(**block_spec.params)
         except ValidationError as exc:
-            _param_problems(name, cls, block_spec, exc, problems)
-            continue
+            missing = _missing_module(exc)
+            if missing is None or problems.notes is None:
+                _param_problems(name, cls, block_spec, exc, problems)
+                continue
+            why = "; ".join(str(e["ctx"]["error"]) for e in exc.errors())
+            _note_missing(name, block_spec.where, missing, why, problems)
+            params = cls.Params.model_construct(**block_spec.params)  # the fields passed
         try:
             blocks[name] = cls(params, name=name)
         except Exception as exc:  # a user's block failing to build is bad input
@@ -177,6 +191,21 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems):
         if rate is not None:
             rates[name] = rate
     return blocks, rates
+
+
+def _missing_module(exc: BaseException | None) -> str | None:
+    """The module not installed that ``exc`` comes from (a ``ModuleNotFoundError`` it was
+    raised from or while handling, in each of a ``ValidationError``'s errors), else None."""
+    if isinstance(exc, ValidationError):
+        found = [_missing_module(e.get("ctx", {}).get("error")) for e in exc.errors()]
+        return found[0] if found and None not in found else None
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, ModuleNotFoundError):
+            return exc.name or str(exc)
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def _rate(name: str, spec: BlockSpec, problems: Problems) -> tuple[int, int] | None:
@@ -456,7 +485,7 @@ def _finish_block(name, block, spec, rates, problems) -> BlockInfo | None:
     where = spec.blocks[name].where if name in spec.blocks else Location(spec.source, 1, 1)
     try:
         block.outputs = block.resolve_outputs(block.inputs)
-        why = block.check_inputs(block.inputs)
+        why = _check_inputs(name, block, where, problems)
         state = block.resolve_state(block.inputs)
     except Exception as exc:  # a user's block failing on its own types is bad input
         problems.add(where, f"block {name!r}: cannot work out its types: {exc}")
@@ -494,6 +523,26 @@ def _finish_block(name, block, spec, rates, problems) -> BlockInfo | None:
         every,
         offset,
     )
+
+
+def _check_inputs(name: str, block: Block, where: Location, problems: Problems):
+    """``block.check_inputs``; noted and passed when it needs a module not installed here
+    and the validation notes such checks (``structure_only``)."""
+    try:
+        return block.check_inputs(block.inputs)
+    except Exception as exc:
+        missing = _missing_module(exc)
+        if missing is None or problems.notes is None:
+            raise
+        _note_missing(name, where, missing, str(exc), problems)
+        return None
+
+
+def _note_missing(name: str, where: Location, missing: str, why: str, problems: Problems):
+    """The note of a block's check left out for want of a module (one per block and why)."""
+    message = f"block {name!r}: checked without what needs {missing!r}, not installed: {why}"
+    if Problem(where, message) not in problems.notes:
+        problems.note(where, message)
 
 
 def _known_inputs(name, blocks, feeds, outputs_pending) -> dict[str, PortType]:
