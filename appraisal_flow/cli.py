@@ -113,6 +113,9 @@ def cmd_validate(args) -> int:
     """Every graph given, checked as ``run`` would; all problems of all of them reported.
     A check that needs a module not installed here (an optional extra) is a note: the
     graph's structure is valid, and what it needs to run is said."""
+    from appraisal_flow.core.files import find_given
+
+    find_given(args.robot, args.world)
     problems: list[Problem] = []
     for name in args.graphs:
         try:
@@ -217,7 +220,7 @@ def _type_name(annotation: Any) -> str:
 
 
 def cmd_run(args) -> int:
-    from appraisal_flow.core.files import output_path
+    from appraisal_flow.core.files import find_given, output_path
     from appraisal_flow.core.overrides import parse_set
     from appraisal_flow.run import RunSettings, resume_run, run_graph
 
@@ -265,6 +268,7 @@ def cmd_run(args) -> int:
         if args.graph is None:
             raise UserError(Problem(where, "run needs a GRAPH (or --resume DIR)"))
         out = output_path(args.out, "--out", folder=True) if args.out is not None else None
+        find_given(args.robot, args.world)
         spec, graph = load(args.graph, args.set, args.robot)
         unknown = [e for e in args.record or [] if graph.endpoint(e) is None]
         if unknown:
@@ -294,7 +298,7 @@ def cmd_run(args) -> int:
 
 def cmd_drive(args) -> int:
     """Drive the robot in a browser (appraisal_flow.drive): a run whose driver is a person."""
-    from appraisal_flow.core.files import output_path
+    from appraisal_flow.core.files import find_given, output_path
     from appraisal_flow.drive import DriveSettings, drive
 
     where = COMMAND_LINE
@@ -323,7 +327,9 @@ def cmd_drive(args) -> int:
             )
         if not args.resume.is_dir():
             raise UserError(Problem(where, f"--resume {args.resume}: no such folder"))
-    elif args.graph is not None:
+    else:
+        find_given(args.robot, args.world)
+    if args.resume is None and args.graph is not None:
         model, _ = load(args.graph, [], args.robot)
     settings = DriveSettings(
         steps=args.steps,

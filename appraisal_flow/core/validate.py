@@ -25,7 +25,7 @@ from pydantic import ValidationError
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, UnknownBlockType, block_class
 from appraisal_flow.core.environment import ENV, EnvironmentPorts, robot_ports
-from appraisal_flow.core.errors import Location, Problem, Problems, UserError
+from appraisal_flow.core.errors import Location, Problem, Problems
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import apply_overrides
 from appraisal_flow.core.ports import PortType, compatible
@@ -120,8 +120,8 @@ def validate(
     left out and said in ``Graph.notes``; the rest of the graph is checked as ever. Such a
     graph does not run here: run and sweep validate without it, and refuse it."""
     problems = Problems(notes=[] if structure_only else None)
+    environment = _environment(spec, robot, problems)  # a robot not found: said alone
     prototypes, rates = _resolve_blocks(spec, problems)
-    environment = _environment(spec, robot, problems)
     if environment is not None:
         prototypes[ENV] = _environment_block(environment)
         rates[ENV] = (1, 0)
@@ -627,7 +627,9 @@ def _check_initial(c: Connection, t: PortType, problems: Problems) -> None:
 
 
 def _environment(spec: GraphSpec, robot, problems: Problems) -> EnvironmentPorts | None:
-    """The robot's ports when the graph wires ``env`` (or records from it), else None."""
+    """The robot's ports when the graph wires ``env`` (or records from it), else None.
+    A robot file not found or broken is a ``UserError`` of its own, raised before any
+    block is checked against the robot it should have given."""
     if ENV in spec.blocks:
         problems.add(
             spec.blocks[ENV].where, f"{ENV!r} is the robot's node: name the block otherwise"
@@ -640,14 +642,8 @@ def _environment(spec: GraphSpec, robot, problems: Problems) -> EnvironmentPorts
     if isinstance(robot, EnvironmentPorts):
         return robot
     where = spec.where.get("robot", Location(spec.source, 1, 1))
-    try:
-        path = (
-            resolve(robot, "robot") if robot else resolve(spec.robot or "khepera", "robot", where)
-        )
-        return robot_ports(path)
-    except UserError as exc:
-        problems.items.extend(exc.problems)
-        return None
+    path = resolve(robot, "robot") if robot else resolve(spec.robot or "khepera", "robot", where)
+    return robot_ports(path)
 
 
 def _environment_block(ports: EnvironmentPorts) -> Block:

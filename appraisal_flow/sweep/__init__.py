@@ -24,7 +24,7 @@ from typing import Any
 
 from appraisal_flow import exits, rundir
 from appraisal_flow.core.errors import Problem, UserError
-from appraisal_flow.core.files import output_path
+from appraisal_flow.core.files import find_given, output_path
 from appraisal_flow.core.validate import check_steps
 from appraisal_flow.sweep.execute import Tally, Task, run_local, run_ray
 from appraisal_flow.sweep.spec import (
@@ -231,6 +231,7 @@ def _progress(total: int, quiet: bool) -> Iterator[Tally]:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    find_given(args.robot, args.world)  # before the sweep's graphs are checked
     cli_grid = parse_set_values(args.set)
     target = resolve_target(args.target)
     if is_sweep_file(target):
