@@ -71,14 +71,13 @@ def load(
     Blocks named by import path (``my_blocks:Leaky``) are found beside the graph file
     or in the current directory, as a user who keeps both together expects.
     """
+    from appraisal_flow.core.block import find_blocks_beside
     from appraisal_flow.core.overrides import parse_set
     from appraisal_flow.core.spec import load_graph
     from appraisal_flow.core.validate import validate
 
     path = graph_path(name)
-    for folder in (str(path.resolve().parent), str(Path.cwd())):
-        if folder not in sys.path:
-            sys.path.append(folder)
+    find_blocks_beside(path)
     spec = load_graph(path)
     spec.set_params((key, value, COMMAND_LINE) for key, value in parse_set(sets or []))
     return spec, validate(spec, robot, structure_only)

@@ -26,8 +26,10 @@ import difflib
 import functools
 import importlib
 import inspect
+import sys
 from dataclasses import replace
 from importlib.metadata import entry_points
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -279,6 +281,16 @@ def load_entry_points() -> None:
 def registered_blocks() -> dict[str, type[Block]]:
     load_entry_points()
     return dict(sorted(_REGISTRY.items()))
+
+
+def find_blocks_beside(graph_file: Path) -> None:
+    """Let blocks named by import path (``my_blocks:Leaky``) be found beside the graph
+    file or in the current directory, as a user who keeps both together expects: both
+    folders go on the import path (at its end, so no module of theirs hides ours). Every
+    command that loads a graph a user names calls it."""
+    for folder in (str(Path(graph_file).resolve().parent), str(Path.cwd())):
+        if folder not in sys.path:
+            sys.path.append(folder)
 
 
 def block_class(type_name: str) -> type[Block]:

@@ -38,6 +38,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from appraisal_flow.core.block import find_blocks_beside
 from appraisal_flow.core.environment import robot_with
 from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
 from appraisal_flow.core.files import resolve
@@ -224,7 +225,9 @@ def build_graph(
 ) -> tuple[GraphSpec, Graph]:
     """Load the graph, apply the variant's overrides, validate against the robot file (else
     the graph's robot): what one member runs. A variant's ``robot_set`` is not applied
-    here: ``robot`` is the file ``robot_file`` made for it."""
+    here: ``robot`` is the file ``robot_file`` made for it. Blocks by import path are found
+    beside the graph, as ``run`` finds them."""
+    find_blocks_beside(graph_file)
     spec = load_graph(graph_file)
     spec.set_params((k, v, variant.where.get(k, HERE)) for k, v in variant.overrides.items())
     return spec, validate(spec, robot)
