@@ -98,7 +98,8 @@ def run_sweep(
     resumed = sum(task.resume for task in tasks)
     print(
         f"{name}: {len(members)} members ({len(sweep.variants)} variant(s) x "
-        f"{len(sweep.seeds)} seed(s)), {len(members) - len(tasks)} already completed, "
+        f"{len(sweep.seeds)} seed(s)) x {sweep.steps:,} steps = "
+        f"{len(members) * sweep.steps:,} steps, {len(members) - len(tasks)} already completed, "
         f"{len(tasks)} to run{f' ({resumed} from their checkpoints)' if resumed else ''} "
         f"({executor}, {workers} workers) -> {out}"
     )
@@ -200,20 +201,23 @@ def _member_state(run: Path, expected: dict[str, Any], steps: int) -> str:
 
 @contextmanager
 def _progress(total: int, quiet: bool) -> Iterator[Tally]:
-    """A rich bar over members: done / running / failed and the aggregate steps/s."""
+    """A rich bar over members: done / running / failed, members ended per minute and the
+    steps/s of one member (``Tally``)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     columns = (
         TextColumn("[bold]members"),
-        BarColumn(),
+        BarColumn(bar_width=20),
         TextColumn("{task.completed}/{task.total} done"),
         TextColumn("{task.fields[running]} running"),
         TextColumn("{task.fields[failed]} failed"),
-        TextColumn("{task.fields[rate]:,.0f} steps/s"),
+        TextColumn("{task.fields[per_minute]:,.1f}/min"),
+        TextColumn("{task.fields[member_rate]:,.0f} steps/s each"),
         TimeElapsedColumn(),
     )
     with Progress(*columns, disable=quiet) as bar:
-        task = bar.add_task("sweep", total=total, running=0, failed=0, rate=0.0)
+        fields = {"running": 0, "failed": 0, "per_minute": 0.0, "member_rate": 0.0}
+        task = bar.add_task("sweep", total=total, **fields)
 
         def update(tally: Tally) -> None:
             bar.update(
@@ -221,7 +225,8 @@ def _progress(total: int, quiet: bool) -> Iterator[Tally]:
                 completed=tally.done,
                 running=tally.running,
                 failed=tally.failed,
-                rate=tally.rate,
+                per_minute=tally.per_minute,
+                member_rate=tally.member_rate,
             )
 
         yield Tally(total, update)

@@ -93,7 +93,9 @@ def run_member(task: Task) -> dict[str, Any]:
             else (f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}")
         )
         return mark_ended(task, "failed", error)
-    return {"member": task.member, "status": result.status, "steps": result.steps_done}
+    info = rundir.maybe_run(out)
+    rate = info.steps_per_s if info is not None else None
+    return {"member": task.member, "status": result.status, "steps_per_s": rate}
 
 
 def mark_ended(task: Task, status: str, error: str = "") -> dict[str, Any]:
@@ -115,19 +117,24 @@ def mark_ended(task: Task, status: str, error: str = "") -> dict[str, Any]:
             **({"error": error} if error else {}),
         )
         rundir.write_run(out, info)
-    return {"member": task.member, "status": status, "steps": 0}
+    return {"member": task.member, "status": status, "steps_per_s": None}
 
 
 @dataclass
 class Tally:
-    """Counts for the progress bar: done / running / failed and aggregate steps/s."""
+    """Counts for the progress bar: done / running / failed, the members ended per minute
+    and the steps/s of one member.
+
+    Not the steps of the ended members over the sweep's time: that counted each member's
+    start-up and writing as if it stepped, and no step of a member still running (667
+    steps/s on a bar whose members each stepped 5-7k a second)."""
 
     total: int
     on_change: Callable[[Tally], None] = lambda tally: None
     done: int = 0
     failed: int = 0
     running: int = 0
-    steps: int = 0
+    rates: list[float] = field(default_factory=list)  # each ended member's own steps/s
     start: float = field(default_factory=time.perf_counter)
 
     def finished(self, result: dict[str, Any]) -> None:
@@ -135,17 +142,27 @@ class Tally:
             return
         self.done += 1
         self.failed += result["status"] != "completed"
-        self.steps += result.get("steps", 0)
+        if result.get("steps_per_s"):
+            self.rates.append(float(result["steps_per_s"]))
         self.on_change(self)
 
     def set_running(self, n: int) -> None:
-        if n != self.running:
-            self.running = n
-            self.on_change(self)
+        """How many members run now; called every half second or so, which also keeps the
+        members per minute current between the members' ends."""
+        self.running = n
+        self.on_change(self)
 
     @property
-    def rate(self) -> float:
-        return self.steps / max(time.perf_counter() - self.start, 1e-9)
+    def member_rate(self) -> float:
+        """The mean steps/s of the members that ended, each as its run.json counts it (its
+        steps over the time it took them): how fast one member steps. 0 before the first."""
+        return sum(self.rates) / len(self.rates) if self.rates else 0.0
+
+    @property
+    def per_minute(self) -> float:
+        """Members ended per minute since the sweep began: how fast the sweep gets through
+        them, each member's start-up and writing included."""
+        return self.done / max(time.perf_counter() - self.start, 1e-9) * 60
 
 
 # -- local ---------------------------------------------------------------------------------

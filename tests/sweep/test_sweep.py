@@ -738,3 +738,36 @@ def test_a_variants_robot_set_makes_each_member_run_on_its_own_robot_file(tmp_pa
     assert rundir.read_run(wide).robot_set["ir.rays_per_sensor"] == 3
     assert "rays_per_sensor: 3" in (wide / "robot.yaml").read_text()
     assert (one / "run.json").stat().st_mtime_ns == written[one]
+
+
+def test_a_sweep_says_the_steps_it_will_run_before_it_starts(tmp_path, sweep, capsys):
+    code = sweep("sweep", "demo", "--seeds", "0-1", "--steps", 20, "--out", tmp_path, "--quiet")
+    assert code == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert "2 members (1 variant(s) x 2 seed(s)) x 20 steps = 40 steps," in first
+
+
+def test_the_progress_counts_each_members_own_steps_per_second_and_members_per_minute():
+    """The bar read 667 steps/s while each member stepped 5-7k: it divided the ended
+    members' steps by the sweep's time, start-ups, writing and running members included."""
+    from appraisal_flow.sweep.execute import Tally
+
+    tally = Tally(total=4, start=time.perf_counter() - 120)
+    tally.finished({"member": "a", "status": "completed", "steps_per_s": 5000.0})
+    tally.finished({"member": "b", "status": "failed", "steps_per_s": 7000.0})
+    tally.finished({"member": "c", "status": "cancelled", "steps_per_s": None})  # never ran
+    tally.finished({"member": "d", "status": "failed", "steps_per_s": None})  # never stepped
+    assert (tally.done, tally.failed) == (3, 2)
+    assert tally.member_rate == 6000.0
+    assert 1.49 < tally.per_minute <= 1.5  # 3 members in two minutes
+
+
+def test_a_member_tells_the_sweep_its_steps_per_second_as_its_run_json_has_them(tmp_path):
+    from appraisal_flow.core.files import resolve
+    from appraisal_flow.sweep.execute import Task, run_member
+
+    task = Task("m-s0", str(resolve("demo", "graph")), {}, 0, 50, None, str(tmp_path / "m"))
+    result = run_member(task)
+    assert result["status"] == "completed"
+    info = json.loads((tmp_path / "m" / "run.json").read_text())
+    assert result["steps_per_s"] == info["steps_per_s"] > 0
