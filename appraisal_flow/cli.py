@@ -567,10 +567,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-report", action="store_true", help="do not write report.html")
     p.set_defaults(func=cmd_drive)
 
-    p = sub.add_parser("report", help="write report.html, the run explorer, for a run directory")
+    p = sub.add_parser(
+        "report",
+        help="write report.html, the run explorer, for a run directory",
+        description="Write RUN_DIR/report.html, the run explorer, again. With --from or --to "
+        "the page of that range goes beside it as RUN_DIR/report-FROM-TO.html, and the run's "
+        "report.html stays as it was.",
+    )
     p.add_argument("directory", type=Path, metavar="RUN_DIR")
     p.add_argument(
-        "--from", dest="start", type=int, metavar="STEP", help="first step of the trace shown"
+        "--from",
+        dest="start",
+        type=int,
+        metavar="STEP",
+        help="first step of the trace shown (the page: RUN_DIR/report-FROM-TO.html)",
     )
     p.add_argument(
         "--to",
@@ -580,7 +590,13 @@ def _parser() -> argparse.ArgumentParser:
         help="step after the last one shown (default: the run's end; the range defaults to "
         "the last 10,000 steps)",
     )
-    p.add_argument("-o", "--output", type=Path, metavar="FILE", help="default RUN_DIR/report.html")
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        metavar="FILE",
+        help="default RUN_DIR/report.html, or RUN_DIR/report-FROM-TO.html for a range chosen",
+    )
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser(

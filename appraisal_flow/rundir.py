@@ -92,6 +92,12 @@ MAX_STEPS = 10**12
 PIECE = re.compile(r"\d{12}\.parquet")
 
 
+def range_report(start: int, stop: int) -> str:
+    """The name of the explorer's page of steps ``start`` to ``stop`` (``report --from
+    --to``), kept beside the run's own ``report.html``."""
+    return f"report-{start}-{stop}.html"
+
+
 # -- what the JSON files hold ------------------------------------------------------------------
 
 Whole = Annotated[int, Field(strict=True, ge=0, le=MAX_INT)]

@@ -185,6 +185,27 @@ def test_report_is_one_offline_page_with_the_settings_and_the_range(exp1_run, tm
     assert "steps 1,000 to 1,500" in out.read_text(encoding="utf-8")
 
 
+@pytest.mark.parametrize(
+    "args, name",
+    [
+        (["--from", "1000", "--to", "1500"], "report-1000-1500.html"),
+        (["--to", "2000"], "report-0-2000.html"),  # --from: 10,000 steps before, or 0
+    ],
+)
+def test_a_range_report_goes_beside_the_runs_report_named_by_its_steps(
+    exp1_run, tmp_path, args, name
+):
+    """report --from/--to replaced the whole run's report.html with the range's page."""
+    run = tmp_path / "run"
+    shutil.copytree(exp1_run, run)
+    whole = (run / "report.html").read_bytes()
+    result = cli("report", run, *args)
+    assert result.returncode == 0, result.stderr
+    assert f"wrote {run / name}" in result.stdout
+    assert "steps" in (run / name).read_text(encoding="utf-8")
+    assert (run / "report.html").read_bytes() == whole
+
+
 def test_the_report_draws_the_map_from_the_run_directory_alone(exp1_run, tmp_path):
     run = tmp_path / "run"
     shutil.copytree(exp1_run, run)

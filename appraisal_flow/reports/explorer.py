@@ -124,7 +124,9 @@ def write_run_report(
     out: Path | None = None,
 ) -> Path:
     """Write ``report.html`` (or ``out``) for the run in ``directory``, its world map drawn
-    from its ``map.json`` (without one, the path on a blank floor, with a note saying so)."""
+    from its ``map.json`` (without one, the path on a blank floor, with a note saying so).
+    A range chosen with ``start`` or ``stop`` goes beside it as ``report-START-STOP.html``
+    (``rundir.range_report``), leaving the run's own report as it was."""
     from bokeh.document import Document
     from bokeh.embed import file_html
     from bokeh.events import DocumentReady
@@ -132,6 +134,7 @@ def write_run_report(
     from bokeh.resources import INLINE
 
     files = RunView(directory)
+    chosen = start is not None or stop is not None
     start, stop = choose_range(files, start, stop)
     info, metrics = files.info, files.info.get("metrics") or {}
     dt = float(info.get("dt") or 0.032)
@@ -154,7 +157,8 @@ def write_run_report(
     document.add_root(column(*parts, sizing_mode="stretch_width"))
     document.js_on_event(DocumentReady, cursor.ready)  # fill the panel at the first step
     page = file_html(document, INLINE, title=f"{info.get('graph', 'run')}: run report")
-    target = out or files.directory / rundir.REPORT
+    name = rundir.range_report(start, stop) if chosen else rundir.REPORT
+    target = out or files.directory / name
     rundir.write_text(target, page)
     return target
 
