@@ -355,12 +355,11 @@ def cmd_report(args) -> int:
     from appraisal_flow.core.files import output_path
     from appraisal_flow.reports.explorer import write_run_report
     from appraisal_flow.run import killed, run_is_live
-    from appraisal_flow.rundir import read_run
+    from appraisal_flow.rundir import given_folder, read_run
 
     where = Location(str(args.directory))
     target = output_path(args.output, "-o") if args.output is not None else None
-    if not args.directory.is_dir():
-        raise UserError(Problem(where, "no such folder"))
+    given_folder(args.directory, "a run's folder")
     info = read_run(args.directory)
     if run_is_live(info):
         raise UserError(Problem(where, f"the run is still running (pid {info.pid})"))
@@ -600,9 +599,20 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser(
-        "compare", help="one table of the same measures per minute for runs, drives and sweeps"
+        "compare",
+        help="one table of the same measures per minute for runs, drives and sweeps",
+        description="One table of the same measures per minute of simulated time, counted "
+        "from the supervisor's columns, for any mix of runs, drives and sweeps. A folder of "
+        "runs (a study: study/alice, study/bob, each a drive's --out) is not one of them: "
+        "give each run, as the shell does for study/*.",
     )
-    p.add_argument("runs", nargs="+", type=Path, metavar="RUN_OR_SWEEP")
+    p.add_argument(
+        "runs",
+        nargs="+",
+        type=Path,
+        metavar="RUN_OR_SWEEP",
+        help="a run's folder (run or drive --out, a sweep member) or a sweep's (sweep --out)",
+    )
     p.add_argument("--markdown", type=Path, metavar="FILE", help="also write the table here")
     p.set_defaults(func=cmd_compare)
 

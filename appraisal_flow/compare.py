@@ -67,8 +67,7 @@ def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
     """A run's simulated minutes and measures per minute (a kind of solid only if it was
     touched), and (who drove, their view)."""
     where = Location(str(directory))
-    if not Path(directory).is_dir():
-        raise UserError(Problem(where, "no such folder"))
+    rundir.given_folder(directory, "a run's folder")
     info = rundir.read_run(directory)
     if run_is_live(info):
         raise UserError(Problem(where, f"the run is still running (pid {info.pid})"))
@@ -137,7 +136,15 @@ def driver_of(info: rundir.RunInfo) -> tuple[str, str]:
 
 def rows_of(path: Path) -> list[Row]:
     """A run's row, or a sweep's rows (one per variant, over its completed members)."""
+    rundir.given_folder(path, "a run's or a sweep's folder")
     if rundir.read_sweep(path) is None and not rundir.member_folders(path):
+        runs = [] if rundir.has(path / rundir.RUN_JSON) else rundir.run_folders(path)
+        if runs:
+            message = (
+                f"holds no run but a folder of {len(runs)} runs: give each of them "
+                f"({Path(path, '*')}, which the shell spells out as {runs[0]} ...)"
+            )
+            raise UserError(Problem(Location(str(path)), message))
         values, (driver, view) = measure(path)
         return [Row(str(path), driver, view, [values])]
     rows: dict[str, Row] = {}

@@ -228,6 +228,27 @@ class SweepInfo(_Model):
     steps: Count | None = None
 
 
+def given_folder(directory: Path, what: str) -> None:
+    """Refuse a path given as ``what`` (a run's folder, ...) that is no folder: one that is
+    not there, or a file, each said as it is."""
+    if Path(directory).is_dir():
+        return
+    where = Location(str(directory))
+    if _exists(Path(directory)):
+        raise UserError(Problem(where, f"is a file, not a folder: expected {what}"))
+    raise UserError(Problem(where, "no such folder"))
+
+
+def run_folders(directory: Path) -> list[Path]:
+    """The folders in ``directory`` that hold a run (a run.json), links left out: what a
+    folder of runs (a study's drives) holds."""
+    return [
+        Path(entry.path)
+        for entry in sorted(os.scandir(directory), key=lambda e: e.name)
+        if entry.is_dir(follow_symlinks=False) and _exists(Path(entry.path) / RUN_JSON)
+    ]
+
+
 def read_run(directory: Path) -> RunInfo:
     """``directory``'s run.json, validated; a ``UserError`` naming it when it is missing,
     not a file of its own, or not what a run writes."""

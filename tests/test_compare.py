@@ -172,6 +172,36 @@ def test_a_folder_that_holds_no_run_and_a_run_without_a_simulator_are_refused_at
     assert f"{tmp_path / 'absent'}: no such folder" in err
 
 
+def test_a_file_given_for_a_run_is_said_to_be_a_file(runs, tmp_path):
+    """A file where a folder was expected said 'no such folder'."""
+    given = runs["model"] / "run.json"
+    code, err = rd.command("compare", given)
+    assert code == 2 and "Traceback" not in err
+    assert err.strip() == f"{given}: is a file, not a folder: expected a run's or a sweep's folder"
+    code, err = rd.command("report", given)  # report takes a run's folder too
+    assert code == 2 and err.strip() == f"{given}: is a file, not a folder: expected a run's folder"
+
+
+def test_a_folder_of_runs_is_refused_saying_to_give_each_run(runs, tmp_path):
+    """docs/compare.md's study/*: the shell names each run; the folder itself is no run."""
+    study = tmp_path / "study"
+    for name in ("alice", "bob"):
+        shutil.copytree(runs["ahead"], study / name, symlinks=True)
+    code, err = rd.command("compare", study)
+    assert code == 2 and "Traceback" not in err
+    assert f"{study}: holds no run but a folder of 2 runs: give each of them" in err
+    assert f"({study / '*'}, which the shell spells out as {study / 'alice'} ...)" in err
+    code, err = rd.command("compare", study / "alice", study / "bob")
+    assert code == 0, err
+
+
+def test_compare_help_says_what_to_give_for_a_folder_of_runs(capsys):
+    assert main(["compare", "--help"]) == 0
+    shown = " ".join(capsys.readouterr().out.split())
+    assert "A folder of runs (a study: study/alice, study/bob" in shown
+    assert "give each run, as the shell does for study/*" in shown
+
+
 def test_a_sweep_with_a_damaged_member_is_refused_naming_the_member(runs, tmp_path):
     sweep = tmp_path / "sweep"
     shutil.copytree(runs["sweep"], sweep, symlinks=True)
