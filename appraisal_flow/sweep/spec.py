@@ -360,7 +360,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
         model = SweepFile.model_validate(dict(data))
     except ValidationError as exc:
         raise UserError(problems_of(exc, data, Location(file, 1, 1), SweepFile)) from None
-    graph = resolve(model.graph, "graph", data.value_at("graph"), beside=path)
+    graph = resolve(model.graph, "graph", data.at("graph"), beside=path)
     named = [
         Variant(
             v.name,
@@ -368,7 +368,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
             _locations(data["variants"][i].get("set")),
             None
             if v.graph is None
-            else resolve(v.graph, "graph", data["variants"][i].value_at("graph"), beside=path),
+            else resolve(v.graph, "graph", data["variants"][i].at("graph"), beside=path),
             dict(v.robot_set),
             _locations(data["variants"][i].get("robot_set")),
         )
@@ -380,15 +380,15 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     out = Path(model.out) if model.out else None
     variants = combine(named, grid, where, Location(file, 1, 1))
     if model.world is not None:  # a world the file names is looked up at its line
-        resolve(model.world, "world", data.value_at("world"))
+        resolve(model.world, "world", data.at("world"))
     robot = None
     if model.robot is not None:
-        robot = str(resolve(model.robot, "robot", data.value_at("robot"), beside=path).resolve())
+        robot = str(resolve(model.robot, "robot", data.at("robot"), beside=path).resolve())
     labels = [v.label for v in variants]
     if model.reference is not None and model.reference not in labels:
         raise UserError(
             Problem(
-                data.value_at("reference"),
+                data.at("reference"),
                 f"reference {model.reference!r} is not a variant (variants: {', '.join(labels)})",
             )
         )
@@ -465,7 +465,7 @@ def _bad_keys(keys, where: dict[str, Location], section: str) -> list[Problem]:
 
 
 def _locations(mapping: Any) -> dict[str, Location]:
-    return {k: mapping.value_at(k) for k in mapping} if isinstance(mapping, YamlMap) else {}
+    return {k: mapping.at(k) for k in mapping} if isinstance(mapping, YamlMap) else {}
 
 
 def _text(value: Any) -> str:

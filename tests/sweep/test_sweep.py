@@ -339,6 +339,50 @@ def test_a_bad_sweep_file_is_reported_at_its_line_with_exit_2(tmp_path, sweep, c
     assert not (tmp_path / "out").exists()
 
 
+# a bad value written well right of its key: each error at the key's line and column
+KEYED_VALUES = {
+    "graph": ("graph:      nowhere.yaml\nsteps: 10\nseeds: 0\n", (1, 1), "file not found"),
+    "world": ("graph: demo\nsteps: 10\nseeds: 0\nworld:      nowhere\n", (4, 1), "no world file"),
+    "robot": (
+        "graph: demo\nsteps: 10\nseeds: 0\nrobot:      nope.yaml\n",
+        (4, 1),
+        "file not found",
+    ),
+    "reference": ("graph: demo\nsteps: 10\nseeds: 0\nreference:  zz\n", (4, 1), "is not a variant"),
+    "grid": ("graph: demo\nsteps: 10\ngrid:\n  leak.k:     [0.5, abc]\n", (4, 3), "param 'k'"),
+    "variant_set": (
+        "graph: demo\nsteps: 10\nvariants:\n  - name: a\n    set: {leak.k:   abc}\n",
+        (5, 11),
+        "param 'k'",
+    ),
+    "variant_graph": (
+        "graph: demo\nsteps: 10\nvariants:\n  - name: a\n    graph:    none.yaml\n",
+        (5, 5),
+        "file not found",
+    ),
+    "robot_set": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set:\n"
+        "      ir.height_mm:     many\n",
+        (6, 7),
+        "ir.height_mm: Input should be a valid number",
+    ),
+}
+
+
+@pytest.mark.parametrize("key", KEYED_VALUES)
+def test_a_bad_value_in_a_sweep_file_is_reported_at_its_keys_line_and_column(
+    tmp_path, sweep, capsys, key
+):
+    """Some said the value's column, others (steps, seeds) the key's."""
+    text, (line, col), words = KEYED_VALUES[key]
+    path = tmp_path / f"{key}.yaml"
+    path.write_text(text)
+    assert sweep("sweep", path, "--out", tmp_path / "out", "--quiet") == 2
+    first = capsys.readouterr().err.splitlines()[0]
+    assert first.startswith(f"{path}:{line}:{col}: "), first
+    assert words in first
+
+
 @pytest.mark.parametrize(
     "args, words",
     [
