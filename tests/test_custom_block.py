@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from appraisal_flow.core.block import Block, In, Out
 from appraisal_flow.core.errors import GraphError
-from appraisal_flow.core.ports import Scalar, Vector
+from appraisal_flow.core.ports import Scalar, Signal, Vector
 from appraisal_flow.core.runner import Runner
 from appraisal_flow.core.spec import load_graph, parse_graph
 from appraisal_flow.core.validate import validate
@@ -108,3 +109,55 @@ def test_a_block_module_beside_the_graph_is_found_by_every_command(command, tmp_
     done = cli(command, graph, *given[command])
     assert done.returncode == 0, done.stderr
     assert "cannot import" not in done.stderr
+
+
+class Forgetful(Block):
+    """A pass-through whose output takes its shape from nothing it declares, without the
+    ``resolve_outputs`` that would say it is its input's."""
+
+    in_ = In(Signal())
+    out = Out(Signal())
+
+    def step(self, in_):
+        return in_
+
+
+FORGETFUL = """
+blocks:
+  step: {type: constant, params: {value: 1.0}}
+  f: {type: "test_custom_block:Forgetful"}
+  g: {type: gain}
+connections:
+  - step.out -> f.in
+  - f.out -> g.in
+"""
+
+
+def test_a_block_that_forgets_to_resolve_its_outputs_is_told_so_naming_the_output(
+    monkeypatch,
+):
+    """It was told of a cycle that does not exist ('producers that take theirs from it'),
+    and so was the block after it."""
+    monkeypatch.syspath_prepend(str(Path(__file__).parent))
+    with pytest.raises(GraphError) as caught:
+        validate(parse_graph(FORGETFUL, "forgetful.yaml"))
+    assert [str(p) for p in caught.value.problems] == [
+        "forgetful.yaml:4:3: block 'f' (test_custom_block:Forgetful): output 'out' (float[any]) "
+        "is not resolved once its inputs are known: the block forgot to resolve its outputs "
+        "(resolve_outputs must give 'out' its shape)"
+    ]
+
+
+def test_blocks_whose_shapes_only_come_from_each_other_are_told_so():
+    text = """
+blocks:
+  a: {type: gain}
+  b: {type: gain}
+connections:
+  - a.out -> b.in
+  - {from: b.out, to: a.in, delay: 1}
+"""
+    with pytest.raises(GraphError) as caught:
+        validate(parse_graph(text, "loop.yaml"))
+    messages = [p.message for p in caught.value.problems]
+    assert messages and all("producers that take theirs from it" in m for m in messages)

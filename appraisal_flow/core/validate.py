@@ -438,9 +438,16 @@ def _resolve_types(spec, blocks, rates, feeds, problems) -> dict[str, BlockInfo]
                     queue.append(name)  # it may feed itself through a delay
                     queued.add(name)
 
+    forgot = {n for n in blocks if n in pending_out and n not in pending_in}
+    after_forgot = _downstream(forgot, consumers) - forgot  # their inputs wait on it
     infos: dict[str, BlockInfo] = {}
     for name, block in blocks.items():
+        if name in forgot:
+            _unresolved_outputs(name, block, spec, problems)
+            continue
         if name in pending_in or name in pending_out:
+            if name in after_forgot:
+                continue  # the block it waits on is told why
             if producers[name] <= set(blocks) and _fed_by_known(name, spec, blocks):
                 problems.add(
                     spec.blocks[name].where,
@@ -466,6 +473,40 @@ def _resolve_types(spec, blocks, rates, feeds, problems) -> dict[str, BlockInfo]
         elif c.initial is not None:
             _check_initial(c, producer, problems)
     return infos
+
+
+def _downstream(names: set[str], consumers: dict[str, list[str]]) -> set[str]:
+    """``names`` and every block fed from them, directly or through others."""
+    seen, todo = set(names), list(names)
+    while todo:
+        for consumer in consumers.get(todo.pop(), ()):
+            if consumer not in seen:
+                seen.add(consumer)
+                todo.append(consumer)
+    return seen
+
+
+def _unresolved_outputs(name: str, block: Block, spec: GraphSpec, problems: Problems) -> None:
+    """The problem of a block whose inputs are known but whose outputs are not: its
+    ``resolve_outputs`` does not give them (a block whose output takes its shape from
+    nothing it declares must say it there), or fails."""
+    where = spec.blocks[name].where
+    kind = spec.blocks[name].type
+    try:
+        outputs = block.resolve_outputs(block.inputs)
+    except Exception as exc:  # a user's resolve_outputs failing on known types
+        problems.add(where, f"block {name!r} ({kind}): resolve_outputs fails on its inputs: {exc}")
+        return
+    for port, declared in block.output_ports.items():
+        t = outputs.get(port)
+        if t is None or not t.resolved:
+            shown = (t or declared.type).describe()
+            problems.add(
+                where,
+                f"block {name!r} ({kind}): output {port!r} ({shown}) is not resolved once its "
+                f"inputs are known: the block forgot to resolve its outputs (resolve_outputs "
+                f"must give {port!r} its shape)",
+            )
 
 
 def _fed_by_known(name: str, spec: GraphSpec, blocks: dict[str, Block]) -> bool:
