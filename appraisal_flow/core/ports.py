@@ -113,6 +113,12 @@ class PortType:
             return self.fields.index(name)
         return None
 
+    def entry(self, text: str) -> int | None:
+        """The position of the entry ``text`` names after its port (``env.ir.3``,
+        ``body.pattern.front``): an index written in ASCII digits, or a field's name.
+        (``str.isdigit`` takes '²' too, which ``int`` refuses: it is a name, of nothing.)"""
+        return self.field_index(int(text) if text.isascii() and text.isdigit() else text)
+
     def select(self, names: list[int | str]) -> list[int] | str:
         """The entries ``names`` pick, in order: each an index, a field's name or a group's
         (all its fields, in the group's order); or why they do not fit (a text)."""

@@ -103,7 +103,7 @@ class Graph:
         t = self.port_types.get(port)
         if t is None:
             return None
-        index = t.field_index(int(entry) if entry.isdigit() else entry)
+        index = t.entry(entry)
         return None if index is None else (port, index)
 
 

@@ -12,7 +12,7 @@ motors): an appraisal reward credits the previous action's outcome, one step lat
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from numbers import Real
 from operator import itemgetter
 from pathlib import Path
@@ -97,10 +97,18 @@ class RobotEnv(gymnasium.Env):
         columns = ports | {f"{SUPERVISOR}.{c}": t for c, t in self.backend.records().items()}
         if observe is None:
             observe = list(self.backend.observations())
+        known = ", ".join(sorted(ports))
+        if isinstance(observe, (str, bytes)) or not isinstance(observe, Iterable):
+            message = f"observe: expected a list of port names, got {repr(observe)[:80]}"
+            raise UserError(Problem(WHERE, f"{message} (known: {known})"))
+        observe = list(observe)
+        for name in observe:
+            if not isinstance(name, str):
+                message = f"observe: a port is named by text, got {repr(name)[:80]}"
+                raise UserError(Problem(WHERE, f"{message} (known: {known})"))
         chosen = [e if "." in e else f"{ENV}.{e}" for e in observe]  # a bare name: a sensor
         unknown = [e for e in chosen if e not in ports]
         if unknown:
-            known = ", ".join(sorted(ports))
             raise UserError(Problem(WHERE, f"observe: no port {unknown[0]!r} (known: {known})"))
         self.observation_space = observation_space({_key(e): ports[e] for e in chosen})
         self.action_space = action_space(motors)

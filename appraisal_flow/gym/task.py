@@ -139,7 +139,7 @@ def _term(
             problems.add(where, f"{name} is {t.describe()}: name one entry ({fields})")
             return None
         return Term(column, None, weight)
-    index = t.field_index(int(entry) if entry.isdigit() else entry)
+    index = t.entry(entry)
     if index is None or len(t.shape or ()) != 1:
         problems.add(where, f"{column} ({t.describe()}) has no entry {entry!r}")
         return None

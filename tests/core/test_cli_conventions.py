@@ -50,6 +50,7 @@ BAD_ARGUMENTS = [
     (["run", "demo", "--steps", "many"], "invalid int value"),
     (["run", "demo", "--window", "0"], "--window must be in 1.."),
     (["run", "demo", "--record", "nope.out"], "--record nope.out: not an output port"),
+    (["run", "exp1", "--record", "env.ir.\u00b2"], "--record env.ir.\u00b2: not an output"),
     (["run", "demo", "--set", "leak.k=!!python/object:os.system x"], "is not allowed"),
     (["run", "demo", "--set", "leak.k=[&a [*a]]"], "cannot read the value"),
     (["run", "demo", "--load-state", "nowhere.npz"], "file not found"),

@@ -128,6 +128,11 @@ def test_render_shows_the_world_from_above_with_the_robot():
         ({"world": "atlantis"}, "no world file or bundled world 'atlantis'"),
         ({"robot": "r2d2"}, "no robot file or bundled robot 'r2d2'"),
         ({"observe": ["sonar"]}, "observe: no port 'env.sonar'"),
+        ({"observe": [1]}, "<make>: observe: a port is named by text, got 1 (known: env.camera"),
+        ({"observe": [None]}, "observe: a port is named by text, got None (known: env.camera_row"),
+        ({"observe": "ir"}, "observe: expected a list of port names, got 'ir' (known: env."),
+        ({"observe": 5}, "observe: expected a list of port names, got 5 (known: env."),
+        ({"task": {"reward": {"env.ir.\u00b2": 1}}}, "has no entry '\u00b2'"),  # int() refuses
         ({"task": {"reward": {"supervisor.happiness": 1}}}, "no column 'supervisor.happiness'"),
         ({"task": {"reward": {"env.motion": 1}}}, "name one entry (forward, lateral, rotation)"),
         ({"task": {"reward": {"env.ir.l15": "much"}}}, "expected a finite number"),
