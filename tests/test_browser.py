@@ -270,6 +270,40 @@ def test_the_explorers_count_figures_are_drawn_from_zero(report):
         assert driver.execute_script(f"return {goals}") < 0  # shares: padded both ways
 
 
+SPANS = """
+const fig = Bokeh.documents[0].get_model_by_name('curve_other_columns');
+const span = (shown) => {
+  const ys = fig.renderers.filter(r => r.visible === shown)
+    .flatMap(r => Array.from(r.data_source.data.y));
+  return [Math.min(...ys), Math.max(...ys)];
+};
+return [[fig.y_range.start, fig.y_range.end], span(true), span(false)];
+"""
+
+
+def test_the_explorers_other_columns_are_scaled_to_the_series_shown(report):
+    """Its y axis was scaled to every series, hidden ones too: the shown ones sat in a strip."""
+    with chromium() as driver:
+        driver.get(file_url(report))
+        wait_for(driver, f"return window.Bokeh && Bokeh.documents.length && {BOKEH}.is_idle")
+        (start, end), (low, high), (hidden_low, _) = driver.execute_script(SPANS)
+        pad = (high - low) * 0.2
+        assert low - pad <= start <= low and high <= end <= high + pad, (start, end, low, high)
+        assert hidden_low < start  # a hidden series below: the axis does not reach for it
+        lowest = (
+            f"const fig = {BOKEH}.get_model_by_name('curve_other_columns');"
+            "const lowest = (r) => Math.min(...Array.from(r.data_source.data.y));"
+            "const hidden = fig.renderers.filter(r => !r.visible);"
+            "hidden.sort((a, b) => lowest(a) - lowest(b));"
+            "hidden[0].visible = true;"
+        )
+        driver.execute_script(lowest)  # as a click on its legend entry shows it
+        moved = f"const y = {BOKEH}.get_model_by_name('curve_other_columns').y_range;"
+        moved += f"return y.start <= {hidden_low} && [y.start];"
+        assert wait_for(driver, moved)[0] <= hidden_low
+        assert console_errors(driver) == []
+
+
 TICK_LABELS = """
 const found = {};
 const walk = (view, fig) => {

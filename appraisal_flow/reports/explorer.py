@@ -388,7 +388,7 @@ def _step_figure(**options):
 
 def _curve_figures(table: pd.DataFrame, metrics: dict, steps: int, cursor: _Cursor) -> list:
     """One figure per window plot, and one of the other columns (hidden until clicked in
-    the legend), all on one shared step axis."""
+    the legend), all on one shared step axis; each y axis spans the series shown."""
     from bokeh.models import ColumnDataSource, HoverTool, Legend, Range1d
 
     if not len(table):
@@ -432,6 +432,7 @@ def _curve_figures(table: pd.DataFrame, metrics: dict, steps: int, cursor: _Curs
             sizing_mode="stretch_width",
             name=f"curve_{name}",
         )
+        fig.y_range.only_visible = True  # scaled to the series shown, as the legend shows them
         if counts_only(metrics, plot["columns"], [drawn[c] for c in plot["columns"] if c in drawn]):
             fig.y_range.start = 0  # a count is never negative; the end still follows the data
         items = []
