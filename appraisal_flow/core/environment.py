@@ -29,7 +29,7 @@ import numpy as np
 import yaml
 
 from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.ports import PortType
+from appraisal_flow.core.ports import PortType, index_of
 from appraisal_flow.core.yamlio import YamlMap, load_yaml
 
 ENTRY_POINT_GROUP = "appraisal_flow.environments"
@@ -220,12 +220,13 @@ def _set_key(data: Any, key: str, value: Any) -> str | None:
             else:
                 node = node[part]
         elif isinstance(node, list):
-            if not part.isdigit() or int(part) >= len(node):
+            index = index_of(part)
+            if index is None or index >= len(node):
                 return f"{shown} is a list of {len(node)}: {part!r} is not an index of it"
             if last:
-                node[int(part)] = value
+                node[index] = value
             else:
-                node = node[int(part)]
+                node = node[index]
         else:
             return f"{shown} is a value ({node!r}): it has no key {part!r}"
     return None

@@ -28,6 +28,7 @@ from appraisal_flow.core.errors import (
     Problems,
     UserError,
 )
+from appraisal_flow.core.ports import index_of
 from appraisal_flow.core.yamlio import parse_yaml
 
 FORM = "expected block.param=value (or block.param.key=value for a nested value)"
@@ -210,11 +211,12 @@ def _set(node: Any, path: tuple[str, ...], value: Any, shown: str) -> Any:
 
 def _index(items: list | tuple, part: str, shown: str) -> int:
     span = f"0..{len(items) - 1}" if items else "it is empty"
-    if not part.isdigit():
+    index = index_of(part)
+    if index is None:
         raise OverrideError(f"{shown} is a list: {part!r} is not an index ({span})")
-    if int(part) >= len(items):
+    if index >= len(items):
         raise OverrideError(f"{shown} has {len(items)} entries: no index {part} ({span})")
-    return int(part)
+    return index
 
 
 def _plain(value: Any) -> Any:

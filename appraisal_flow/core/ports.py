@@ -50,6 +50,15 @@ Bound = float | str | None  # a number, a param name, or None (unbounded)
 Names = tuple[str, ...] | str | None  # names, a param that lists them, or None
 
 
+def index_of(text: str) -> int | None:
+    """The index ``text`` writes in ASCII digits (``3`` of ``env.ir.3``), else None.
+    ``str.isdigit`` takes '²' too, which ``int`` refuses, and ``int`` refuses over 4,300
+    digits: neither is an index."""
+    if text.isascii() and text.isdigit() and len(text) <= 100:
+        return int(text)
+    return None
+
+
 @dataclass(frozen=True)
 class PortType:
     """Kind (float, int, bool), shape (() for a scalar) and an optional closed range."""
@@ -115,9 +124,9 @@ class PortType:
 
     def entry(self, text: str) -> int | None:
         """The position of the entry ``text`` names after its port (``env.ir.3``,
-        ``body.pattern.front``): an index written in ASCII digits, or a field's name.
-        (``str.isdigit`` takes '²' too, which ``int`` refuses: it is a name, of nothing.)"""
-        return self.field_index(int(text) if text.isascii() and text.isdigit() else text)
+        ``body.pattern.front``): an index (``index_of``), or a field's name."""
+        index = index_of(text)
+        return self.field_index(text if index is None else index)
 
     def select(self, names: list[int | str]) -> list[int] | str:
         """The entries ``names`` pick, in order: each an index, a field's name or a group's

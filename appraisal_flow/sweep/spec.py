@@ -43,6 +43,7 @@ from appraisal_flow.core.environment import robot_with
 from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import parse_key, parse_value, split_assignment
+from appraisal_flow.core.ports import index_of
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.core.yamlio import YamlMap, load_yaml, problems_of
@@ -255,7 +256,7 @@ def parse_seeds(value: Any) -> list[int]:
         ranges = []
         for part in value.split(","):
             low, sep, high = part.strip().partition("-")
-            if not (low.isdigit() and (not sep or high.isdigit())) or len(part) > 50:
+            if index_of(low) is None or (sep and index_of(high) is None) or len(part) > 50:
                 raise ValueError(f"seeds {value!r}: expected a range like 0-9 or a list 0,3,7")
             ranges.append((int(low), int(high if sep else low)))
         for low, high in ranges:

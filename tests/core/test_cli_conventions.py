@@ -51,6 +51,8 @@ BAD_ARGUMENTS = [
     (["run", "demo", "--window", "0"], "--window must be in 1.."),
     (["run", "demo", "--record", "nope.out"], "--record nope.out: not an output port"),
     (["run", "exp1", "--record", "env.ir.\u00b2"], "--record env.ir.\u00b2: not an output"),
+    (["run", "exp1", "--set", "reflex.left_sensors.\u00b2=l90"], "'\u00b2' is not an index"),
+    (["sweep", "demo", "--seeds", "\u00b2"], "expected a range like 0-9"),
     (["run", "demo", "--set", "leak.k=!!python/object:os.system x"], "is not allowed"),
     (["run", "demo", "--set", "leak.k=[&a [*a]]"], "cannot read the value"),
     (["run", "demo", "--load-state", "nowhere.npz"], "file not found"),

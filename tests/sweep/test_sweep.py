@@ -319,6 +319,12 @@ BAD_FILES = {
         5,
         "ir.sensors is a list of 8",
     ),
+    "robot_list_index_int_refuses": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n"
+        "    robot_set: {ir.sensors.\u00b2.x_mm: 1}\n",
+        5,
+        "'\u00b2' is not an index of it",
+    ),
     "robot_set_not_a_mapping": (
         "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set: [ir.height_mm]\n",
         5,
