@@ -263,7 +263,7 @@ def test_sweep_file_keys_reach_nested_params_and_report_errors_at_their_lines(tm
         assert graph.blocks["quantizer"].params.sensors == ["l45"]
     assert tables == [(10, -10), (20, -20)]
     assert set(errors) == {
-        f"{path}:8:42: quantizer.sensors.1: sensors has 1 entries: no index 1 (0..0)"
+        f"{path}:8:21: quantizer.sensors.1: sensors has 1 entries: no index 1 (0..0)"
     }
 
 
@@ -272,7 +272,7 @@ def test_a_malformed_sweep_file_key_is_reported_at_its_line(tmp_path, capsys):
     path.write_text("graph: demo\nsteps: 10\nseeds: 0\ngrid:\n  leak..k: [1]\n")
     assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"{path}:5:12: grid 'leak..k': expected block.param")
+    assert err.startswith(f"{path}:5:3: grid 'leak..k': expected block.param")
 
 
 def test_sweep_set_reaches_a_nested_param():
