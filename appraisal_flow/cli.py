@@ -58,35 +58,44 @@ def graph_path(name: str) -> Path:
     return resolve(name, "graph")
 
 
-def load(name: str, sets: list[str] | None = None, robot: str | None = None):
+def load(
+    name: str,
+    sets: list[str] | None = None,
+    robot: str | None = None,
+    structure_only: bool = False,
+):
     """Load, override and validate a graph against a robot (``--robot``, else the graph's):
-    (spec, graph).
+    (spec, graph). With ``structure_only``, what needs a module not installed is a note in
+    ``graph.notes`` (``core.validate.validate``), not a problem.
 
     Blocks named by import path (``my_blocks:Leaky``) are found beside the graph file
     or in the current directory, as a user who keeps both together expects.
     """
+    from appraisal_flow.core.block import find_blocks_beside
     from appraisal_flow.core.overrides import parse_set
     from appraisal_flow.core.spec import load_graph
     from appraisal_flow.core.validate import validate
 
     path = graph_path(name)
-    for folder in (str(path.resolve().parent), str(Path.cwd())):
-        if folder not in sys.path:
-            sys.path.append(folder)
+    find_blocks_beside(path)
     spec = load_graph(path)
     spec.set_params((key, value, COMMAND_LINE) for key, value in parse_set(sets or []))
-    return spec, validate(spec, robot)
+    return spec, validate(spec, robot, structure_only)
 
 
 def check(
-    name: str, world: str | None = None, sets: list[str] | None = None, robot: str | None = None
+    name: str,
+    world: str | None = None,
+    sets: list[str] | None = None,
+    robot: str | None = None,
+    structure_only: bool = False,
 ):
     """Everything ``run`` checks before its first step: the graph with its overrides, its
     metrics against the simulator's own columns, the world file and the start pose.
-    Returns (spec, graph)."""
+    Returns (spec, graph); ``structure_only`` as in ``load``."""
     from appraisal_flow.run import check_run_metrics, open_environment
 
-    spec, graph = load(name, sets, robot)
+    spec, graph = load(name, sets, robot, structure_only)
     env = open_environment(spec, graph, world)
     try:
         check_run_metrics(spec, graph, env)
@@ -100,12 +109,19 @@ def check(
 
 
 def cmd_validate(args) -> int:
-    """Every graph given, checked as ``run`` would; all problems of all of them reported."""
+    """Every graph given, checked as ``run`` would; all problems of all of them reported.
+    A check that needs a module not installed here (an optional extra) is a note: the
+    graph's structure is valid, and what it needs to run is said."""
+    from appraisal_flow.core.files import find_given
+
+    find_given(args.robot, args.world)
     problems: list[Problem] = []
     for name in args.graphs:
         try:
-            spec, graph = check(name, args.world, args.set, args.robot)
+            spec, graph = check(name, args.world, args.set, args.robot, structure_only=True)
             print(f"{name}: ok ({len(graph.blocks)} blocks, {len(spec.connections)} connections)")
+            for note in graph.notes:
+                print(f"{note.location}: note: {note.message}")
         except UserError as exc:
             problems += exc.problems
     if problems:
@@ -203,7 +219,7 @@ def _type_name(annotation: Any) -> str:
 
 
 def cmd_run(args) -> int:
-    from appraisal_flow.core.files import output_path
+    from appraisal_flow.core.files import find_given, output_path
     from appraisal_flow.core.overrides import parse_set
     from appraisal_flow.run import RunSettings, resume_run, run_graph
 
@@ -251,6 +267,7 @@ def cmd_run(args) -> int:
         if args.graph is None:
             raise UserError(Problem(where, "run needs a GRAPH (or --resume DIR)"))
         out = output_path(args.out, "--out", folder=True) if args.out is not None else None
+        find_given(args.robot, args.world)
         spec, graph = load(args.graph, args.set, args.robot)
         unknown = [e for e in args.record or [] if graph.endpoint(e) is None]
         if unknown:
@@ -280,7 +297,7 @@ def cmd_run(args) -> int:
 
 def cmd_drive(args) -> int:
     """Drive the robot in a browser (appraisal_flow.drive): a run whose driver is a person."""
-    from appraisal_flow.core.files import output_path
+    from appraisal_flow.core.files import find_given, output_path
     from appraisal_flow.drive import DriveSettings, drive
 
     where = COMMAND_LINE
@@ -309,7 +326,9 @@ def cmd_drive(args) -> int:
             )
         if not args.resume.is_dir():
             raise UserError(Problem(where, f"--resume {args.resume}: no such folder"))
-    elif args.graph is not None:
+    else:
+        find_given(args.robot, args.world)
+    if args.resume is None and args.graph is not None:
         model, _ = load(args.graph, [], args.robot)
     settings = DriveSettings(
         steps=args.steps,
@@ -336,12 +355,11 @@ def cmd_report(args) -> int:
     from appraisal_flow.core.files import output_path
     from appraisal_flow.reports.explorer import write_run_report
     from appraisal_flow.run import killed, run_is_live
-    from appraisal_flow.rundir import read_run
+    from appraisal_flow.rundir import given_folder, read_run
 
     where = Location(str(args.directory))
     target = output_path(args.output, "-o") if args.output is not None else None
-    if not args.directory.is_dir():
-        raise UserError(Problem(where, "no such folder"))
+    given_folder(args.directory, "a run's folder")
     info = read_run(args.directory)
     if run_is_live(info):
         raise UserError(Problem(where, f"the run is still running (pid {info.pid})"))
@@ -548,10 +566,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-report", action="store_true", help="do not write report.html")
     p.set_defaults(func=cmd_drive)
 
-    p = sub.add_parser("report", help="write report.html, the run explorer, for a run directory")
+    p = sub.add_parser(
+        "report",
+        help="write report.html, the run explorer, for a run directory",
+        description="Write RUN_DIR/report.html, the run explorer, again. With --from or --to "
+        "the page of that range goes beside it as RUN_DIR/report-FROM-TO.html, and the run's "
+        "report.html stays as it was.",
+    )
     p.add_argument("directory", type=Path, metavar="RUN_DIR")
     p.add_argument(
-        "--from", dest="start", type=int, metavar="STEP", help="first step of the trace shown"
+        "--from",
+        dest="start",
+        type=int,
+        metavar="STEP",
+        help="first step of the trace shown (the page: RUN_DIR/report-FROM-TO.html)",
     )
     p.add_argument(
         "--to",
@@ -561,13 +589,30 @@ def _parser() -> argparse.ArgumentParser:
         help="step after the last one shown (default: the run's end; the range defaults to "
         "the last 10,000 steps)",
     )
-    p.add_argument("-o", "--output", type=Path, metavar="FILE", help="default RUN_DIR/report.html")
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        metavar="FILE",
+        help="default RUN_DIR/report.html, or RUN_DIR/report-FROM-TO.html for a range chosen",
+    )
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser(
-        "compare", help="one table of the same measures per minute for runs, drives and sweeps"
+        "compare",
+        help="one table of the same measures per minute for runs, drives and sweeps",
+        description="One table of the same measures per minute of simulated time, counted "
+        "from the supervisor's columns, for any mix of runs, drives and sweeps. A folder of "
+        "runs (a study: study/alice, study/bob, each a drive's --out) is not one of them: "
+        "give each run, as the shell does for study/*.",
     )
-    p.add_argument("runs", nargs="+", type=Path, metavar="RUN_OR_SWEEP")
+    p.add_argument(
+        "runs",
+        nargs="+",
+        type=Path,
+        metavar="RUN_OR_SWEEP",
+        help="a run's folder (run or drive --out, a sweep member) or a sweep's (sweep --out)",
+    )
     p.add_argument("--markdown", type=Path, metavar="FILE", help="also write the table here")
     p.set_defaults(func=cmd_compare)
 

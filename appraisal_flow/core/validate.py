@@ -25,7 +25,7 @@ from pydantic import ValidationError
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, UnknownBlockType, block_class
 from appraisal_flow.core.environment import ENV, EnvironmentPorts, robot_ports
-from appraisal_flow.core.errors import Location, Problems, UserError
+from appraisal_flow.core.errors import Location, Problem, Problems
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import apply_overrides
 from appraisal_flow.core.ports import PortType, compatible
@@ -82,6 +82,7 @@ class Graph:
     feeds: Mapping[tuple[str, str], Connection]  # (block, input port) -> its connection
     environment: EnvironmentPorts | None  # the robot's ports, if the graph wires env
     port_types: Mapping[str, PortType] = field(default_factory=dict)  # "block.port" -> type
+    notes: tuple[Problem, ...] = ()  # checks left out (``structure_only``): what needs what
 
     @property
     def output_ports(self) -> set[str]:
@@ -102,18 +103,25 @@ class Graph:
         t = self.port_types.get(port)
         if t is None:
             return None
-        index = t.field_index(int(entry) if entry.isdigit() else entry)
+        index = t.entry(entry)
         return None if index is None else (port, index)
 
 
-def validate(spec: GraphSpec, robot: EnvironmentPorts | str | None = None) -> Graph:
+def validate(
+    spec: GraphSpec, robot: EnvironmentPorts | str | None = None, structure_only: bool = False
+) -> Graph:
     """Check a spec; raises ``GraphError`` listing every problem found in one pass.
 
     A graph that wires ``env`` is checked against ``robot``: its ports, or a bundled robot's
-    name or a robot file (default: the graph's ``robot:``, else ``khepera``)."""
-    problems = Problems()
+    name or a robot file (default: the graph's ``robot:``, else ``khepera``).
+
+    With ``structure_only`` (``validate``, the docs), a block's check that needs a module
+    not installed here (an optional extra: the policy block's model file needs ``rl``) is
+    left out and said in ``Graph.notes``; the rest of the graph is checked as ever. Such a
+    graph does not run here: run and sweep validate without it, and refuse it."""
+    problems = Problems(notes=[] if structure_only else None)
+    environment = _environment(spec, robot, problems)  # a robot not found: said alone
     prototypes, rates = _resolve_blocks(spec, problems)
-    environment = _environment(spec, robot, problems)
     if environment is not None:
         prototypes[ENV] = _environment_block(environment)
         rates[ENV] = (1, 0)
@@ -133,6 +141,7 @@ def validate(spec: GraphSpec, robot: EnvironmentPorts | str | None = None) -> Gr
         MappingProxyType(feeds),
         environment,
         MappingProxyType(port_types),
+        tuple(dict.fromkeys(problems.notes or ())),
     )
     if len(infos) == len(spec.blocks):
         _check_record(graph, problems)
@@ -167,8 +176,13 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems):
         try:
             params = cls.Params(**block_spec.params)
         except ValidationError as exc:
-            _param_problems(name, cls, block_spec, exc, problems)
-            continue
+            missing = _missing_module(exc)
+            if missing is None or problems.notes is None:
+                _param_problems(name, cls, block_spec, exc, problems)
+                continue
+            why = "; ".join(str(e["ctx"]["error"]) for e in exc.errors())
+            _note_missing(name, block_spec.where, missing, why, problems)
+            params = cls.Params.model_construct(**block_spec.params)  # the fields passed
         try:
             blocks[name] = cls(params, name=name)
         except Exception as exc:  # a user's block failing to build is bad input
@@ -177,6 +191,21 @@ def _resolve_blocks(spec: GraphSpec, problems: Problems):
         if rate is not None:
             rates[name] = rate
     return blocks, rates
+
+
+def _missing_module(exc: BaseException | None) -> str | None:
+    """The module not installed that ``exc`` comes from (a ``ModuleNotFoundError`` it was
+    raised from or while handling, in each of a ``ValidationError``'s errors), else None."""
+    if isinstance(exc, ValidationError):
+        found = [_missing_module(e.get("ctx", {}).get("error")) for e in exc.errors()]
+        return found[0] if found and None not in found else None
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, ModuleNotFoundError):
+            return exc.name or str(exc)
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def _rate(name: str, spec: BlockSpec, problems: Problems) -> tuple[int, int] | None:
@@ -409,9 +438,16 @@ def _resolve_types(spec, blocks, rates, feeds, problems) -> dict[str, BlockInfo]
                     queue.append(name)  # it may feed itself through a delay
                     queued.add(name)
 
+    forgot = {n for n in blocks if n in pending_out and n not in pending_in}
+    after_forgot = _downstream(forgot, consumers) - forgot  # their inputs wait on it
     infos: dict[str, BlockInfo] = {}
     for name, block in blocks.items():
+        if name in forgot:
+            _unresolved_outputs(name, block, spec, problems)
+            continue
         if name in pending_in or name in pending_out:
+            if name in after_forgot:
+                continue  # the block it waits on is told why
             if producers[name] <= set(blocks) and _fed_by_known(name, spec, blocks):
                 problems.add(
                     spec.blocks[name].where,
@@ -439,6 +475,40 @@ def _resolve_types(spec, blocks, rates, feeds, problems) -> dict[str, BlockInfo]
     return infos
 
 
+def _downstream(names: set[str], consumers: dict[str, list[str]]) -> set[str]:
+    """``names`` and every block fed from them, directly or through others."""
+    seen, todo = set(names), list(names)
+    while todo:
+        for consumer in consumers.get(todo.pop(), ()):
+            if consumer not in seen:
+                seen.add(consumer)
+                todo.append(consumer)
+    return seen
+
+
+def _unresolved_outputs(name: str, block: Block, spec: GraphSpec, problems: Problems) -> None:
+    """The problem of a block whose inputs are known but whose outputs are not: its
+    ``resolve_outputs`` does not give them (a block whose output takes its shape from
+    nothing it declares must say it there), or fails."""
+    where = spec.blocks[name].where
+    kind = spec.blocks[name].type
+    try:
+        outputs = block.resolve_outputs(block.inputs)
+    except Exception as exc:  # a user's resolve_outputs failing on known types
+        problems.add(where, f"block {name!r} ({kind}): resolve_outputs fails on its inputs: {exc}")
+        return
+    for port, declared in block.output_ports.items():
+        t = outputs.get(port)
+        if t is None or not t.resolved:
+            shown = (t or declared.type).describe()
+            problems.add(
+                where,
+                f"block {name!r} ({kind}): output {port!r} ({shown}) is not resolved once its "
+                f"inputs are known: the block forgot to resolve its outputs (resolve_outputs "
+                f"must give {port!r} its shape)",
+            )
+
+
 def _fed_by_known(name: str, spec: GraphSpec, blocks: dict[str, Block]) -> bool:
     """Whether every connection into ``name`` comes from a block that resolved its params
     (else the types cannot be known, and the producer's own problem says why)."""
@@ -456,7 +526,7 @@ def _finish_block(name, block, spec, rates, problems) -> BlockInfo | None:
     where = spec.blocks[name].where if name in spec.blocks else Location(spec.source, 1, 1)
     try:
         block.outputs = block.resolve_outputs(block.inputs)
-        why = block.check_inputs(block.inputs)
+        why = _check_inputs(name, block, where, problems)
         state = block.resolve_state(block.inputs)
     except Exception as exc:  # a user's block failing on its own types is bad input
         problems.add(where, f"block {name!r}: cannot work out its types: {exc}")
@@ -494,6 +564,26 @@ def _finish_block(name, block, spec, rates, problems) -> BlockInfo | None:
         every,
         offset,
     )
+
+
+def _check_inputs(name: str, block: Block, where: Location, problems: Problems):
+    """``block.check_inputs``; noted and passed when it needs a module not installed here
+    and the validation notes such checks (``structure_only``)."""
+    try:
+        return block.check_inputs(block.inputs)
+    except Exception as exc:
+        missing = _missing_module(exc)
+        if missing is None or problems.notes is None:
+            raise
+        _note_missing(name, where, missing, str(exc), problems)
+        return None
+
+
+def _note_missing(name: str, where: Location, missing: str, why: str, problems: Problems):
+    """The note of a block's check left out for want of a module (one per block and why)."""
+    message = f"block {name!r}: checked without what needs {missing!r}, not installed: {why}"
+    if Problem(where, message) not in problems.notes:
+        problems.note(where, message)
 
 
 def _known_inputs(name, blocks, feeds, outputs_pending) -> dict[str, PortType]:
@@ -578,7 +668,9 @@ def _check_initial(c: Connection, t: PortType, problems: Problems) -> None:
 
 
 def _environment(spec: GraphSpec, robot, problems: Problems) -> EnvironmentPorts | None:
-    """The robot's ports when the graph wires ``env`` (or records from it), else None."""
+    """The robot's ports when the graph wires ``env`` (or records from it), else None.
+    A robot file not found or broken is a ``UserError`` of its own, raised before any
+    block is checked against the robot it should have given."""
     if ENV in spec.blocks:
         problems.add(
             spec.blocks[ENV].where, f"{ENV!r} is the robot's node: name the block otherwise"
@@ -591,14 +683,8 @@ def _environment(spec: GraphSpec, robot, problems: Problems) -> EnvironmentPorts
     if isinstance(robot, EnvironmentPorts):
         return robot
     where = spec.where.get("robot", Location(spec.source, 1, 1))
-    try:
-        path = (
-            resolve(robot, "robot") if robot else resolve(spec.robot or "khepera", "robot", where)
-        )
-        return robot_ports(path)
-    except UserError as exc:
-        problems.items.extend(exc.problems)
-        return None
+    path = resolve(robot, "robot") if robot else resolve(spec.robot or "khepera", "robot", where)
+    return robot_ports(path)
 
 
 def _environment_block(ports: EnvironmentPorts) -> Block:

@@ -38,10 +38,12 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from appraisal_flow.core.block import find_blocks_beside
 from appraisal_flow.core.environment import robot_with
 from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import parse_key, parse_value, split_assignment
+from appraisal_flow.core.ports import index_of
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.validate import Graph, validate
 from appraisal_flow.core.yamlio import YamlMap, load_yaml, problems_of
@@ -224,7 +226,9 @@ def build_graph(
 ) -> tuple[GraphSpec, Graph]:
     """Load the graph, apply the variant's overrides, validate against the robot file (else
     the graph's robot): what one member runs. A variant's ``robot_set`` is not applied
-    here: ``robot`` is the file ``robot_file`` made for it."""
+    here: ``robot`` is the file ``robot_file`` made for it. Blocks by import path are found
+    beside the graph, as ``run`` finds them."""
+    find_blocks_beside(graph_file)
     spec = load_graph(graph_file)
     spec.set_params((k, v, variant.where.get(k, HERE)) for k, v in variant.overrides.items())
     return spec, validate(spec, robot)
@@ -252,7 +256,7 @@ def parse_seeds(value: Any) -> list[int]:
         ranges = []
         for part in value.split(","):
             low, sep, high = part.strip().partition("-")
-            if not (low.isdigit() and (not sep or high.isdigit())) or len(part) > 50:
+            if index_of(low) is None or (sep and index_of(high) is None) or len(part) > 50:
                 raise ValueError(f"seeds {value!r}: expected a range like 0-9 or a list 0,3,7")
             ranges.append((int(low), int(high if sep else low)))
         for low, high in ranges:
@@ -357,7 +361,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
         model = SweepFile.model_validate(dict(data))
     except ValidationError as exc:
         raise UserError(problems_of(exc, data, Location(file, 1, 1), SweepFile)) from None
-    graph = resolve(model.graph, "graph", data.value_at("graph"), beside=path)
+    graph = resolve(model.graph, "graph", data.at("graph"), beside=path)
     named = [
         Variant(
             v.name,
@@ -365,7 +369,7 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
             _locations(data["variants"][i].get("set")),
             None
             if v.graph is None
-            else resolve(v.graph, "graph", data["variants"][i].value_at("graph"), beside=path),
+            else resolve(v.graph, "graph", data["variants"][i].at("graph"), beside=path),
             dict(v.robot_set),
             _locations(data["variants"][i].get("robot_set")),
         )
@@ -377,15 +381,15 @@ def load_sweep(path: Path, cli_grid: dict[str, list[Any]] | None = None) -> Swee
     out = Path(model.out) if model.out else None
     variants = combine(named, grid, where, Location(file, 1, 1))
     if model.world is not None:  # a world the file names is looked up at its line
-        resolve(model.world, "world", data.value_at("world"))
+        resolve(model.world, "world", data.at("world"))
     robot = None
     if model.robot is not None:
-        robot = str(resolve(model.robot, "robot", data.value_at("robot"), beside=path).resolve())
+        robot = str(resolve(model.robot, "robot", data.at("robot"), beside=path).resolve())
     labels = [v.label for v in variants]
     if model.reference is not None and model.reference not in labels:
         raise UserError(
             Problem(
-                data.value_at("reference"),
+                data.at("reference"),
                 f"reference {model.reference!r} is not a variant (variants: {', '.join(labels)})",
             )
         )
@@ -462,7 +466,7 @@ def _bad_keys(keys, where: dict[str, Location], section: str) -> list[Problem]:
 
 
 def _locations(mapping: Any) -> dict[str, Location]:
-    return {k: mapping.value_at(k) for k in mapping} if isinstance(mapping, YamlMap) else {}
+    return {k: mapping.at(k) for k in mapping} if isinstance(mapping, YamlMap) else {}
 
 
 def _text(value: Any) -> str:

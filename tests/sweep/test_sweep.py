@@ -319,6 +319,12 @@ BAD_FILES = {
         5,
         "ir.sensors is a list of 8",
     ),
+    "robot_list_index_int_refuses": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n"
+        "    robot_set: {ir.sensors.\u00b2.x_mm: 1}\n",
+        5,
+        "'\u00b2' is not an index of it",
+    ),
     "robot_set_not_a_mapping": (
         "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set: [ir.height_mm]\n",
         5,
@@ -337,6 +343,50 @@ def test_a_bad_sweep_file_is_reported_at_its_line_with_exit_2(tmp_path, sweep, c
     assert first.startswith(f"{path}:{line}:"), first
     assert words in first
     assert not (tmp_path / "out").exists()
+
+
+# a bad value written well right of its key: each error at the key's line and column
+KEYED_VALUES = {
+    "graph": ("graph:      nowhere.yaml\nsteps: 10\nseeds: 0\n", (1, 1), "file not found"),
+    "world": ("graph: demo\nsteps: 10\nseeds: 0\nworld:      nowhere\n", (4, 1), "no world file"),
+    "robot": (
+        "graph: demo\nsteps: 10\nseeds: 0\nrobot:      nope.yaml\n",
+        (4, 1),
+        "file not found",
+    ),
+    "reference": ("graph: demo\nsteps: 10\nseeds: 0\nreference:  zz\n", (4, 1), "is not a variant"),
+    "grid": ("graph: demo\nsteps: 10\ngrid:\n  leak.k:     [0.5, abc]\n", (4, 3), "param 'k'"),
+    "variant_set": (
+        "graph: demo\nsteps: 10\nvariants:\n  - name: a\n    set: {leak.k:   abc}\n",
+        (5, 11),
+        "param 'k'",
+    ),
+    "variant_graph": (
+        "graph: demo\nsteps: 10\nvariants:\n  - name: a\n    graph:    none.yaml\n",
+        (5, 5),
+        "file not found",
+    ),
+    "robot_set": (
+        "graph: exp1\nsteps: 10\nvariants:\n  - name: a\n    robot_set:\n"
+        "      ir.height_mm:     many\n",
+        (6, 7),
+        "ir.height_mm: Input should be a valid number",
+    ),
+}
+
+
+@pytest.mark.parametrize("key", KEYED_VALUES)
+def test_a_bad_value_in_a_sweep_file_is_reported_at_its_keys_line_and_column(
+    tmp_path, sweep, capsys, key
+):
+    """Some said the value's column, others (steps, seeds) the key's."""
+    text, (line, col), words = KEYED_VALUES[key]
+    path = tmp_path / f"{key}.yaml"
+    path.write_text(text)
+    assert sweep("sweep", path, "--out", tmp_path / "out", "--quiet") == 2
+    first = capsys.readouterr().err.splitlines()[0]
+    assert first.startswith(f"{path}:{line}:{col}: "), first
+    assert words in first
 
 
 @pytest.mark.parametrize(
@@ -738,3 +788,36 @@ def test_a_variants_robot_set_makes_each_member_run_on_its_own_robot_file(tmp_pa
     assert rundir.read_run(wide).robot_set["ir.rays_per_sensor"] == 3
     assert "rays_per_sensor: 3" in (wide / "robot.yaml").read_text()
     assert (one / "run.json").stat().st_mtime_ns == written[one]
+
+
+def test_a_sweep_says_the_steps_it_will_run_before_it_starts(tmp_path, sweep, capsys):
+    code = sweep("sweep", "demo", "--seeds", "0-1", "--steps", 20, "--out", tmp_path, "--quiet")
+    assert code == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert "2 members (1 variant(s) x 2 seed(s)) x 20 steps = 40 steps," in first
+
+
+def test_the_progress_counts_each_members_own_steps_per_second_and_members_per_minute():
+    """The bar read 667 steps/s while each member stepped 5-7k: it divided the ended
+    members' steps by the sweep's time, start-ups, writing and running members included."""
+    from appraisal_flow.sweep.execute import Tally
+
+    tally = Tally(total=4, start=time.perf_counter() - 120)
+    tally.finished({"member": "a", "status": "completed", "steps_per_s": 5000.0})
+    tally.finished({"member": "b", "status": "failed", "steps_per_s": 7000.0})
+    tally.finished({"member": "c", "status": "cancelled", "steps_per_s": None})  # never ran
+    tally.finished({"member": "d", "status": "failed", "steps_per_s": None})  # never stepped
+    assert (tally.done, tally.failed) == (3, 2)
+    assert tally.member_rate == 6000.0
+    assert 1.49 < tally.per_minute <= 1.5  # 3 members in two minutes
+
+
+def test_a_member_tells_the_sweep_its_steps_per_second_as_its_run_json_has_them(tmp_path):
+    from appraisal_flow.core.files import resolve
+    from appraisal_flow.sweep.execute import Task, run_member
+
+    task = Task("m-s0", str(resolve("demo", "graph")), {}, 0, 50, None, str(tmp_path / "m"))
+    result = run_member(task)
+    assert result["status"] == "completed"
+    info = json.loads((tmp_path / "m" / "run.json").read_text())
+    assert result["steps_per_s"] == info["steps_per_s"] > 0
