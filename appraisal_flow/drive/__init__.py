@@ -103,10 +103,24 @@ def _given(**values):
     return {k: v for k, v in values.items() if v is not None}
 
 
+class _Stderr(logging.StreamHandler):
+    """Writes to ``sys.stderr`` as it is at each line, not as it was at the drive's first:
+    a server thread that outlives a redirect (a test's capture) would write to a closed
+    file."""
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value):
+        pass
+
+
 def _log_to_stderr() -> None:
     """The drive's log (refused messages, drivers coming and going) on stderr."""
     if not log.handlers:
-        handler = logging.StreamHandler(sys.stderr)
+        handler = _Stderr()
         handler.setFormatter(logging.Formatter("drive: %(message)s"))
         log.addHandler(handler)
         log.setLevel(logging.INFO)
