@@ -99,12 +99,12 @@ class RobotEnv(gymnasium.Env):
             observe = list(self.backend.observations())
         known = ", ".join(sorted(ports))
         if isinstance(observe, (str, bytes)) or not isinstance(observe, Iterable):
-            message = f"observe: expected a list of port names, got {repr(observe)[:80]}"
+            message = f"observe: expected a list of port names, got {_shown(observe)}"
             raise UserError(Problem(WHERE, f"{message} (known: {known})"))
         observe = list(observe)
         for name in observe:
             if not isinstance(name, str):
-                message = f"observe: a port is named by text, got {repr(name)[:80]}"
+                message = f"observe: a port is named by text, got {_shown(name)}"
                 raise UserError(Problem(WHERE, f"{message} (known: {known})"))
         chosen = [e if "." in e else f"{ENV}.{e}" for e in observe]  # a bare name: a sensor
         unknown = [e for e in chosen if e not in ports]
