@@ -242,10 +242,15 @@ def given_folder(directory: Path, what: str) -> None:
 def run_folders(directory: Path) -> list[Path]:
     """The folders in ``directory`` that hold a run (a run.json), links left out: what a
     folder of runs (a study's drives) holds."""
+    return _folders_holding(directory, RUN_JSON)
+
+
+def _folders_holding(directory: Path, name: str) -> list[Path]:
+    """The folders in ``directory`` (links left out) that hold a file ``name``, by name."""
     return [
         Path(entry.path)
         for entry in sorted(os.scandir(directory), key=lambda e: e.name)
-        if entry.is_dir(follow_symlinks=False) and _exists(Path(entry.path) / RUN_JSON)
+        if entry.is_dir(follow_symlinks=False) and _exists(Path(entry.path) / name)
     ]
 
 
@@ -293,11 +298,7 @@ def member_folders(out: Path) -> list[Path]:
     if not _exists(runs):
         return []
     _real_folder(runs)
-    return [
-        Path(entry.path)
-        for entry in sorted(os.scandir(runs), key=lambda e: e.name)
-        if entry.is_dir(follow_symlinks=False) and _exists(Path(entry.path) / MEMBER_JSON)
-    ]
+    return _folders_holding(runs, MEMBER_JSON)
 
 
 def member_run(out: Path, member_id: str) -> Path:
