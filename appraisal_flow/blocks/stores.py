@@ -7,6 +7,8 @@ representation box)." Both are memories that the engine saves in checkpoints.
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 from pydantic import Field, model_validator
 
@@ -154,6 +156,12 @@ class BodyRepresentation(Block):
         gain: float = Field(0.3, ge=0, le=10, description="pressure per unit of displeasure")
         decay: float = Field(0.02, ge=0, le=1, description="share of the pressure lost per step")
         capacity: float = Field(1.0, ge=1, le=100, description="most pressure a side holds")
+        illusion: Literal["shown", "written"] = Field(
+            "shown",
+            description="a scheme's pattern is shown where it is higher than the pressure "
+            "(shown), or written into the pressure held, which then decays as felt pressure "
+            "does (written)",
+        )
 
     significance = In(Vector(None, 0, 1))
     pleasantness = In(Vector(None, -1, 1))
@@ -170,7 +178,7 @@ class BodyRepresentation(Block):
 
     def reset(self, rng):
         self.gain, self.keep = self.params.gain, 1.0 - self.params.decay
-        self.capacity = self.params.capacity
+        self.capacity, self.written = self.params.capacity, self.params.illusion == "written"
 
     def step(self, significance, pleasantness, side, schemes):
         drive = [0.0] * len(SIDES)
@@ -185,5 +193,7 @@ class BodyRepresentation(Block):
         pressure = [
             min(max(v * keep + gain * d, 0.0), top) for v, d in zip(self.pressure.tolist(), drive)
         ]
+        if self.written:  # the illusion changes the body representation itself
+            pressure = [max(v, w) for v, w in zip(pressure, schemes.tolist())]
         self.pressure = np.array(pressure)
         return np.array([max(min(v, 1.0), w) for v, w in zip(pressure, schemes.tolist())])
