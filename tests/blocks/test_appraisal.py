@@ -454,6 +454,18 @@ def test_the_body_representation_gathers_displeasure_by_side_and_relief_lowers_i
     assert relief.tolist() == [0.5, 1.0, 0.8, 0.0]  # a scheme's pattern shows where higher
 
 
+def test_a_written_illusion_stays_in_the_body_and_decays_while_a_shown_one_goes_at_once():
+    sig, side, quiet = np.zeros(5), np.array([0, 1, 2, 3, 0]), np.zeros(5)
+    illusion, none = np.array([0.0, 1.0, 0.0, 0.0]), np.zeros(4)
+    shown = started(BodyRepresentation, {"decay": 0.5}, **BODY_TYPES)
+    written = started(BodyRepresentation, {"decay": 0.5, "illusion": "written"}, **BODY_TYPES)
+    for block in (shown, written):
+        assert block.step(sig, quiet, side, illusion).tolist() == [0.0, 1.0, 0.0, 0.0]
+    assert shown.step(sig, quiet, side, none).tolist() == [0.0, 0.0, 0.0, 0.0]
+    assert written.step(sig, quiet, side, none).tolist() == [0.0, 0.5, 0.0, 0.0]
+    assert written.step(sig, quiet, side, none).tolist() == [0.0, 0.25, 0.0, 0.0]
+
+
 def test_body_representation_keeps_the_contract():
     check_block(BodyRepresentation, input_types=BODY_TYPES, **FAST)
 
