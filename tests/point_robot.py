@@ -3,7 +3,8 @@ robot with differential drive in an empty rectangle, its IR rangers cast against
 walls with a linear response. No physics engine, no camera: small enough to read in one go.
 
 Its robot file is ``tests/point_robot.yaml`` (its own small format); of the world file it
-reads only ``size``, so any bundled world serves as an empty arena of that size.
+reads only ``size``, so any bundled world serves as an empty arena of that size. Of the
+ground truth (``Truth``) it offers the pose and contacts: no kinds of solid, no zones.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from appraisal_flow.core.environment import Truth, truth_metrics
 from appraisal_flow.core.ports import Event, PortType, Scalar, Vector
 
 ROBOT = Path(__file__).with_name("point_robot.yaml")
@@ -61,8 +63,9 @@ class PointRobot:
         return dict(self._actions)
 
     def records(self) -> dict[str, PortType]:
-        columns = {"x": Scalar(), "y": Scalar(), "theta": Scalar(), "contact": Event()}
-        return columns | {"contact_onset": Event()}
+        """The ground truth it offers: the pose, and whether (and since when) it touches a wall."""
+        pose = {t.key: Scalar() for t in (Truth.X, Truth.Y, Truth.THETA)}
+        return pose | {Truth.CONTACT.key: Event(), Truth.CONTACT_ONSET.key: Event()}
 
     def reset(self, seed: int | np.random.SeedSequence) -> dict[str, Any]:
         self.rng = np.random.default_rng(seed)
@@ -124,10 +127,7 @@ class PointRobot:
         return columns
 
     def default_metrics(self) -> dict[str, dict[str, Any]]:
-        return {
-            "contacts": {"of": "supervisor.contact_onset", "agg": "sum"},
-            "contact_steps": {"of": "supervisor.contact", "agg": "sum"},
-        }
+        return truth_metrics(self.records())
 
     def state(self) -> dict[str, np.ndarray]:
         touching = np.array(self.touching)

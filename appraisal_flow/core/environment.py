@@ -13,14 +13,21 @@ A robot file names its backend (``backend: pybullet``): an entry point in the gr
 against a robot without building a simulator) and ``Backend.open(robot, world, dt, gui)``
 (the environment). Adding a backend is one
 module and one entry point; ``appraisal_flow.testing.check_environment`` checks one.
+
+The ground truth is declared too: ``Truth`` names the columns the framework knows (pose,
+contacts by kind, zone entries, danger, ...), each with its kind and each optional. A
+backend's ``records()`` says which it offers; what reads a run (the reports, ``compare``,
+the Gymnasium tasks, the default metrics, ``truth_metrics``) names them through ``Truth``
+and leaves out, with a note (``left_out_note``), what a run's backend did not offer.
 """
 
 from __future__ import annotations
 
 import importlib
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass
+from enum import Enum
 from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -34,6 +41,7 @@ from appraisal_flow.core.yamlio import YamlMap, load_yaml
 
 ENTRY_POINT_GROUP = "appraisal_flow.environments"
 ENV = "env"  # the node a graph wires sensors from and motors to
+SUPERVISOR = "supervisor"  # the node a trace, a metric and a task name the ground truth by
 DEFAULT_BACKEND = "pybullet"
 
 
@@ -50,8 +58,9 @@ class Environment(Protocol):
         """Each motor port with its range (``left``, ``right``: -20..20)."""
 
     def records(self) -> dict[str, PortType]:
-        """The supervisor's per-step ground-truth columns (pose, contacts, zones, ...);
-        int columns name their values (``labels``). Controllers never see them."""
+        """The supervisor's per-step ground-truth columns (pose, contacts, zones, ...):
+        the ``Truth`` it offers, each of its kind, and any of its own; int columns name
+        their values (``labels``). Controllers never see them."""
 
     def reset(self, seed: int | np.random.SeedSequence) -> Mapping[str, Any]:
         """Put the world back to its start, every random draw from ``seed``; the readings
@@ -91,6 +100,103 @@ class Environment(Protocol):
 
     def close(self) -> None:
         """Release the simulator; a second call does nothing."""
+
+
+class Truth(Enum):
+    """A ground-truth column the framework knows: its name in ``records()`` (``key``), its
+    kind, whether its int values are named (``labelled``: the reports and ``compare`` read
+    the names) and what it means. Every one is optional; a backend may record others too.
+    ``Truth.X.column`` is its name in a trace, a metric and a task (``supervisor.x``)."""
+
+    X = ("x", "float", False, "m: the robot's centre along the world's x axis")
+    Y = ("y", "float", False, "m: the robot's centre along the world's y axis")
+    THETA = ("theta", "float", False, "rad in (-pi, pi]: the heading, counter-clockwise from x")
+    CONTACT = ("contact", "bool", False, "touching a solid")
+    CONTACT_ONSET = ("contact_onset", "bool", False, "touching now, not on the step before")
+    CONTACT_ELEMENT = ("contact_element", "int", True, "the element touched (-1: none)")
+    CONTACT_KIND = ("contact_kind", "int", True, "the touched element's kind (-1: none)")
+    STUCK = ("stuck", "bool", False, "commanded to move, but (almost) did not")
+    ZONE = ("zone", "int", True, "the forbidden zone the robot is in (-1: none)")
+    ZONE_ENTRY = ("zone_entry", "bool", False, "entered a forbidden zone on this step")
+    DANGER = ("danger", "bool", False, "the danger signal sent to the robot")
+    DISTANCE = ("distance", "float", False, "m the centre travelled on this step")
+    SPINNING = ("spinning", "bool", False, "turning on the spot")
+    CELL = ("cell", "int", False, "the coverage grid's cell the centre is in")
+    OBSTACLES_NEAR = ("obstacles_near", "int", False, "obstacles near the robot")
+
+    def __init__(self, key: str, kind: str, labelled: bool, meaning: str):
+        self.key, self.kind, self.labelled, self.meaning = key, kind, labelled, meaning
+
+    @property
+    def column(self) -> str:
+        """Its name in a trace, a metric and a task: ``supervisor.<key>``."""
+        return f"{SUPERVISOR}.{self.key}"
+
+    @property
+    def words(self) -> str:
+        """Its name as a reader says it: ``zone entry``."""
+        return self.key.replace("_", " ")
+
+
+POSE = (Truth.X, Truth.Y, Truth.THETA)
+
+# The metric columns of the ground truth, in the graph's metrics format: each a run gets
+# when its backend offers the columns it reads (``truth_metrics``).
+TRUTH_METRICS: dict[str, dict[str, Any]] = {
+    "contacts": {"of": Truth.CONTACT_ONSET.column, "agg": "sum"},
+    "contact_steps": {"of": Truth.CONTACT.column, "agg": "sum"},
+    "stuck_steps": {"of": Truth.STUCK.column, "agg": "sum", "trapped": True},
+    "danger_entries": {"of": Truth.ZONE_ENTRY.column, "agg": "sum"},
+    "danger_steps": {"of": Truth.DANGER.column, "agg": "sum"},
+    "distance_m": {"of": Truth.DISTANCE.column, "agg": "sum"},
+    "spin_steps": {"of": Truth.SPINNING.column, "agg": "sum", "trapped": True},
+    "cells_visited": {"of": Truth.CELL.column, "agg": "distinct"},
+    "free_cells_visited": {
+        "of": Truth.CELL.column,
+        "agg": "distinct",
+        "unless": Truth.DANGER.column,
+    },
+    "obstacles_near": {"of": Truth.OBSTACLES_NEAR.column, "agg": "mean"},
+}
+
+
+def kind_metric(kind: str | int) -> dict[str, Any]:
+    """The metric column counting the contacts with one kind of solid (its label, or its
+    value as a trace holds it)."""
+    onset, of = Truth.CONTACT_ONSET.column, Truth.CONTACT_KIND.column
+    return {"of": of, "agg": "count", "value": kind, "when": onset}
+
+
+def truth_metrics(offered: Collection[str], kinds: Iterable[str] = ()) -> dict[str, Any]:
+    """The metric columns a run gets from the ground truth its backend offers (``offered``:
+    the keys of its ``records()``): each of ``TRUTH_METRICS`` whose columns it records, then
+    ``contacts_<kind>`` for each kind of solid its ``contact_kind`` names (``kinds``)."""
+    recorded = {f"{SUPERVISOR}.{key}" for key in offered}
+    out = {
+        name: dict(column)
+        for name, column in TRUTH_METRICS.items()
+        if recorded.issuperset(column[k] for k in ("of", "unless") if k in column)
+    }
+    if {Truth.CONTACT_KIND.column, Truth.CONTACT_ONSET.column} <= recorded:
+        out |= {f"contacts_{kind}": kind_metric(kind) for kind in kinds}
+    return out
+
+
+def offered(records: Mapping[str, PortType]) -> list[Truth]:
+    """The ground truth a backend offers: the ``Truth`` among its ``records()``."""
+    return [t for t in Truth if t.key in records]
+
+
+def not_offered(wanted: Iterable[Truth], columns: Collection[str]) -> list[Truth]:
+    """Those of ``wanted`` that a run's trace (its ``columns``) does not hold."""
+    return [t for t in wanted if t.column not in columns]
+
+
+def left_out_note(missing: Iterable[Truth], parts: str) -> str:
+    """The one wording of what is left out for want of ground truth: ``its backend records
+    no zone entry, danger: the danger measures are left out``."""
+    said = f"its backend records no {', '.join(t.words for t in missing)}"
+    return f"{said}: {parts} left out" if parts else said
 
 
 class Watched:

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from appraisal_flow.core.environment import Truth, truth_metrics
 from appraisal_flow.core.ports import Event, Integer, PortType, Scalar
 from appraisal_flow.sim.world import SOLID_KINDS, Element
 
@@ -30,31 +31,9 @@ NEAR_CELLS = 400  # at most this many cells a side (a larger floor gets larger c
 UNIFORM_STEP = 0.01  # m: the grid of places the uniform reference averages over
 UNIFORM_POINTS = 250_000  # at most this many places (a larger floor: a coarser grid)
 
-# Metric columns every simulator run gets, in the graph's metrics format.
-DEFAULT_METRICS: dict[str, dict[str, Any]] = {
-    "contacts": {"of": "supervisor.contact_onset", "agg": "sum"},
-    "contact_steps": {"of": "supervisor.contact", "agg": "sum"},
-    "stuck_steps": {"of": "supervisor.stuck", "agg": "sum", "trapped": True},
-    "danger_entries": {"of": "supervisor.zone_entry", "agg": "sum"},
-    "danger_steps": {"of": "supervisor.danger", "agg": "sum"},
-    "distance_m": {"of": "supervisor.distance", "agg": "sum"},
-    "spin_steps": {"of": "supervisor.spinning", "agg": "sum", "trapped": True},
-    "cells_visited": {"of": "supervisor.cell", "agg": "distinct"},
-    "free_cells_visited": {
-        "of": "supervisor.cell",
-        "agg": "distinct",
-        "unless": "supervisor.danger",
-    },
-    "obstacles_near": {"of": "supervisor.obstacles_near", "agg": "mean"},
-} | {
-    f"contacts_{kind}": {
-        "of": "supervisor.contact_kind",
-        "agg": "count",
-        "value": kind,
-        "when": "supervisor.contact_onset",
-    }
-    for kind in SOLID_KINDS
-}
+# Metric columns every simulator run gets, in the graph's metrics format: it offers all the
+# ground truth (``record_types``), contacts by each kind of solid included.
+DEFAULT_METRICS: dict[str, dict[str, Any]] = truth_metrics([t.key for t in Truth], SOLID_KINDS)
 
 
 def labels(elements: list[Element]) -> tuple[str, ...]:
@@ -73,23 +52,26 @@ def labels(elements: list[Element]) -> tuple[str, ...]:
 
 
 def record_types(zones: list[Element], solids: list[Element]) -> dict[str, PortType]:
-    """The supervisor's per-step columns, in row order, with their types."""
+    """The supervisor's per-step columns, in row order, with their types: all the ground
+    truth the framework knows (``Truth``)."""
     return {
-        "x": Scalar(),  # m
-        "y": Scalar(),  # m
-        "theta": Scalar(-math.pi, math.pi),  # rad
-        "contact": Event(),  # touching a solid
-        "contact_onset": Event(),  # touching now, not on the step before
-        "contact_element": Integer(-1, len(solids) - 1, labels(solids)),  # the nearest touched
-        "contact_kind": Integer(-1, len(SOLID_KINDS) - 1, ("none", *SOLID_KINDS)),  # its kind
-        "stuck": Event(),  # commanded to move but (almost) did not
-        "zone": Integer(-1, len(zones) - 1, labels(zones)),  # the forbidden zone it is in
-        "zone_entry": Event(),  # entered a forbidden zone this step
-        "danger": Event(),  # the danger signal sent to the robot
-        "distance": Scalar(0, None),  # m travelled by the centre this step
-        "spinning": Event(),  # turned more than SPIN_TURN with the centre (almost) still
-        "cell": Integer(0, None),  # the COVERAGE_CELL grid cell the centre is in (coverage)
-        "obstacles_near": Integer(0, len(solids) + len(zones)),  # solids and zones near (Nearby)
+        Truth.X.key: Scalar(),  # m
+        Truth.Y.key: Scalar(),  # m
+        Truth.THETA.key: Scalar(-math.pi, math.pi),  # rad
+        Truth.CONTACT.key: Event(),  # touching a solid
+        Truth.CONTACT_ONSET.key: Event(),  # touching now, not on the step before
+        # the nearest touched, and its kind
+        Truth.CONTACT_ELEMENT.key: Integer(-1, len(solids) - 1, labels(solids)),
+        Truth.CONTACT_KIND.key: Integer(-1, len(SOLID_KINDS) - 1, ("none", *SOLID_KINDS)),
+        Truth.STUCK.key: Event(),  # commanded to move but (almost) did not
+        Truth.ZONE.key: Integer(-1, len(zones) - 1, labels(zones)),  # the zone it is in
+        Truth.ZONE_ENTRY.key: Event(),  # entered a forbidden zone this step
+        Truth.DANGER.key: Event(),  # the danger signal sent to the robot
+        Truth.DISTANCE.key: Scalar(0, None),  # m travelled by the centre this step
+        Truth.SPINNING.key: Event(),  # turned more than SPIN_TURN, the centre (almost) still
+        Truth.CELL.key: Integer(0, None),  # the COVERAGE_CELL grid cell the centre is in
+        # solids and zones near (Nearby)
+        Truth.OBSTACLES_NEAR.key: Integer(0, len(solids) + len(zones)),
     }
 
 
@@ -262,7 +244,7 @@ class Supervisor:
         self.half_x, self.half_y = size[0] / 2, size[1] / 2
         self.cells_x = math.ceil(size[0] / COVERAGE_CELL)
         self.columns = record_types(zones, solids)
-        self.zone_names = list(self.columns["zone"].labels[1:])
+        self.zone_names = list(self.columns[Truth.ZONE.key].labels[1:])
         self.kind_of = [SOLID_KINDS.index(e.kind) for e in solids]  # element -> kind index
         self.nearby = Nearby(solids, zones, size)
         self.hysteresis = hysteresis
@@ -338,7 +320,7 @@ class Supervisor:
 
     def state_types(self) -> dict[str, PortType]:
         """Each state key's type: what ``load_state`` takes, checked by the port types."""
-        zone = self.columns["zone"]
+        zone = self.columns[Truth.ZONE.key]
         return {"zone": zone, "contact": Event(), "stepped": Event(), "theta": Scalar()}
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
