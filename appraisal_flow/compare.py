@@ -9,7 +9,9 @@ graph's own metrics columns: any run compares with any other.
 A sweep gives one row per variant: the mean and the standard deviation over its completed
 members (as ``sweep-report`` gives them). Runs are read through ``rundir`` (and the
 explorer's ``RunView``) only; a folder that is no run, a run still running, a damaged
-run.json or a trace without the supervisor's columns is a ``UserError`` naming it.
+run.json or a trace without any of the ground truth counted is a ``UserError`` naming it.
+A measure whose ground truth a run's backend does not offer (``Truth``: the point robot
+tells no kinds of solid and has no zones) is ``-`` in its row, with a note on stderr.
 """
 
 from __future__ import annotations
@@ -21,22 +23,23 @@ from pathlib import Path
 import numpy as np
 
 from appraisal_flow import rundir
+from appraisal_flow.core.environment import (
+    SUPERVISOR,
+    TRUTH_METRICS,
+    Truth,
+    kind_metric,
+    left_out_note,
+    truth_metrics,
+)
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.reports.explorer import RunView
-from appraisal_flow.reports.metrics import window_metrics
+from appraisal_flow.reports.metrics import metric_sources, window_metrics
 from appraisal_flow.run import killed, run_is_live
 from appraisal_flow.sweep.report import spread
 
-KIND = "supervisor.contact_kind"
-SOURCES = (  # the supervisor's columns the measures are counted from
-    "supervisor.contact_onset",
-    KIND,
-    "supervisor.zone_entry",
-    "supervisor.cell",
-    "supervisor.distance",
-    "supervisor.stuck",
-)
-# (column, heading with its unit): each a count (or metres, or seconds) per simulated minute
+KIND, ONSET = Truth.CONTACT_KIND.column, Truth.CONTACT_ONSET.column
+# (measure, heading with its unit): each a ground-truth metric (``TRUTH_METRICS``), a count
+# (or metres, or seconds) per simulated minute
 FIXED = {
     "contacts": "contacts /min",
     "danger_entries": "danger entries /min",
@@ -44,6 +47,8 @@ FIXED = {
     "distance_m": "distance m/min",
     "stuck_s": "stuck s/min",
 }
+MEASURED = {column: column for column in FIXED} | {"stuck_s": "stuck_steps"}  # its metric
+KINDS_TOLD = "kinds_told"  # 1 in a run's measures when its backend tells contacts by kind
 
 
 @dataclass
@@ -57,15 +62,18 @@ class Row:
     members: list[dict[str, float]] = field(default_factory=list)
 
     def values(self, column: str) -> list[float]:
-        """``column`` over the members; 0 where a member never touched a kind of solid."""
+        """``column`` over the members; 0 where a member never touched a kind of solid its
+        backend tells apart, NaN (``-``) where its backend records no such measure."""
         return [
-            m.get(column, 0.0 if column.startswith("contacts_") else np.nan) for m in self.members
+            m.get(column, 0.0 if column.startswith("contacts_") and m.get(KINDS_TOLD) else np.nan)
+            for m in self.members
         ]
 
 
 def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
     """A run's simulated minutes and measures per minute (a kind of solid only if it was
-    touched), and (who drove, their view)."""
+    touched; a measure its backend gives no ground truth for left out, with a note on
+    stderr), and (who drove, their view)."""
     where = Location(str(directory))
     rundir.given_folder(directory, "a run's folder")
     info = rundir.read_run(directory)
@@ -76,45 +84,51 @@ def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
     if info.dt is None:
         raise UserError(Problem(Location(str(Path(directory) / rundir.RUN_JSON)), "has no dt"))
     files = RunView(directory)
-    missing = [c for c in SOURCES if c not in files.columns]
-    if missing:
+    prefix = f"{SUPERVISOR}."
+    truth = truth_metrics([c.removeprefix(prefix) for c in files.columns if c.startswith(prefix)])
+    columns = {name: truth[name] for name in MEASURED.values() if name in truth}
+    if not columns:
         message = (
-            f"the trace has no column {missing[0]} (compare counts the supervisor's "
-            "columns: a run of a simulated robot)"
+            f"the trace has no column {ONSET} nor other ground truth compare counts "
+            "(the supervisor's columns: a run of a simulated robot)"
         )
         raise UserError(Problem(where, message))
     if not files.steps:
         raise UserError(Problem(where, "the run has no steps to compare"))
-    series = files.read(list(SOURCES))
-    wrong = [c for c in SOURCES if series[c].dtype.kind not in "biuf"]
+    tells_kinds = KIND in files.columns and "contacts" in columns
+    sources = metric_sources({"columns": columns}) + [KIND] * tells_kinds
+    series = files.read(sources)
+    wrong = [c for c in sources if series[c].dtype.kind not in "biuf"]
     if wrong:
         raise UserError(Problem(where, f"the trace's column {wrong[0]} holds no numbers"))
-    touched = series[KIND][series["supervisor.contact_onset"].astype(bool)]
-    kinds = {name: value for name, value in _kinds(info, directory).items() if value in touched}
-    columns = {
-        "contacts": {"of": "supervisor.contact_onset", "agg": "sum"},
-        **{
-            f"contacts_{kind}": {
-                "of": KIND,
-                "agg": "count",
-                "value": value,
-                "when": "supervisor.contact_onset",
-            }
-            for kind, value in kinds.items()
-        },
-        "danger_entries": {"of": "supervisor.zone_entry", "agg": "sum"},
-        "cells_visited": {"of": "supervisor.cell", "agg": "distinct"},
-        "distance_m": {"of": "supervisor.distance", "agg": "sum"},
-        "stuck_steps": {"of": "supervisor.stuck", "agg": "sum"},
-    }
+    if tells_kinds:
+        touched = series[KIND][series[ONSET].astype(bool)]
+        kinds = {name: value for name, value in _kinds(info, directory).items() if value in touched}
+        by_kind = {f"contacts_{kind}": kind_metric(value) for kind, value in kinds.items()}
+        columns = {"contacts": columns["contacts"], **by_kind, **columns}
     whole = window_metrics(series, {"window": files.steps, "columns": columns}, files.steps)
     counts = whole.iloc[0]
     minutes = files.steps * info.dt / 60
     values = {name: float(counts[name]) / minutes for name in columns if name != "stuck_steps"}
-    values["stuck_s"] = float(counts["stuck_steps"]) * info.dt / minutes
+    if "stuck_steps" in columns:
+        values["stuck_s"] = float(counts["stuck_steps"]) * info.dt / minutes
     if not all(np.isfinite(v) for v in values.values()):
         raise UserError(Problem(where, "the trace's supervisor columns hold non-finite values"))
-    return {"minutes": minutes, **values}, driver_of(info)
+    _note_left_out(directory, files.columns, columns, tells_kinds)
+    return {"minutes": minutes, **values, KINDS_TOLD: float(tells_kinds)}, driver_of(info)
+
+
+def _note_left_out(directory: Path, recorded: list[str], columns: dict, tells_kinds: bool):
+    """Say on stderr which measures the run's backend gives no ground truth for (``-``)."""
+    left_out = [FIXED[name] for name, metric in MEASURED.items() if metric not in columns]
+    wanted = metric_sources({"columns": {m: TRUTH_METRICS[m] for m in MEASURED.values()}})
+    if not tells_kinds:
+        left_out.append("contacts by kind")
+        wanted.append(KIND)
+    missing = [t for t in Truth if t.column in wanted and t.column not in recorded]
+    if left_out:
+        note = left_out_note(missing, ", ".join(left_out))
+        print(f"{directory}: {note} (shown as -)", file=sys.stderr)
 
 
 def _kinds(info: rundir.RunInfo, directory: Path) -> dict[str, int]:

@@ -24,6 +24,7 @@ from gymnasium.error import ClosedEnvironmentError, InvalidAction
 
 from appraisal_flow.core.environment import (
     ENV,
+    SUPERVISOR,
     Environment,
     Watched,
     open_environment,
@@ -39,7 +40,6 @@ from appraisal_flow.gym.spaces import (
 from appraisal_flow.gym.task import load_task
 
 DT = 0.032  # s: a control step, the Khepera's and the bundled graphs'
-SUPERVISOR = "supervisor"
 WHERE = Location("<make>")
 
 

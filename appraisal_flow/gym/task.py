@@ -12,17 +12,21 @@ A column is ``supervisor.<record>`` (the backend's ground truth of the step),
 ``env.<sensor>`` (the readings after the step) or, in an environment wrapped in a graph,
 ``<block>.<output>``; a vector's entry by its field name or index (``env.ir.l15``,
 ``state.state.pleasantness``). Bools count 1 when true. Nothing is evaluated as code: a
-name that is no column is an error naming the known ones.
+name that is no column is an error naming the known ones. The default task names the
+ground truth through ``Truth``; on a backend that does not offer a column of it (the
+point robot has no zones), that term is left out with a warning, not refused.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from appraisal_flow.core.environment import Truth
 from appraisal_flow.core.errors import Location, Problem, Problems, UserError
 from appraisal_flow.core.ports import PortType
 from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml
@@ -31,9 +35,9 @@ from appraisal_flow.core.yamlio import YamlList, YamlMap, load_yaml
 DEFAULT_TASK = {
     "reward": {
         "env.motion.forward": 0.1,  # full speed ahead is 5.1 mm a step on the Khepera: 0.51
-        "supervisor.contact": -1.0,
-        "supervisor.zone_entry": -10.0,
-        "supervisor.danger": -0.5,
+        Truth.CONTACT.column: -1.0,
+        Truth.ZONE_ENTRY.column: -10.0,
+        Truth.DANGER.column: -0.5,
     },
     "terminate": [],
 }
@@ -52,17 +56,22 @@ class Term:
 
 @dataclass(frozen=True)
 class Task:
-    """A resolved task: the reward's terms and the columns that end an episode."""
+    """A resolved task: the reward's terms and the columns that end an episode, and what
+    of the default task was left out (a note, or None)."""
 
     reward: tuple[Term, ...]
     terminate: tuple[Term, ...]
+    left_out: str | None = None
 
 
 def load_task(task: Mapping | str | Path | None, columns: Mapping[str, PortType]) -> Task:
     """The task given as a mapping or a YAML file (None: ``DEFAULT_TASK``), checked against
-    the known ``columns``; every fault at once, as a ``UserError`` at its place."""
+    the known ``columns``; every fault at once, as a ``UserError`` at its place. Of the
+    default task, the terms over columns the robot does not offer are left out, with a
+    warning that says which."""
+    left_out = None
     if task is None:
-        task = DEFAULT_TASK
+        task, left_out = _default_task(columns)
     if isinstance(task, (str, Path)):
         data = load_yaml(task, what="task file")
         origin = Location(str(task), 1, 1)
@@ -99,7 +108,28 @@ def load_task(task: Mapping | str | Path | None, columns: Mapping[str, PortType]
         if term:
             terminate.append(term)
     problems.raise_if_any(UserError)
-    return Task(tuple(reward), tuple(terminate))
+    return Task(tuple(reward), tuple(terminate), left_out)
+
+
+def _default_task(columns: Mapping[str, PortType]) -> tuple[dict[str, Any], str | None]:
+    """``DEFAULT_TASK`` without the terms over columns the robot does not offer, and a note
+    (warned) saying which, or None."""
+    known = [name for name in DEFAULT_TASK["reward"] if _column_of(name, columns)]
+    missing = [name for name in DEFAULT_TASK["reward"] if name not in known]
+    if not missing:
+        return DEFAULT_TASK, None
+    note = f"the default task leaves out {', '.join(missing)}: the robot offers no such column"
+    warnings.warn(note, stacklevel=3)
+    reward = {name: DEFAULT_TASK["reward"][name] for name in known}
+    return {**DEFAULT_TASK, "reward": reward}, note
+
+
+def _column_of(name: str, columns: Mapping[str, PortType]) -> str | None:
+    """The column ``name`` reads (itself, or the vector column it names an entry of)."""
+    column = name
+    while column not in columns and "." in column:
+        column = column.rpartition(".")[0]
+    return column if column in columns else None
 
 
 def _finite(value: Any) -> float | None:
@@ -124,15 +154,12 @@ def _term(
     if not isinstance(name, str):
         problems.add(where, f"a column is a name, got {repr(name)[:80]}")
         return None
-    column, _, entry = name, "", ""
-    while column not in columns and "." in column:
-        column, _, last = column.rpartition(".")
-        entry = f"{last}.{entry}".rstrip(".")
-    t = columns.get(column)
-    if t is None:
+    column = _column_of(name, columns)
+    if column is None:
         known = ", ".join(sorted(columns))
         problems.add(where, f"no column {name[:200]!r} (known: {known})")
         return None
+    t, entry = columns[column], name[len(column) + 1 :]
     if not entry:
         if t.shape:
             fields = ", ".join(t.fields) if isinstance(t.fields, tuple) else "an index"

@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from appraisal_flow import rundir
+from appraisal_flow.core.environment import POSE, SUPERVISOR, not_offered
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.reports.maps import draw_map
 from appraisal_flow.reports.metrics import label_of, partial_note
@@ -48,6 +49,7 @@ from appraisal_flow.reports.plots import (
     DEFAULT_TRAJECTORY,
     counts_only,
     default_trajectory,
+    truth_note,
     window_axis_label,
 )
 
@@ -147,7 +149,7 @@ def write_run_report(
     timelines = _timeline_figures(data, metrics, labels, ports, start, stop, cursor)
     trace_x = timelines[0].x_range if timelines else None
     shadow = _shadow_figures(info, data, start, stop, cursor, trace_x)
-    has_pose = "supervisor.x" in files.columns
+    has_pose = not not_offered(POSE, files.columns)
     map_view = _map_figure(files, data, start, stop, cursor) if has_pose else None
     panel = cursor.panel(data, labels, has_pose, map_view)
     parts = [_header(files, start, stop, table, metrics)]
@@ -202,7 +204,7 @@ class _Cursor:
         from bokeh.layouts import column
         from bokeh.models import ColumnDataSource, CustomJS, Div
 
-        names = sorted(data, key=lambda c: (c.startswith("supervisor."), c))
+        names = sorted(data, key=lambda c: (c.startswith(f"{SUPERVISOR}."), c))
         source = ColumnDataSource({k: data[k] for k in names}, name="trace")
         div = Div(text="", name="cursor_panel", width=PANEL_WIDTH)
         pose = map_view[1] if map_view else ColumnDataSource({"x": [], "y": [], "angle": []})
@@ -292,7 +294,7 @@ def _compact(data: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
             out[name] = values.astype(np.uint8)
         elif np.issubdtype(values.dtype, np.integer):
             out[name] = values.astype(np.int32)
-        elif name in ("supervisor.x", "supervisor.y", "supervisor.theta"):
+        elif name in [t.column for t in POSE]:
             out[name] = values.astype(np.float64)  # the pose, as the supervisor gave it
         else:
             out[name] = values.astype(np.float32)
@@ -322,6 +324,9 @@ def _header(files: RunView, start: int, stop: int, table: pd.DataFrame, metrics:
         ("versions", ", ".join(f"{k} {v}" for k, v in (info.get("versions") or {}).items())),
         ("trace on this page", f"steps {start:,} to {stop:,} (report --from/--to for others)"),
     ]
+    left_out = truth_note(files.columns)
+    if left_out:
+        rows.append(("ground truth", left_out))
     banner = ""
     if status != "completed":
         driven = (info.get("driver") or {}).get("kind") == "person"  # its driver goes on
@@ -490,7 +495,7 @@ def _timeline_figures(data, metrics, labels, trace_ports, start, stop, cursor) -
             rows += [e for e in p.get("series", []) if e not in rows]
             events += [e for e in p.get("events", []) if e not in events]
     else:  # every recorded port of the graph, and the supervisor's events
-        ports = trace_ports or {c: [c] for c in data if not c.startswith("supervisor.")}
+        ports = trace_ports or {c: [c] for c in data if not c.startswith(f"{SUPERVISOR}.")}
         for port, entries in ports.items():
             entries = [c for c in entries if c in data]
             if entries == [port] and data[port].dtype == np.uint8:  # a bool: an event
@@ -602,8 +607,9 @@ def _map_figure(files: RunView, data: dict, start: int, stop: int, cursor):
     from bokeh.plotting import figure
 
     every = max(1, math.ceil(files.steps / OVERVIEW_POINTS))
-    whole = files.read(["supervisor.x", "supervisor.y"])
-    x, y = whole["supervisor.x"][::every], whole["supervisor.y"][::every]
+    x_of, y_of, theta_of = (t.column for t in POSE)
+    whole = files.read([x_of, y_of])
+    x, y = whole[x_of][::every], whole[y_of][::every]
     world = rundir.read_json(files.directory / rundir.MAP)
     image, extent, legend = _map_image(world) if world else (None, None, [])
     note = None if world else "no world map: the run directory holds no map.json"
@@ -634,7 +640,7 @@ def _map_figure(files: RunView, data: dict, start: int, stop: int, cursor):
         fig.image_url(url=[image], x=x0, y=y1, w=x1 - x0, h=y1 - y0, anchor="top_left")
     fig.line(x, y, color=PATH["outline"], alpha=0.9, line_width=2.4)  # shows on any floor
     fig.line(x, y, color=PATH["colour"], alpha=0.6, line_width=0.8)
-    rx, ry = data["supervisor.x"], data["supervisor.y"]
+    rx, ry = data[x_of], data[y_of]
     mapper = LinearColorMapper(palette=Viridis256, low=start, high=max(stop - 1, start + 1))
     seg = ColumnDataSource(
         {
@@ -688,7 +694,7 @@ def _map_figure(files: RunView, data: dict, start: int, stop: int, cursor):
         {
             "x": [float(rx[0])],
             "y": [float(ry[0])],
-            "angle": [float(data["supervisor.theta"][0]) - math.pi / 2],
+            "angle": [float(data[theta_of][0]) - math.pi / 2],
         },
         name="pose",
     )

@@ -22,6 +22,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from appraisal_flow.core.environment import Truth, left_out_note, not_offered
 from appraisal_flow.reports.parts import write_part
 
 CHANGEPOINT_METHODS = ("piecewise-constant",)
@@ -195,8 +196,8 @@ def wall_following(pose: dict, shapes: list[dict], radius: float, wall: float):
     .distance, .spinning arrays; ``shapes``: a run's map.json shapes."""
     import numpy as np
 
-    x, y = np.asarray(pose["supervisor.x"]), np.asarray(pose["supervisor.y"])
-    theta = np.asarray(pose["supervisor.theta"])
+    x, y = np.asarray(pose[Truth.X.column]), np.asarray(pose[Truth.Y.column])
+    theta = np.asarray(pose[Truth.THETA.column])
     n = len(x)
     if not n:
         return 0.0, 0.0
@@ -219,8 +220,8 @@ def wall_following(pose: dict, shapes: list[dict], radius: float, wall: float):
         closer = d < near
         near[closer], nx[closer], ny[closer] = d[closer], qx[closer], qy[closer]
     bearing = np.degrees(np.angle(np.exp(1j * (np.arctan2(ny - y, nx - x) - theta))))
-    moving = (np.asarray(pose["supervisor.distance"]) >= 0.0005) & ~np.asarray(
-        pose["supervisor.spinning"], dtype=bool
+    moving = (np.asarray(pose[Truth.DISTANCE.column]) >= 0.0005) & ~np.asarray(
+        pose[Truth.SPINNING.column], dtype=bool
     )
     along = moving & (near - radius <= wall)
     left = along & (bearing >= 60) & (bearing <= 120)
@@ -231,9 +232,9 @@ def wall_following(pose: dict, shapes: list[dict], radius: float, wall: float):
 # -- a member, a sweep, a page ----------------------------------------------------------------
 
 REPLAYED = ["quantizer.config", "reflex.config", "hits.hit", "hits.side", "matrix.learned"]
-POSE = ["supervisor.x", "supervisor.y", "supervisor.theta", "supervisor.distance"]
+# what wall following is measured from
+POSE = [t.column for t in (Truth.X, Truth.Y, Truth.THETA, Truth.DISTANCE, Truth.SPINNING)]
 KHEPERA_RADIUS = 0.0275  # m: the robot of a run whose map.json does not give its radius
-POSE += ["supervisor.spinning"]
 
 
 def _matrix(run) -> dict | None:
@@ -269,12 +270,14 @@ def _pinned_where(run, trace) -> str:
     from appraisal_flow import rundir
 
     last = trace.rows() - 1
-    columns = ["supervisor.x", "supervisor.y", "supervisor.theta", "supervisor.contact_element"]
-    pose = trace.read(columns, last, last + 1)
-    x, y = float(pose["supervisor.x"][0]), float(pose["supervisor.y"][0])
-    heading = float(np.degrees(pose["supervisor.theta"][0]))
-    element = int(pose["supervisor.contact_element"][0])
-    labels = rundir.read_run(run).labels.get("supervisor.contact_element")
+    truths = (Truth.X, Truth.Y, Truth.THETA, Truth.CONTACT_ELEMENT)
+    missing = not_offered(truths, trace.columns())
+    if missing:
+        return f"({left_out_note(missing, 'where it ends')})"
+    pose = trace.read([t.column for t in truths], last, last + 1)
+    x, y, theta, element = (pose[t.column][0] for t in truths)
+    x, y, heading, element = float(x), float(y), float(np.degrees(theta)), int(element)
+    labels = rundir.read_run(run).labels.get(Truth.CONTACT_ELEMENT.column)
     touching = ""
     if labels is not None and 0 <= element - labels.low < len(labels.labels):
         touching = labels.labels[element - labels.low] + " "

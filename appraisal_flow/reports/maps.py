@@ -30,6 +30,8 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Circle, Patch, Rectangle  # noqa: E402
 
+from appraisal_flow.core.environment import Truth  # noqa: E402
+
 KIND_NAMES = {"green": "green space"}  # legend names, where not the kind itself
 AHEAD = 0.15  # m: how far ahead ``place`` looks (the camera's bottom row sees ~8 cm ahead)
 RAY_HEIGHT = 0.005  # m above the floor: plates (9 mm) stop the ray, floor paint does not
@@ -146,13 +148,13 @@ def save_trajectory(
     crosses, zone entries (``zone_entry``) in orange."""
     fig, ax = plt.subplots(figsize=(6, 6))
     draw_map(world, ax)
-    x, y = ground_truth["x"], ground_truth["y"]
+    x, y = ground_truth[Truth.X.key], ground_truth[Truth.Y.key]
     ax.plot(x, y, color="black", linewidth=0.8, label="path")
     if len(x):
         ax.plot(x[0], y[0], "o", color="black", markersize=5, label="start")
-    onset = ground_truth["contact_onset"].astype(bool)
+    onset = ground_truth[Truth.CONTACT_ONSET.key].astype(bool)
     ax.plot(x[onset], y[onset], "x", color="red", markersize=7, label="contact")
-    entry = ground_truth["zone_entry"].astype(bool)
+    entry = ground_truth[Truth.ZONE_ENTRY.key].astype(bool)
     ax.plot(
         x[entry],
         y[entry],

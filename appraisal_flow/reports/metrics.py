@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from appraisal_flow.core.environment import SUPERVISOR, Truth
 from appraisal_flow.core.errors import GraphError, Location, Problems
 from appraisal_flow.core.ports import PortType
 from appraisal_flow.core.spec import NAME
@@ -67,7 +68,7 @@ PLOT_KEYS = {
     "trajectory": ("kind", "color", "events", "last", "title"),
 }
 DEFAULT_LAST = 2000  # steps a timeline shows unless it says ``last``
-POSE = ("supervisor.x", "supervisor.y")  # what a trajectory needs from the backend
+POSE = (Truth.X.column, Truth.Y.column)  # what a trajectory needs from the backend
 DEFAULT_WINDOW = 1000
 SECTION_KEYS = ("window", "columns", "plots", "summary", "obstacle_radius")
 MAX_OBSTACLE_RADIUS = 10.0  # m: a larger radius takes in a whole bundled world many times
@@ -269,7 +270,7 @@ def _plot(name, plot, known, types, resolve, where, problems) -> dict[str, Any] 
         return out if ok else None
     out["last"] = last
     if kind == "trajectory" and not all(p in types for p in POSE):
-        problems.add(where, f"plot {name!r}: a trajectory needs a simulator's pose (supervisor.x)")
+        problems.add(where, f"plot {name!r}: a trajectory needs a simulator's pose ({POSE[0]})")
         return None
     if kind == "timeline":
         series = plot.get("series", [])
@@ -350,7 +351,7 @@ def value_labels(types: dict[str, PortType]) -> dict[str, dict[str, Any]]:
 def _words(series: str) -> str:
     """``supervisor.contact_onset`` -> ``contact onset``; a port keeps its block's name."""
     block, _, rest = series.partition(".")
-    return (rest if block == "supervisor" else series).replace("_", " ")
+    return (rest if block == SUPERVISOR else series).replace("_", " ")
 
 
 def _column(name, column, types, resolve, where, problems) -> dict[str, Any] | None:

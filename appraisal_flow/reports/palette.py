@@ -14,14 +14,16 @@ from __future__ import annotations
 
 from typing import Any
 
+from appraisal_flow.core.environment import Truth
+
 # matplotlib's tab10, as #rrggbb: told apart by most readers, and matplotlib's own default
 SERIES = [
     "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
 ]  # fmt: skip
 FIXED_EVENTS = {  # series -> (marker, colour): the same meaning drawn the same everywhere
-    "supervisor.contact_onset": ("x", "#d62728"),
-    "supervisor.zone_entry": ("o", "#ff7f0e"),
+    Truth.CONTACT_ONSET.column: ("x", "#d62728"),
+    Truth.ZONE_ENTRY.column: ("o", "#ff7f0e"),
 }
 # the other events, by their place in a plot's events: no colour a fixed event has
 OTHER_EVENTS = [

@@ -36,6 +36,14 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import FuncFormatter  # noqa: E402
 
+from appraisal_flow.core.environment import (  # noqa: E402
+    POSE,
+    SUPERVISOR,
+    TRUTH_METRICS,
+    Truth,
+    left_out_note,
+    not_offered,
+)
 from appraisal_flow.reports.left import Left, left_in  # noqa: E402
 from appraisal_flow.reports.maps import draw_map  # noqa: E402
 from appraisal_flow.reports.metrics import (  # noqa: E402
@@ -62,11 +70,38 @@ DEFAULT_TRAJECTORY = {
     "color": "time",
     "title": "Where the robot went",
     "events": [
-        {"of": "supervisor.contact_onset", "label": "contact"},
-        {"of": "supervisor.zone_entry", "label": "zone entry"},
+        {"of": Truth.CONTACT_ONSET.column, "label": "contact"},
+        {"of": Truth.ZONE_ENTRY.column, "label": "zone entry"},
     ],
     "last": None,
 }
+# the parts of a run's report drawn from the ground truth, with the truth each needs
+TRUTH_PARTS = {
+    "the path on the map": POSE,
+    "contacts on the map": (Truth.CONTACT_ONSET,),
+    "zone entries on the map": (Truth.ZONE_ENTRY,),
+}
+
+
+def truth_note(columns: list[str]) -> str | None:
+    """What a run's report leaves out because its backend does not offer the ground truth
+    it is drawn from (its trace's ``columns``: the map's path and events, the default
+    metrics), in ``left_out_note``'s words; None when nothing is, or when the run had no
+    backend recording any ground truth (a graph without a simulator)."""
+    if not any(c.startswith(f"{SUPERVISOR}.") for c in columns):
+        return None
+    parts = [part for part, needs in TRUTH_PARTS.items() if not_offered(needs, columns)]
+    metrics = [
+        name
+        for name, column in TRUTH_METRICS.items()
+        if any(column[k] not in columns for k in ("of", "unless") if k in column)
+    ]
+    if metrics:
+        parts.append(f"the metrics {', '.join(metrics)}")
+    if not_offered([Truth.CONTACT_KIND], columns):
+        parts.append("contacts by kind of solid")
+    missing = not_offered(Truth, columns)
+    return left_out_note(missing, "; ".join(parts)) if missing else None
 
 
 def save_plots(
@@ -298,7 +333,7 @@ def trajectory_figure(
     int series, events as markers; long paths are drawn every k-th step."""
     fig, ax = plt.subplots(figsize=(7, 7))
     draw_map(world, ax)
-    x, y = series["supervisor.x"], series["supervisor.y"]
+    x, y = series[Truth.X.column], series[Truth.Y.column]
     n = len(x)
     lo = max(0, n - plot["last"]) if plot.get("last") else 0
     every = max(1, math.ceil((n - lo) / MAX_PATH_POINTS))

@@ -25,11 +25,12 @@ from pathlib import Path
 from typing import Any
 
 from appraisal_flow import rundir
+from appraisal_flow.core.environment import POSE as TRUE_POSE
 from appraisal_flow.reports.left import Left, left_in
 from appraisal_flow.reports.maps import place
 
 STREET = "street"  # a scheme created neither inside nor facing an element
-POSE = ("supervisor.x", "supervisor.y", "supervisor.theta")  # the pose a trace records
+POSE = tuple(t.column for t in TRUE_POSE)  # the pose a trace records
 
 
 def with_places(run: Path, records: list[dict[str, Any]]) -> list[dict[str, Any]]:
