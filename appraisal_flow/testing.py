@@ -40,6 +40,7 @@ from hypothesis.extra import numpy as hnp
 from pydantic import BaseModel, ValidationError
 
 from appraisal_flow.core.block import Block, BlockParams
+from appraisal_flow.core.environment import SUPERVISOR, offered
 from appraisal_flow.core.ports import PortType, compatible
 
 # Generated values stay small: big enough to exercise a block, small enough that
@@ -497,7 +498,10 @@ def check_environment(env: Any, seed: int = 0, steps: int = 50) -> None:
 
     The commands are drawn within the declared action ranges from ``seed``. Checked: the
     declared ports are resolved; readings from ``reset`` and ``step`` fit the observation
-    ports and truth rows fit ``records()`` (``take_records`` gives them back as columns);
+    ports and truth rows fit ``records()`` (``take_records`` gives them back as columns),
+    which gives each known ground-truth column (``Truth``) its kind, and names the values
+    of those that are labelled; ``default_metrics()`` reads only recorded columns;
+    ``world_map()`` gives the map format of ``appraisal_flow.reports.maps`` as JSON;
     an earlier step's readings are not changed by later steps; ``reset`` with the same seed
     replays the run, and takes another seed as an int or a ``SeedSequence``; an action
     beyond its range acts as the clipped one (``out_of_range = "clip"``) or is refused
@@ -519,6 +523,9 @@ class _EnvironmentContract:
 
     def check(self, steps: int) -> None:
         self.check_ports()
+        self.check_known_truth()
+        self.check_default_metrics()
+        self.check_world_map()
         rng = np.random.default_rng(self.seed)
         actions = [{port: _draw(t, rng) for port, t in self.actions.items()} for _ in range(steps)]
         first = self.run(actions, strict=True)
@@ -549,6 +556,41 @@ class _EnvironmentContract:
                 why = why or t.check_names()
                 if why:
                     self.fail("declared ports are resolved", 0, f"{what}()[{port!r}] {why}")
+
+    def check_known_truth(self) -> None:
+        """The ground truth the framework knows has its kind (and its values' names)."""
+        for truth in offered(self.records):
+            t = self.records[truth.key]
+            why = None
+            if t.kind != truth.kind or t.shape:
+                why = f"is {t.describe()}, not a {truth.kind}"
+            elif truth.labelled and not isinstance(t.labels, tuple):
+                why = "names none of its values (labels)"
+            if why:
+                detail = f"records()[{truth.key!r}] ({truth.meaning}) {why}"
+                self.fail("known ground truth has its kind", 0, detail)
+
+    def check_default_metrics(self) -> None:
+        """Every series a default metric reads is a recorded column."""
+        metrics = self.call("default_metrics")
+        check = "default metrics read recorded columns"
+        if not isinstance(metrics, dict):
+            self.fail(check, 0, f"default_metrics() gave a {type(metrics).__name__}")
+        recorded = {f"{SUPERVISOR}.{key}" for key in self.records}
+        for name, column in metrics.items():
+            if not isinstance(column, dict) or "of" not in column:
+                self.fail(check, 0, f"metric {name!r} is no mapping with 'of'")
+            for key in ("of", "when", "unless"):
+                if key in column and column[key] not in recorded:
+                    detail = f"metric {name!r} reads {column[key]!r}, which records() lacks"
+                    self.fail(check, 0, detail)
+
+    def check_world_map(self) -> None:
+        """``world_map()`` is the map format the reports draw, and a run can keep it."""
+        world = self.call("world_map")
+        why = _map_fault(world)
+        if why:
+            self.fail("world_map gives the reports' map format", 0, why)
 
     def run(self, actions: list[dict], strict: bool = False) -> list[tuple[dict, dict]]:
         """Reset with the seed and step through ``actions``: the readings of the reset
@@ -732,6 +774,41 @@ class _EnvironmentContract:
             f"seed {self.seed}: {detail}"
         )
         raise AssertionError(message) from cause
+
+
+MAP_KEYS = ("name", "size", "floor_color", "border", "shapes")  # reports.maps' format
+SHAPE_KEYS = ("kind", "name", "color", "center", "yaw_deg", "height", "solid", "forbidden")
+
+
+def _map_fault(world: Any) -> str | None:
+    """What keeps ``world`` from being a map the reports draw (``reports.maps``), or None."""
+    import json
+
+    if not isinstance(world, dict):
+        return f"got a {type(world).__name__}, not a dict"
+    missing = [k for k in MAP_KEYS if k not in world]
+    if missing:
+        return f"it has no {missing[0]!r} (a map has {', '.join(MAP_KEYS)})"
+    size = world["size"]
+    if not (isinstance(size, list) and len(size) == 2 and all(_positive(v) for v in size)):
+        return f"size {size!r} is not [x, y] in m, both above 0"
+    if not isinstance(world["shapes"], list):
+        return f"shapes is a {type(world['shapes']).__name__}, not a list"
+    for k, shape in enumerate(world["shapes"]):
+        keys = [key for key in SHAPE_KEYS if key not in shape] if isinstance(shape, dict) else []
+        if not isinstance(shape, dict) or keys:
+            return f"shapes[{k}] has no {keys[0] if keys else 'keys'!r}"
+        if shape.get("size") is None and shape.get("radius") is None:
+            return f"shapes[{k}] has neither a size nor a radius"
+    try:
+        json.dumps(world, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        return f"it is not plain data a run can keep as map.json: {exc}"
+    return None
+
+
+def _positive(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
 
 
 def _draw(t: PortType, rng: np.random.Generator) -> Any:
