@@ -385,13 +385,20 @@ def cmd_compare(args) -> int:
 
 
 def cmd_world_show(args) -> int:
-    from appraisal_flow.core.files import output_path
+    """The world from above, as the robot's backend builds it (its ``world_map()``): any
+    backend's world, drawn as a run's reports draw it."""
+    from appraisal_flow.core.environment import open_environment
+    from appraisal_flow.core.files import output_path, resolve
+    from appraisal_flow.core.spec import GraphSpec
     from appraisal_flow.reports.maps import save_map
-    from appraisal_flow.sim.maps import world_map
-    from appraisal_flow.sim.world import load_world
 
     target = output_path(args.output, "-o")
-    save_map(world_map(load_world(args.world)), target)
+    robot = resolve(args.robot or "khepera", "robot")
+    env = open_environment(robot, resolve(args.world, "world"), dt=GraphSpec.dt)  # any dt
+    try:
+        save_map(env.world_map(), target)
+    finally:
+        env.close()
     print(f"wrote {args.output}")
     return EXIT_OK
 
@@ -620,6 +627,9 @@ def _parser() -> argparse.ArgumentParser:
     world_sub = p.add_subparsers(dest="world_command", required=True, parser_class=_Parser)
     show = world_sub.add_parser("show", help="draw a world from above")
     show.add_argument("world", metavar="NAME|FILE")
+    show.add_argument(
+        "--robot", metavar="NAME|FILE", help="whose backend builds the world (default: khepera)"
+    )
     show.add_argument("-o", "--output", default="map.png", help="the PNG to write")
     show.set_defaults(func=cmd_world_show)
 
