@@ -196,3 +196,19 @@ def test_step_reset_and_render_after_close_say_the_environment_is_closed(env_id)
     for name, call in calls.items():
         with pytest.raises(ClosedEnvironmentError, match=rf"{name}\(\) after close\(\)"):
             call()
+
+
+def test_the_default_task_on_a_backend_without_zones_leaves_their_terms_out_saying_so():
+    """The point robot offers the pose and contacts: the default task trains on it with
+    the contact term alone and warns of the terms it cannot have (no error)."""
+    from tests.point_robot import ROBOT as POINT
+
+    with pytest.warns(UserWarning, match="leaves out .*supervisor.zone_entry"):
+        env = make("appraisal_flow/Khepera-v0", robot=str(POINT))
+    task = env.unwrapped.task
+    assert [t.column for t in task.reward] == ["supervisor.contact"]
+    assert "supervisor.danger" in task.left_out and "env.motion.forward" in task.left_out
+    env.reset(seed=0)
+    rewards = [env.step(np.array([1.0, 1.0], np.float32))[1] for _ in range(400)]
+    assert set(rewards) <= {0.0, -1.0} and -1.0 in rewards  # driven into a wall: -1 a step
+    env.close()

@@ -3,11 +3,13 @@ point robot of tests/point_robot.py) and names the check each broken variant fai
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 
 import numpy as np
 import pytest
 
+from appraisal_flow.core.ports import Event, Integer, Scalar
 from appraisal_flow.testing import check_environment
 from tests.point_robot import ROBOT, PointRobot
 from tests.support import ROOT
@@ -113,6 +115,51 @@ class ClosesOnce(PointRobot):
         self.closed = True
 
 
+class DeclaresUnrecorded(PointRobot):
+    """Declares zone entries among its records but never records one."""
+
+    def records(self):
+        return super().records() | {"zone_entry": Event()}
+
+
+class RecordsUndeclared(PointRobot):
+    """Records the distance travelled in its truth rows without declaring it."""
+
+    def step(self, action):
+        readings, truth = super().step(action)
+        return readings, {**truth, "distance": 0.0}
+
+
+class ContactOnsetAsFloat(PointRobot):
+    """Declares a known ground-truth column with another kind than the contract's."""
+
+    def records(self):
+        return super().records() | {"contact_onset": Scalar()}
+
+
+class KindsUnnamed(PointRobot):
+    """Declares the kind of what it touches without naming the kinds (no labels)."""
+
+    def records(self):
+        return super().records() | {"contact_kind": Integer(-1, 0)}
+
+
+class MetricsOfUnrecorded(PointRobot):
+    """Gives a default metric over a column it does not record."""
+
+    def default_metrics(self):
+        return super().default_metrics() | {
+            "danger_entries": {"of": "supervisor.zone_entry", "agg": "sum"}
+        }
+
+
+class MapWithoutSize(PointRobot):
+    """Gives a world map the reports cannot draw."""
+
+    def world_map(self):
+        return {k: v for k, v in super().world_map().items() if k != "size"}
+
+
 @pytest.mark.parametrize("backend", [PointRobot, Refusing])
 def test_check_environment_passes_the_point_robot_clipping_or_refusing(backend):
     check_environment(build(backend), steps=30)
@@ -129,10 +176,17 @@ def test_check_environment_passes_the_point_robot_clipping_or_refusing(backend):
         (ReusesReadings, "earlier readings are not modified"),
         (TruthWithoutCopy, "truth rows copy to a dict"),
         (ClosesOnce, "close runs"),
+        (DeclaresUnrecorded, "truth rows fit records()"),
+        (RecordsUndeclared, "truth rows fit records()"),
+        (ContactOnsetAsFloat, "known ground truth has its kind"),
+        (KindsUnnamed, "known ground truth has its kind"),
+        (MetricsOfUnrecorded, "default metrics read recorded columns"),
+        (MapWithoutSize, "world_map gives a map the reports draw"),
     ],
 )
 def test_check_environment_fails_a_broken_backend_naming_the_check(backend, check):
-    with pytest.raises(AssertionError, match=f"{backend.__name__}: check '{check}' failed"):
+    failed = re.escape(f"{backend.__name__}: check '{check}' failed")
+    with pytest.raises(AssertionError, match=failed):
         check_environment(build(backend), steps=30)
 
 
