@@ -48,7 +48,7 @@ FIXED = {
     "stuck_s": "stuck s/min",
 }
 MEASURED = {column: column for column in FIXED} | {"stuck_s": "stuck_steps"}  # its metric
-KINDS_TOLD = "kinds_told"  # 1 in a run's measures when its backend tells contacts by kind
+KINDS_UNTOLD = "kinds_untold"  # in the measures of a run whose backend tells no kinds apart
 
 
 @dataclass
@@ -64,10 +64,8 @@ class Row:
     def values(self, column: str) -> list[float]:
         """``column`` over the members; 0 where a member never touched a kind of solid its
         backend tells apart, NaN (``-``) where its backend records no such measure."""
-        return [
-            m.get(column, 0.0 if column.startswith("contacts_") and m.get(KINDS_TOLD) else np.nan)
-            for m in self.members
-        ]
+        unseen = 0.0 if column.startswith("contacts_") else np.nan  # a kind never touched: 0
+        return [m.get(column, np.nan if KINDS_UNTOLD in m else unseen) for m in self.members]
 
 
 def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
@@ -115,7 +113,9 @@ def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
     if not all(np.isfinite(v) for v in values.values()):
         raise UserError(Problem(where, "the trace's supervisor columns hold non-finite values"))
     _note_left_out(directory, files.columns, columns, tells_kinds)
-    return {"minutes": minutes, **values, KINDS_TOLD: float(tells_kinds)}, driver_of(info)
+    if not tells_kinds:
+        values[KINDS_UNTOLD] = 1.0
+    return {"minutes": minutes, **values}, driver_of(info)
 
 
 def _note_left_out(directory: Path, recorded: list[str], columns: dict, tells_kinds: bool):

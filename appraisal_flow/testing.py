@@ -590,7 +590,7 @@ class _EnvironmentContract:
         world = self.call("world_map")
         why = _map_fault(world)
         if why:
-            self.fail("world_map gives the reports' map format", 0, why)
+            self.fail("world_map gives a map the reports draw", 0, why)
 
     def run(self, actions: list[dict], strict: bool = False) -> list[tuple[dict, dict]]:
         """Reset with the seed and step through ``actions``: the readings of the reset

@@ -9,6 +9,7 @@ import ast
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from appraisal_flow.core.environment import Truth, truth_metrics
@@ -115,3 +116,10 @@ def test_no_module_names_a_ground_truth_column_by_a_literal():
         for line, text in _literals(path)
     ]
     assert not found, "name them through Truth (Truth.X.column):\n" + "\n".join(found)
+
+
+def test_a_run_whose_backend_tells_no_kinds_of_solid_gets_no_zero_for_them():
+    from appraisal_flow.compare import KINDS_UNTOLD, Row
+
+    row = Row("runs", "model", "-", [{"contacts_wall": 2.0}, {"contacts": 1.0, KINDS_UNTOLD: 1.0}])
+    assert row.values("contacts_wall")[0] == 2.0 and np.isnan(row.values("contacts_wall")[1])
