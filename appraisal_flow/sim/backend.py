@@ -603,8 +603,10 @@ class PyBulletEnvironment:
         return self._pose
 
     def records(self) -> dict[str, PortType]:
-        """The supervisor's per-step columns with their types: pose, contacts by element and
-        by kind, stuck, zones, danger, distance, spinning (int columns name their values)."""
+        """The supervisor's per-step columns with their types: all the ground truth the
+        framework knows (``core.environment.Truth``: pose, contacts by element and by kind,
+        stuck, zones, danger, distance, spinning, coverage, obstacles near), int columns
+        naming their values."""
         return dict(self.supervisor.columns)
 
     def take_records(self) -> dict[str, np.ndarray]:
