@@ -113,10 +113,11 @@ def save_plots(
     world: dict[str, Any] | None = None,
 ) -> list[Path]:
     """Draw every declared plot into ``folder/<name>.png``; a simulator run (its ``world``
-    map, ``reports.maps``) also gets ``trajectory.png`` unless the graph declares a plot of
-    that name."""
+    map, ``reports.maps``) whose backend offers the pose also gets ``trajectory.png`` unless
+    the graph declares a plot of that name."""
     plots = dict(info.get("plots") or {})
-    if world is not None and "trajectory" not in plots:
+    posed = not not_offered(POSE[:2], series)
+    if world is not None and posed and "trajectory" not in plots:
         plots["trajectory"] = default_trajectory(info, series)
     folder.mkdir(parents=True, exist_ok=True)
     written = []

@@ -13,9 +13,11 @@ import numpy as np
 import pytest
 
 from appraisal_flow.core.environment import Truth, truth_metrics
+from appraisal_flow.core.ports import Event
 from appraisal_flow.sim.supervisor import DEFAULT_METRICS, record_types
 from appraisal_flow.sim.world import SOLID_KINDS
 from tests.point_robot import ROBOT as POINT
+from tests.point_robot import PointRobot
 from tests.support import ROOT, cli
 
 STEPS = 300
@@ -123,3 +125,33 @@ def test_a_run_whose_backend_tells_no_kinds_of_solid_gets_no_zero_for_them():
 
     row = Row("runs", "model", "-", [{"contacts_wall": 2.0}, {"contacts": 1.0, KINDS_UNTOLD: 1.0}])
     assert row.values("contacts_wall")[0] == 2.0 and np.isnan(row.values("contacts_wall")[1])
+
+
+class Unseen(PointRobot):
+    """A backend that records whether it touches, but not where it is: no pose at all."""
+
+    def records(self):
+        return {t.key: Event() for t in (Truth.CONTACT, Truth.CONTACT_ONSET)}
+
+    def step(self, action):
+        readings, truth = super().step(action)
+        return readings, {key: truth[key] for key in self.records()}
+
+
+def test_a_run_of_a_backend_without_a_pose_reports_with_its_map_left_out(tmp_path):
+    robot = tmp_path / "unseen.yaml"
+    robot.write_text(
+        POINT.read_text().replace(
+            "tests.point_robot:PointRobot", "tests.sim.test_ground_truth:Unseen"
+        )
+    )
+    out = tmp_path / "run"
+    result = cli(
+        "run", "braitenberg", "--robot", robot, "--world", "arena", "--steps", 200, "--out",
+        out, "--quiet",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert not (out / "plots" / "trajectory.png").exists()
+    page = (out / "report.html").read_text()
+    assert re.search(r"its backend records no x, y, theta, [^:]*: the path on the map", page)
+    assert cli("compare", out).returncode == 0
