@@ -94,7 +94,9 @@ def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
     if not files.steps:
         raise UserError(Problem(where, "the run has no steps to compare"))
     tells_kinds = KIND in files.columns and "contacts" in columns
-    sources = metric_sources({"columns": columns}) + [KIND] * tells_kinds
+    sources = metric_sources({"columns": columns})
+    if tells_kinds:
+        sources.append(KIND)
     series = files.read(sources)
     wrong = [c for c in sources if series[c].dtype.kind not in "biuf"]
     if wrong:

@@ -276,7 +276,7 @@ def _pinned_where(run, trace) -> str:
         return f"({left_out_note(missing, 'where it ends')})"
     pose = trace.read([t.column for t in truths], last, last + 1)
     x, y, theta, element = (pose[t.column][0] for t in truths)
-    x, y, heading, element = float(x), float(y), float(np.degrees(theta)), int(element)
+    heading, element = float(np.degrees(theta)), int(element)
     labels = rundir.read_run(run).labels.get(Truth.CONTACT_ELEMENT.column)
     touching = ""
     if labels is not None and 0 <= element - labels.low < len(labels.labels):

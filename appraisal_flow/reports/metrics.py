@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from appraisal_flow.core.environment import SUPERVISOR, Truth
+from appraisal_flow.core.environment import POSE, SUPERVISOR, not_offered
 from appraisal_flow.core.errors import GraphError, Location, Problems
 from appraisal_flow.core.ports import PortType
 from appraisal_flow.core.spec import NAME
@@ -68,7 +68,6 @@ PLOT_KEYS = {
     "trajectory": ("kind", "color", "events", "last", "title"),
 }
 DEFAULT_LAST = 2000  # steps a timeline shows unless it says ``last``
-POSE = (Truth.X.column, Truth.Y.column)  # what a trajectory needs from the backend
 DEFAULT_WINDOW = 1000
 SECTION_KEYS = ("window", "columns", "plots", "summary", "obstacle_radius")
 MAX_OBSTACLE_RADIUS = 10.0  # m: a larger radius takes in a whole bundled world many times
@@ -269,8 +268,9 @@ def _plot(name, plot, known, types, resolve, where, problems) -> dict[str, Any] 
         out["columns"] = cols
         return out if ok else None
     out["last"] = last
-    if kind == "trajectory" and not all(p in types for p in POSE):
-        problems.add(where, f"plot {name!r}: a trajectory needs a simulator's pose ({POSE[0]})")
+    if kind == "trajectory" and not_offered(POSE[:2], types):  # x and y: where it went
+        message = f"plot {name!r}: a trajectory needs a simulator's pose ({POSE[0].column})"
+        problems.add(where, message)
         return None
     if kind == "timeline":
         series = plot.get("series", [])

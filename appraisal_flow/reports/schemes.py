@@ -25,22 +25,21 @@ from pathlib import Path
 from typing import Any
 
 from appraisal_flow import rundir
-from appraisal_flow.core.environment import POSE as TRUE_POSE
+from appraisal_flow.core.environment import POSE
 from appraisal_flow.reports.left import Left, left_in
 from appraisal_flow.reports.maps import place
 
 STREET = "street"  # a scheme created neither inside nor facing an element
-POSE = tuple(t.column for t in TRUE_POSE)  # the pose a trace records
 
 
 def with_places(run: Path, records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The records, each with ``created_place``: the pose at its ``created`` step and what
     was there (``reports.maps.place``), or None (no map, no pose recorded, no such step)."""
     world = rundir.read_json(run / rundir.MAP)
-    pose = rundir.Trace(run).read(list(POSE)) if world else {}
+    pose = rundir.Trace(run).read([t.column for t in POSE]) if world else {}
     if len(pose) < len(POSE):
         return [{**r, "created_place": None} for r in records]
-    x, y, theta = (pose[column] for column in POSE)
+    x, y, theta = (pose[t.column] for t in POSE)
     out = []
     for r in records:
         step, where = r.get("created"), None
