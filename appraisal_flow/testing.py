@@ -501,7 +501,8 @@ def check_environment(env: Any, seed: int = 0, steps: int = 50) -> None:
     ports and truth rows fit ``records()`` (``take_records`` gives them back as columns),
     which gives each known ground-truth column (``Truth``) its kind, and names the values
     of those that are labelled; ``default_metrics()`` reads only recorded columns;
-    ``world_map()`` gives the map format of ``appraisal_flow.reports.maps`` as JSON;
+    ``world_map()`` gives the map format of ``appraisal_flow.reports.maps`` as JSON, and
+    the optional ``count_obstacles(None)`` the radius and the free floor's count;
     an earlier step's readings are not changed by later steps; ``reset`` with the same seed
     replays the run, and takes another seed as an int or a ``SeedSequence``; an action
     beyond its range acts as the clipped one (``out_of_range = "clip"``) or is refused
@@ -526,6 +527,7 @@ class _EnvironmentContract:
         self.check_known_truth()
         self.check_default_metrics()
         self.check_world_map()
+        self.check_count_obstacles()
         rng = np.random.default_rng(self.seed)
         actions = [{port: _draw(t, rng) for port, t in self.actions.items()} for _ in range(steps)]
         first = self.run(actions, strict=True)
@@ -591,6 +593,21 @@ class _EnvironmentContract:
         why = _map_fault(world)
         if why:
             self.fail("world_map gives a map the reports draw", 0, why)
+
+    def check_count_obstacles(self) -> None:
+        """The optional ``count_obstacles(None)`` gives what a run keeps of it: the radius
+        (m, above 0) and the free floor's count (a number, or None)."""
+        if getattr(self.env, "count_obstacles", None) is None:
+            return
+        from appraisal_flow.reports.metrics import OBSTACLE_KEYS
+
+        kept = self.call("count_obstacles", None)
+        check = "count_obstacles gives a radius and a count"
+        if not isinstance(kept, dict) or set(kept) != set(OBSTACLE_KEYS):
+            self.fail(check, 0, f"got {_kinds(kept)}, expected the keys {list(OBSTACLE_KEYS)}")
+        radius, uniform = (kept[key] for key in OBSTACLE_KEYS)
+        if not _positive(radius) or not (uniform is None or _number(uniform) and uniform >= 0):
+            self.fail(check, 0, f"radius {radius!r} m and count {uniform!r}: not both numbers")
 
     def run(self, actions: list[dict], strict: bool = False) -> list[tuple[dict, dict]]:
         """Reset with the seed and step through ``actions``: the readings of the reset
@@ -807,8 +824,13 @@ def _map_fault(world: Any) -> str | None:
     return None
 
 
+def _number(value: Any) -> bool:
+    """A finite int or float (a bool is none)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def _positive(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
+    return _number(value) and value > 0
 
 
 def _draw(t: PortType, rng: np.random.Generator) -> Any:

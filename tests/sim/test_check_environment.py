@@ -160,6 +160,13 @@ class MapWithoutSize(PointRobot):
         return {k: v for k, v in super().world_map().items() if k != "size"}
 
 
+class CountsNothingUseful(PointRobot):
+    """Offers to count the obstacles near it, but gives no radius."""
+
+    def count_obstacles(self, radius):
+        return {"obstacle_radius": None, "obstacles_uniform": 0.0}
+
+
 @pytest.mark.parametrize("backend", [PointRobot, Refusing])
 def test_check_environment_passes_the_point_robot_clipping_or_refusing(backend):
     check_environment(build(backend), steps=30)
@@ -182,6 +189,7 @@ def test_check_environment_passes_the_point_robot_clipping_or_refusing(backend):
         (KindsUnnamed, "known ground truth has its kind"),
         (MetricsOfUnrecorded, "default metrics read recorded columns"),
         (MapWithoutSize, "world_map gives a map the reports draw"),
+        (CountsNothingUseful, "count_obstacles gives a radius and a count"),
     ],
 )
 def test_check_environment_fails_a_broken_backend_naming_the_check(backend, check):
