@@ -30,14 +30,14 @@ from typing import Any, Protocol
 import numpy as np
 
 from appraisal_flow import rundir
+from appraisal_flow.core.assembly import Assembly, assemble
+from appraisal_flow.core.defaults import MAX_STEPS
 from appraisal_flow.core.environment import Environment
-from appraisal_flow.core.environment import open_environment as open_robot
 from appraisal_flow.core.errors import GraphError, Location, Problem, UserError
-from appraisal_flow.core.files import resolve
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
-from appraisal_flow.core.spec import GraphSpec, load_graph
+from appraisal_flow.core.spec import GraphSpec
 from appraisal_flow.core.state import readable
-from appraisal_flow.core.validate import Graph, check_steps, validate
+from appraisal_flow.core.validate import Graph, check_steps
 from appraisal_flow.core.yamlio import YamlList, YamlMap
 from appraisal_flow.exits import Signals, describe
 from appraisal_flow.reports.metrics import (
@@ -57,9 +57,10 @@ HEARTBEAT_S = 20.0  # the longest a running run goes without a heartbeat in run.
 
 @dataclass
 class RunSettings:
+    """How a run goes (what it runs, graph, robot, world and overrides: ``Assembly``)."""
+
     steps: int
     seed: int = 0
-    world: str | None = None
     out: Path | None = None
     gui: bool = False
     debug: bool = False
@@ -67,7 +68,6 @@ class RunSettings:
     progress: bool = True
     initial_state: Path | None = None  # a state.npz to start the blocks from
     checkpoint_every: int | None = None  # steps between checkpoints (None: at the end only)
-    overrides: dict[str, Any] = field(default_factory=dict)  # --set, kept in run.json
     robot_set: dict[str, Any] = field(default_factory=dict)  # robot file keys a sweep set
     window: int | None = None  # metrics windows of this many steps (else the graph's, fitted)
     report: bool = True  # write report.html, the run explorer, at the end (--no-report: not)
@@ -101,20 +101,21 @@ class RunResult:
 
 
 def run_graph(
-    spec: GraphSpec, graph: Graph, settings: RunSettings, stepping: Stepping | None = None
+    assembly: Assembly, settings: RunSettings, stepping: Stepping | None = None
 ) -> RunResult:
-    """Run ``graph`` for ``settings.steps`` steps and leave a complete run directory
-    (``stepping``: how the steps are taken, default as fast as it can)."""
-    check_steps(graph, settings.steps)
-    out = rundir.run_dir_path(settings.out, spec, settings.seed)
+    """Run the assembled graph (``core.assembly.assemble``) for ``settings.steps`` steps and
+    leave a complete run directory (``stepping``: how the steps are taken, default as fast
+    as it can)."""
+    check_steps(assembly.graph, settings.steps)
+    out = rundir.run_dir_path(settings.out, assembly.spec, settings.seed)
 
     def prepare(run: _Run) -> tuple[dict[str, Any], int | None]:
         run.runner.reset(settings.seed)
         if settings.initial_state is not None:
             _load_blocks(run.runner, settings.initial_state)
-        return _new_info(spec, graph, settings, run.env), None
+        return _new_info(assembly, settings, run.env), None
 
-    return _launch(spec, graph, settings, out, prepare, stepping)
+    return _launch(assembly, settings, out, prepare, stepping)
 
 
 def resume_run(
@@ -129,21 +130,19 @@ def resume_run(
     if stepping is None and info.driver is not None and info.driver.kind == "person":
         message = f"a person drove this run: go on with appraisal-flow drive --resume {directory}"
         raise UserError(Problem(Location(str(directory / rundir.RUN_JSON)), message))
-    spec, graph = graph_of_run(directory, info)
+    assembly = graph_of_run(directory, info)
     arrays, meta = rundir.read_checkpoint(directory)
-    step = _continues(directory, info, spec, meta)
+    step = _continues(directory, info, assembly.spec, meta)
     target = settings.steps or info.steps
     settings = RunSettings(
         steps=target,
         seed=info.seed,
-        world=info.world,
         out=directory,
         gui=settings.gui,
         debug=settings.debug,
         record=list(info.record),
         progress=settings.progress,
         checkpoint_every=settings.checkpoint_every or info.checkpoint_every,
-        overrides=dict(info.overrides),
         robot_set=dict(info.robot_set),
         report=settings.report,
     )
@@ -163,7 +162,7 @@ def resume_run(
                 Problem(
                     checkpoint,
                     "made with another world or robot file than the run's "
-                    f"({settings.world}): it cannot be continued",
+                    f"({assembly.world}): it cannot be continued",
                 )
             )
         if meta.get("record") != run.runner.record:
@@ -187,12 +186,15 @@ def resume_run(
         continued.update(steps=target, checkpoint_every=settings.checkpoint_every)
         return continued, run.runner.steps_done
 
-    return _launch(spec, graph, settings, directory, prepare, stepping)
+    return _launch(assembly, settings, directory, prepare, stepping)
 
 
-def _launch(spec, graph, settings: RunSettings, out: Path, prepare, stepping=None) -> RunResult:
-    """Build the environment and the run, ``prepare`` it (reset, restore: it gives run.json's
-    content and the step resumed from), write its start, step it and finish it.
+def _launch(
+    assembly: Assembly, settings: RunSettings, out: Path, prepare, stepping=None
+) -> RunResult:
+    """Open the assembly's environment and build the run, ``prepare`` it (reset, restore:
+    it gives run.json's content and the step resumed from), write its start, step it and
+    finish it.
 
     Until the run's first files are written a signal stops the command at once (there is
     nothing to leave valid); from then on the first stops the run at the end of the step
@@ -201,9 +203,9 @@ def _launch(spec, graph, settings: RunSettings, out: Path, prepare, stepping=Non
     env = None
     with Signals() as signals:
         try:
-            env = open_environment(spec, graph, settings.world, settings.gui)
+            env = assembly.open(settings.gui)
             stepped = env if stepping is None else stepping.environment(env)
-            run = _Run(spec, graph, stepped, settings, out, signals)
+            run = _Run(assembly, stepped, settings, out, signals)
             if stepping is not None:
                 run.advance = stepping.advance
             info, resumed_from = prepare(run)
@@ -215,25 +217,6 @@ def _launch(spec, graph, settings: RunSettings, out: Path, prepare, stepping=Non
             if env is not None:
                 with signals.held():
                     env.close()
-
-
-def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool = False):
-    """The robot the graph was validated against, in ``world`` (else the graph's own), or
-    None for a graph that does not wire ``env``."""
-    if graph.environment is None:
-        return None
-    given, world = world, world or spec.world
-    if world is None:
-        raise UserError(
-            Problem(
-                Location(spec.source, 1, 1),
-                "the graph wires the robot (env) but names no world: add 'world:' or pass --world",
-            )
-        )
-    # a world the graph names is found (or not) at the graph's line; --world's, as given
-    where = spec.where.get("world", Location(spec.source, 1, 1)) if given is None else None
-    path = resolve(world, "world", where) if where is not None else resolve(world, "world")
-    return open_robot(graph.environment.robot, path, dt=spec.dt, gui=gui)
 
 
 def check_run_metrics(spec: GraphSpec, graph: Graph, env: Environment | None) -> dict[str, Any]:
@@ -319,29 +302,21 @@ def _plotted_columns_are_scalar(spec: GraphSpec, metrics: dict[str, Any]) -> Non
         raise GraphError(problems)
 
 
-def graph_of_run(directory: Path, info: rundir.RunInfo) -> tuple[GraphSpec, Graph]:
-    """The run's graph, loaded again from its file with its overrides; refused when it no
-    longer resolves to the graph the run started with (its ``graph.yaml``)."""
-    source = info.graph_file
+def graph_of_run(directory: Path, info: rundir.RunInfo) -> Assembly:
+    """The run's graph, assembled again from its files with its overrides (each found or not
+    at run.json); refused when it no longer resolves to the graph the run started with
+    (its ``graph.yaml``)."""
     where = Location(str(directory / rundir.RUN_JSON))
-    if "\0" in source or not Path(source).is_file():
-        raise UserError(Problem(where, f"the run's graph file {source!r} is gone"))
-    spec = load_graph(source)
-    for key, value in info.overrides.items():
-        spec.set_param(key, value, where)
-    robot = info.robot
-    if robot is not None and ("\0" in robot or not Path(robot).is_file()):
-        raise UserError(Problem(where, f"the run's robot file {robot!r} is gone"))
-    graph = validate(spec, robot)
-    if rundir.read_text(directory / rundir.GRAPH) != spec.to_yaml():
+    assembly = assemble(info.graph_file, info.robot, info.world, info.overrides, where=where)
+    if rundir.read_text(directory / rundir.GRAPH) != assembly.spec.to_yaml():
         raise UserError(
             Problem(
-                Location(source),
+                Location(info.graph_file),
                 f"changed since the run in {directory} started (it no longer resolves to that "
                 "run's graph.yaml): the run cannot be continued with it",
             )
         )
-    return spec, graph
+    return assembly
 
 
 def run_is_live(info: rundir.RunInfo) -> bool:
@@ -398,7 +373,7 @@ def _continues(directory: Path, info: rundir.RunInfo, spec: GraphSpec, meta: dic
         faults.append("made with other --set values than run.json names")
     if meta.get("seed") != info.seed:
         faults.append(f"made with seed {meta.get('seed')!r}, not run.json's {info.seed}")
-    if isinstance(step, bool) or not isinstance(step, int) or not 0 <= step <= rundir.MAX_STEPS:
+    if isinstance(step, bool) or not isinstance(step, int) or not 0 <= step <= MAX_STEPS:
         faults.append(f"its step count {step!r} is not a whole number of steps")
     elif not isinstance(trace, dict) or trace.get("rows") != step or "digest" not in trace:
         faults.append("it names no trace rows it continues")
@@ -417,16 +392,16 @@ def killed(info: rundir.RunInfo) -> str:
     return f"the run was killed (pid {info.pid} on {info.host} is gone; last heartbeat {when}{at})"
 
 
-def _new_info(spec: GraphSpec, graph: Graph, settings: RunSettings, env) -> dict[str, Any]:
-    robot = graph.environment.robot if graph.environment is not None else None
+def _new_info(assembly: Assembly, settings: RunSettings, env) -> dict[str, Any]:
+    spec, robot = assembly.spec, assembly.graph.environment
     info = {
         "graph": spec.name,
         "graph_hash": rundir.graph_hash(spec),
         "graph_file": str(Path(spec.source).resolve()),
-        "world": (settings.world or spec.world) if env is not None else None,
-        "robot": str(Path(robot).resolve()) if robot is not None else None,
+        "world": assembly.world if env is not None else None,
+        "robot": str(robot.robot.resolve()) if robot is not None else None,
         "seed": settings.seed,
-        "overrides": settings.overrides,
+        "overrides": assembly.overrides,
         "record": settings.record,
         "steps": settings.steps,
         "checkpoint_every": settings.checkpoint_every,
@@ -456,9 +431,10 @@ def _load_blocks(runner: Runner, path: Path) -> None:
 class _Run:
     """One run directory being written: the runner, its environment, trace and run.json."""
 
-    def __init__(self, spec, graph, env, settings: RunSettings, out: Path, signals: Signals):
+    def __init__(self, assembly: Assembly, env, settings: RunSettings, out: Path, signals: Signals):
+        spec, graph = assembly.spec, assembly.graph
         self.spec, self.graph, self.env, self.settings, self.out = spec, graph, env, settings, out
-        self.signals = signals
+        self.overrides, self.signals = assembly.overrides, signals
         self.metrics = check_run_metrics(spec, graph, env)
         count_obstacles = getattr(env, "count_obstacles", None)  # a simulator that can
         if count_obstacles is not None:  # the radius it counts in, the free floor's count
@@ -531,7 +507,7 @@ class _Run:
             meta["identity"] = self.env.identity()
         meta.update(
             graph_hash=rundir.graph_hash(self.spec),
-            overrides=self.settings.overrides,
+            overrides=self.overrides,
             record=self.runner.record,
             trace={"rows": self.flushed, "digest": self.trace.digest()},
         )

@@ -58,6 +58,7 @@ from typing import IO, Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from appraisal_flow.core.defaults import MAX_STEPS
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.spec import GraphSpec
 from appraisal_flow.core.yamlio import MAX_INT, decoded, model_of, parse_json
@@ -88,7 +89,6 @@ MAX_JSON_BYTES = 16 << 20  # run.json, sweep.json, member.json (10,000 members: 
 MAX_TEXT_BYTES = 16 << 20  # graph.yaml as a run left it
 MAX_TABLE_BYTES = 1 << 30  # metrics.csv
 MAX_ARRAY_BYTES = 4 << 30  # the arrays of one checkpoint or state file, uncompressed
-MAX_STEPS = 10**12
 PIECE = re.compile(r"\d{12}\.parquet")
 
 

@@ -19,12 +19,12 @@ from pathlib import Path
 
 from appraisal_flow import rundir
 from appraisal_flow.blocks.generic import Constant, Gain, Sum
-from appraisal_flow.cli import graph_path
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.compile import compile_graph
 from appraisal_flow.core.runner import Runner
-from appraisal_flow.core.spec import GraphSpec, load_graph, parse_graph
+from appraisal_flow.core.spec import GraphSpec, parse_graph
 from appraisal_flow.core.validate import validate
-from appraisal_flow.run import RunSettings, open_environment, run_graph
+from appraisal_flow.run import RunSettings, run_graph
 
 GAINS = 18  # + a constant and a sum = 20 blocks
 
@@ -90,9 +90,8 @@ def validation_seconds(n: int) -> tuple[float, float, float]:
 def checkpoint_figures(steps: int = 10_000) -> tuple[float, float, float]:
     """exp1 after ``steps`` steps: (seconds to take and write a checkpoint, its size in
     kB, seconds to read and restore it into a fresh runner)."""
-    spec = load_graph(graph_path("exp1"))
-    graph = validate(spec)
-    env = open_environment(spec, graph, None)
+    run = assemble("exp1")
+    graph, env = run.graph, run.open()
     runner = Runner(graph, env, record=[])
     runner.reset(0)
     runner.run(steps, chunk=steps)
@@ -103,7 +102,7 @@ def checkpoint_figures(steps: int = 10_000) -> tuple[float, float, float]:
         rundir.write_arrays(path, arrays, meta)
         t1 = time.perf_counter()
         size = path.stat().st_size / 1000
-        other_env = open_environment(spec, graph, None)
+        other_env = run.open()
         other = Runner(graph, other_env, record=[])
         other.reset(0)
         t2 = time.perf_counter()
@@ -116,14 +115,13 @@ def checkpoint_figures(steps: int = 10_000) -> tuple[float, float, float]:
 
 def run_seconds(steps: int, every: int | None) -> float:
     """Wall time of a whole exp1 run (``run_graph``, as the CLI runs it)."""
-    spec = load_graph(graph_path("exp1"))
-    graph = validate(spec)
+    run = assemble("exp1")
     with tempfile.TemporaryDirectory() as folder:
         settings = RunSettings(
             steps=steps, out=Path(folder) / "run", progress=False, checkpoint_every=every
         )
         start = time.perf_counter()
-        run_graph(spec, graph, settings)
+        run_graph(run, settings)
         return time.perf_counter() - start
 
 

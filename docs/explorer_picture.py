@@ -25,13 +25,12 @@ def make_run(folder: Path, steps: int = 1200) -> Path:
     this machine's absolute path."""
     sys.path.insert(0, str(ROOT))
     from appraisal_flow import rundir
-    from appraisal_flow.cli import load
+    from appraisal_flow.core.assembly import assemble
     from appraisal_flow.reports.explorer import write_run_report
     from appraisal_flow.run import RunSettings, run_graph
 
     out = Path(folder) / "exp2"
-    spec, graph = load("exp2")
-    run_graph(spec, graph, RunSettings(steps=steps, out=out, progress=False, report=False))
+    run_graph(assemble("exp2"), RunSettings(steps=steps, out=out, progress=False, report=False))
     info = rundir.read_json(out / rundir.RUN_JSON)
     info["graph_file"] = Path(info["graph_file"]).relative_to(ROOT).as_posix()
     rundir.write_run(out, info)

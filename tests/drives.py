@@ -8,9 +8,9 @@ from pathlib import Path
 from unittest import mock
 
 from appraisal_flow import rundir
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.runner import Runner
 from appraisal_flow.core.spec import parse_graph
-from appraisal_flow.core.validate import validate
 from appraisal_flow.reports.explorer import write_run_report
 from appraisal_flow.run import RunSettings, run_graph
 
@@ -47,8 +47,7 @@ def make_drive(
     """A completed drive of ``steps`` steps in ``out``; run.json says a person drove with
     ``view`` (and, with ``shadow``, that the vehicle ran in the shadow); with ``report``,
     report.html is written after it says so."""
-    spec = parse_graph(DRIVEN.format(world=world))
-    graph = validate(spec)
+    assembly = assemble(parse_graph(DRIVEN.format(world=world)))
     run = Runner.run
 
     def driven(runner, n, *args, **kwargs):  # the commands change between chunks
@@ -60,7 +59,7 @@ def make_drive(
 
     settings = RunSettings(steps=steps, out=out, progress=False, checkpoint_every=100, report=False)
     with mock.patch.object(Runner, "run", driven):
-        result = run_graph(spec, graph, settings)
+        result = run_graph(assembly, settings)
     assert result.status == "completed", result.summary
     info = rundir.read_run(out).plain()
     info["driver"] = {"kind": "person", "view": view}

@@ -101,13 +101,13 @@ def test_docs_link_into_the_repository_opens_the_file_page(served):
 @pytest.fixture(scope="module")
 def report(tmp_path_factory) -> Path:
     browser_or_skip()
-    from appraisal_flow.cli import load
+    from appraisal_flow.core.assembly import assemble
     from appraisal_flow.run import RunSettings, run_graph
 
     out = tmp_path_factory.mktemp("run") / "e2"
-    spec, graph = load("exp2-no-schemes")
-    spec.metrics["window"] = 500
-    result = run_graph(spec, graph, RunSettings(steps=1200, out=out, progress=False))
+    run = assemble("exp2-no-schemes")
+    run.spec.metrics["window"] = 500
+    result = run_graph(run, RunSettings(steps=1200, out=out, progress=False))
     assert result.status == "completed"
     return out / "report.html"
 
@@ -235,12 +235,11 @@ return found.map(v => [v.parent.model.name, v.model.items.length,
 def busy_report(tmp_path_factory) -> Path:
     """exp2 for 2,500 steps: long enough for four kinds of event on its map."""
     browser_or_skip()
-    from appraisal_flow.cli import load
+    from appraisal_flow.core.assembly import assemble
     from appraisal_flow.run import RunSettings, run_graph
 
     out = tmp_path_factory.mktemp("run") / "busy"
-    spec, graph = load("exp2")
-    result = run_graph(spec, graph, RunSettings(steps=2500, out=out, progress=False))
+    result = run_graph(assemble("exp2"), RunSettings(steps=2500, out=out, progress=False))
     assert result.status == "completed"
     return out / "report.html"
 

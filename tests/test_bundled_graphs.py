@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from appraisal_flow import run, rundir
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
 from appraisal_flow.run import RunSettings, run_graph
@@ -70,10 +71,8 @@ def test_every_bundled_graph_runs_on_each_world_it_is_run_on(graph, world, tmp_p
     spec = load_graph(graph)
     if world != spec.world:  # the plots were drawn on its own world; they cost the most
         monkeypatch.setattr(run, "_plots", lambda *args: None)
-    settings = RunSettings(
-        steps=300, world=world, out=tmp_path / "run", progress=False, report=False
-    )
-    result = run_graph(spec, validate(spec), settings)
+    settings = RunSettings(steps=300, out=tmp_path / "run", progress=False, report=False)
+    result = run_graph(assemble(spec, world=world), settings)
     assert result.status == "completed", result.summary
     info = rundir.read_run(result.directory)
     assert info.status == "completed" and info.steps_done == 300 and info.world == world

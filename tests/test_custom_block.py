@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.block import Block, In, Out
 from appraisal_flow.core.errors import GraphError
 from appraisal_flow.core.ports import Scalar, Signal, Vector
@@ -71,7 +72,7 @@ def test_what_a_block_leaves_is_written_and_drawn_by_its_kind(
         monkeypatch.setitem(plots.LEFT_PICTURES, "level", draw)
     spec = load_graph(EXAMPLE / "leaky.yaml")
     out = tmp_path / "run"
-    result = run_graph(spec, validate(spec), RunSettings(steps=20, out=out, progress=False))
+    result = run_graph(assemble(spec), RunSettings(steps=20, out=out, progress=False))
     assert result.status == "completed"
     left = json.loads((out / "leaky.json").read_text())["left"]
     assert left["y"]["kind"] == "level" and left["y"]["data"] == pytest.approx(

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from appraisal_flow.cli import load
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.errors import GraphError
 from appraisal_flow.reports.metrics import window_for, window_metrics
 from appraisal_flow.run import RunSettings, run_graph
@@ -85,9 +85,9 @@ def test_a_timeline_records_what_it_draws_and_draws_it(tmp_path):
         tmp_path,
         "  plots:\n    inner: {kind: timeline, series: [leak.out], events: [full.out], last: 50}\n",
     )
-    spec, graph = load(str(path))
-    spec.record.clear()  # nothing recorded but what the plot asks for
-    result = run_graph(spec, graph, RunSettings(steps=80, out=tmp_path / "run", progress=False))
+    run = assemble(str(path))
+    run.spec.record.clear()  # nothing recorded but what the plot asks for
+    result = run_graph(run, RunSettings(steps=80, out=tmp_path / "run", progress=False))
     assert result.status == "completed"
     assert (tmp_path / "run" / "plots" / "inner.png").is_file()
     trace = pd.read_parquet(tmp_path / "run" / "trace.parquet")
@@ -99,10 +99,10 @@ def exp1_result(tmp_path_factory):
     """exp1 for 2,500 steps in the arena (walls and cylinders, no zones), counted in windows
     of 200 (too short for its 1,000): the last window is partial, 100 steps."""
     out = tmp_path_factory.mktemp("exp1") / "run"
-    spec, graph = load("exp1")
-    spec.metrics["window"] = 1000
-    settings = RunSettings(steps=2500, world="arena", out=out, progress=False)
-    result = run_graph(spec, graph, settings)
+    run = assemble("exp1", world="arena")
+    run.spec.metrics["window"] = 1000
+    settings = RunSettings(steps=2500, out=out, progress=False)
+    result = run_graph(run, settings)
     assert result.status == "completed"
     return result
 
@@ -143,9 +143,8 @@ def test_a_partial_window_is_one_number_in_the_csv_the_pngs_the_explorer_and_sum
 
 
 def test_steps_per_second_after_a_resume_is_all_the_steps_over_all_their_time(tmp_path):
-    spec, graph = load("demo")
     out = tmp_path / "run"
-    run_graph(spec, graph, RunSettings(steps=200, out=out, progress=False, report=False))
+    run_graph(assemble("demo"), RunSettings(steps=200, out=out, progress=False, report=False))
     from appraisal_flow.run import resume_run
 
     result = resume_run(out, RunSettings(steps=400, progress=False, report=False))
@@ -298,12 +297,12 @@ def test_an_obstacle_radius_out_of_bounds_is_refused_at_its_line_and_nothing_is_
 
 def test_a_run_counts_obstacles_within_its_radius_and_keeps_the_free_floors_count(tmp_path):
     graph = graph_with(tmp_path, "  obstacle_radius: 1\n", base="braitenberg.yaml")
-    spec, g = load(str(graph), [])
-    result = run_graph(spec, g, RunSettings(steps=20, out=tmp_path / "run", progress=False))
+    run = assemble(str(graph))
+    result = run_graph(run, RunSettings(steps=20, out=tmp_path / "run", progress=False))
     assert result.status == "completed"
     kept = json.loads((tmp_path / "run" / "run.json").read_text())["metrics"]
     assert kept["obstacle_radius"] == 1.0 and kept["columns"]["obstacles_near"]["agg"] == "mean"
-    world = load_world(spec.world)  # arena: the robot within 1 m of a wall anywhere
+    world = load_world(run.spec.world)  # arena: the robot within 1 m of a wall anywhere
     assert 0 < kept["obstacles_uniform"] <= len(world.elements) + 4
     trace = pd.read_parquet(tmp_path / "run" / "trace.parquet")
     assert result.metrics["obstacles_near"].tolist() == [
@@ -388,7 +387,7 @@ def test_a_map_legend_has_one_swatch_per_colour_drawn_walls_included():
 def test_every_event_of_a_plot_has_its_own_colour_and_contact_is_red_everywhere():
     from appraisal_flow.reports.palette import event_style
 
-    spec, _ = load("exp2")
+    spec = assemble("exp2").spec
     events = [{"of": e["of"]} if isinstance(e, dict) else {"of": e} for e in
               spec.metrics["plots"]["inner"]["events"]]  # fmt: skip
     colours = [event_style(e, events)[1] for e in events]

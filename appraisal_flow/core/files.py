@@ -106,15 +106,6 @@ def resolve(
     raise UserError(Problem(where, message))
 
 
-def find_given(robot: object, world: object) -> None:
-    """The robot and the world given on the command line (None: not given), found before
-    any graph is checked against them: one that is not there is said first and alone,
-    not after the problems its absence causes in the graph."""
-    for name, kind in ((robot, "robot"), (world, "world")):
-        if name is not None:
-            resolve(name, kind)
-
-
 def path_exists(path: Path) -> bool:
     """Whether ``path`` exists; False for a name no file can have (too long, a NUL)."""
     try:

@@ -24,9 +24,9 @@ import numpy as np
 from pydantic import ValidationError
 
 from appraisal_flow.core.block import Block, BlockParams, In, Out, UnknownBlockType, block_class
+from appraisal_flow.core.defaults import find_robot
 from appraisal_flow.core.environment import ENV, EnvironmentPorts, robot_ports
 from appraisal_flow.core.errors import Location, Problem, Problems
-from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import apply_overrides
 from appraisal_flow.core.ports import PortType, compatible
 from appraisal_flow.core.spec import BlockSpec, Connection, GraphSpec
@@ -113,7 +113,7 @@ def validate(
     """Check a spec; raises ``GraphError`` listing every problem found in one pass.
 
     A graph that wires ``env`` is checked against ``robot``: its ports, or a bundled robot's
-    name or a robot file (default: the graph's ``robot:``, else ``khepera``).
+    name or a robot file (default: the graph's ``robot:``, else ``core.defaults.DEFAULT_ROBOT``).
 
     With ``structure_only`` (``validate``, the docs), a block's check that needs a module
     not installed here (an optional extra: the policy block's model file needs ``rl``) is
@@ -676,15 +676,18 @@ def _environment(spec: GraphSpec, robot, problems: Problems) -> EnvironmentPorts
             spec.blocks[ENV].where, f"{ENV!r} is the robot's node: name the block otherwise"
         )
         return None
-    ends = [e for c in spec.connections for e in (c.src, c.dst)]
-    ends += [e.partition(".")[0] for e in spec.record]
-    if ENV not in ends:
+    if not wires_environment(spec):
         return None
     if isinstance(robot, EnvironmentPorts):
         return robot
-    where = spec.where.get("robot", Location(spec.source, 1, 1))
-    path = resolve(robot, "robot") if robot else resolve(spec.robot or "khepera", "robot", where)
-    return robot_ports(path)
+    return robot_ports(find_robot(robot or None, spec))
+
+
+def wires_environment(spec: GraphSpec) -> bool:
+    """Whether the graph wires the robot's node ``env`` (or records from it)."""
+    ends = [e for c in spec.connections for e in (c.src, c.dst)]
+    ends += [e.partition(".")[0] for e in spec.record]
+    return ENV in ends
 
 
 def _environment_block(ports: EnvironmentPorts) -> Block:

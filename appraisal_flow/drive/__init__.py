@@ -17,10 +17,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from appraisal_flow import rundir
+from appraisal_flow.core.assembly import assemble
+from appraisal_flow.core.defaults import find_robot
 from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.files import resolve
 from appraisal_flow.core.spec import GraphSpec
-from appraisal_flow.core.validate import check_steps, validate
 from appraisal_flow.drive.graph import as_saved, drive_spec, motor_range, outline
 from appraisal_flow.drive.server import Server
 from appraisal_flow.drive.session import MAX_LAG_S, Drive, Session, log
@@ -32,6 +32,7 @@ CHECKPOINT_S = 30.0  # simulated seconds between a drive's checkpoints
 
 @dataclass
 class DriveSettings:
+    graph: str | None = None  # a model run in the shadow (a bundled name or a file)
     steps: int | None = None  # None: five minutes of simulated time (with --resume: its own)
     seed: int = 0
     world: str | None = None
@@ -45,9 +46,10 @@ class DriveSettings:
     left_after_s: float | None = None  # None: session.LEFT_AFTER_S
 
 
-def drive(model: GraphSpec | None, settings: DriveSettings, announce=print) -> RunResult:
+def drive(settings: DriveSettings, announce=print) -> RunResult:
     """Serve the page, print its URL (``announce``), run the drive until its steps are done,
-    the driver is gone for good or a signal stops it, and return the run's result."""
+    the driver is gone for good or a signal stops it, and return the run's result. The
+    graph, robot and world are found, and the graph checked, before the page is offered."""
     _log_to_stderr()
     if settings.resume is not None:
         info = rundir.read_run(settings.resume)
@@ -59,15 +61,17 @@ def drive(model: GraphSpec | None, settings: DriveSettings, announce=print) -> R
         robot, dt, show_map = Path(info.robot), info.dt, info.driver.view == "map"
         target = settings.steps or info.steps
     else:
-        robot = resolve(settings.robot or (model.robot if model else None) or "khepera", "robot")
+        model = None
+        if settings.graph is not None:  # the model's files first, each where it was named
+            model = assemble(settings.graph, settings.robot, settings.world)
+        robot = model.robot if model is not None and model.robot else find_robot(settings.robot)
         out = rundir.run_dir_path(settings.out, GraphSpec(name="drive"), settings.seed)
-        composed, shadow = drive_spec(model, robot, settings.world)
+        composed, shadow = drive_spec(model and model.spec, robot, settings.world)
         dt, show_map = composed.dt, settings.show_map
         target = settings.steps or round(DEFAULT_MINUTES * 60 / dt)
-        check_steps(validate(composed), target)  # before the page is offered, at the model's
-        resolve(composed.world, "world")  # lines, as the world is
-        spec = as_saved(composed, out)
-        graph = validate(spec)
+        # checked at the model's lines, then as the run saves it (its graph.yaml)
+        assemble(composed, robot, settings.world, steps=target)
+        saved = assemble(as_saved(composed, out), robot, settings.world)
         view = "map" if show_map else "robot"
         driver = rundir.Driver(kind="person", view=view, shadow=shadow)
     low, high = motor_range(robot)
@@ -89,8 +93,8 @@ def drive(model: GraphSpec | None, settings: DriveSettings, announce=print) -> R
         if settings.resume is not None:
             result = resume_run(settings.resume, run, stepping)
         else:
-            run.seed, run.world, run.out, run.driver = settings.seed, spec.world, out, driver
-            result = run_graph(spec, graph, run, stepping)
+            run.seed, run.out, run.driver = settings.seed, out, driver
+            result = run_graph(saved, run, stepping)
         server.tell({"type": "finished", "status": result.status, "steps": result.steps_done})
         if stepping.late:
             log.warning("fell behind real time %d times (by over %g s)", stepping.late, MAX_LAG_S)

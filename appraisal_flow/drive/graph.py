@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from appraisal_flow import rundir
+from appraisal_flow.core.defaults import DEFAULT_DT, DEFAULT_WORLD
 from appraisal_flow.core.environment import ENV
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.spec import GraphSpec, parse_graph
@@ -17,8 +18,6 @@ from appraisal_flow.core.yamlio import load_yaml
 
 DRIVER = "driver"
 MOTORS = ("left", "right")
-DEFAULT_WORLD = "city"  # the paper's second experiment's town, where its model is compared
-DEFAULT_DT = 0.032  # a control period, where the robot file names none
 
 
 def drive_spec(

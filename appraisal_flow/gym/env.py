@@ -22,6 +22,8 @@ import gymnasium
 import numpy as np
 from gymnasium.error import ClosedEnvironmentError, InvalidAction
 
+from appraisal_flow.core.assembly import assemble
+from appraisal_flow.core.defaults import DEFAULT_DT, DEFAULT_WORLD, find_robot, find_world
 from appraisal_flow.core.environment import (
     ENV,
     Environment,
@@ -30,7 +32,6 @@ from appraisal_flow.core.environment import (
     robot_ports,
 )
 from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.core.files import resolve
 from appraisal_flow.gym.spaces import (
     action_space,
     motor_scales,
@@ -38,7 +39,6 @@ from appraisal_flow.gym.spaces import (
 )
 from appraisal_flow.gym.task import load_task
 
-DT = 0.032  # s: a control step, the Khepera's and the bundled graphs'
 SUPERVISOR = "supervisor"
 WHERE = Location("<make>")
 
@@ -57,7 +57,7 @@ class RobotEnv(gymnasium.Env):
     end of an episode (``appraisal_flow.gym.task``). ``info`` is the step's ground truth.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / DT)}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / DEFAULT_DT)}
 
     def __init__(
         self,
@@ -86,8 +86,8 @@ class RobotEnv(gymnasium.Env):
 
     def _build(self, robot, world, graph, driver, observe, task, dt) -> None:
         if graph is None:
-            robot_path = resolve(robot or "khepera", "robot", WHERE)
-            world_path = resolve(world or "city", "world", WHERE)
+            robot_path = find_robot(robot, where=WHERE)
+            world_path = find_world(world, where=WHERE, default=DEFAULT_WORLD)
             self.backend = open_environment(robot_path, world_path, _seconds(dt))
             ports = {f"{ENV}.{p}": t for p, t in robot_ports(robot_path).observations.items()}
             motors = self.backend.actions()
@@ -126,24 +126,20 @@ class RobotEnv(gymnasium.Env):
     def _wrap(self, graph, robot, world, driver, dt):
         """The graph around the backend: its runner, with the commands block ``driver``."""
         from appraisal_flow.core.runner import Runner
-        from appraisal_flow.core.spec import load_graph
-        from appraisal_flow.core.validate import validate
-        from appraisal_flow.run import open_environment as graph_environment
 
-        spec = load_graph(resolve(graph, "graph", WHERE))
         if dt is not None:
             raise UserError(Problem(WHERE, "dt: a graph steps at its own dt (its file's dt:)"))
-        validated = validate(spec, robot=robot)
-        info = validated.blocks.get(driver)
+        run = assemble(graph, robot, world, where=WHERE)
+        info = run.graph.blocks.get(driver)
         if info is None or info.type_name != "commands":
             message = f"driver {driver!r}: the graph has no commands block of that name"
-            raise UserError(Problem(Location(spec.source, 1, 1), message))
-        self.backend = Watched(graph_environment(spec, validated, world))
-        self.runner = Runner(validated, self.backend, record=[])
+            raise UserError(Problem(Location(run.spec.source, 1, 1), message))
+        self.backend = Watched(run.open())
+        self.runner = Runner(run.graph, self.backend, record=[])
         self._driver = self.runner.blocks[driver]
         self._outputs = _Outputs(self.runner)
         motors = {m: info.outputs[m] for m in ("left", "right")}
-        return dict(validated.port_types), motors
+        return dict(run.graph.port_types), motors
 
     # -- the Gymnasium API --------------------------------------------------------------
 
@@ -285,10 +281,10 @@ class _Outputs:
 
 
 def _seconds(dt: Any) -> float:
-    """``make``'s ``dt``: a positive finite number of seconds (None: ``DT``), else a located
+    """``make``'s ``dt``: a positive finite number of seconds (None: ``DEFAULT_DT``), else a located
     error (a bool is no number of seconds, nor is 0: they were taken as 1 s and as 32 ms)."""
     if dt is None:
-        return DT
+        return DEFAULT_DT
     if isinstance(dt, Real) and not isinstance(dt, bool) and 0 < dt <= sys.float_info.max:
         return float(dt)
     raise UserError(Problem(WHERE, f"dt: {_shown(dt)} is not a positive finite number of seconds"))

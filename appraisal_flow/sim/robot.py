@@ -15,7 +15,7 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from appraisal_flow.core.files import data_dir
+from appraisal_flow.core.defaults import find_robot
 from appraisal_flow.core.ports import Array, Event, PortType, Scalar, Vector
 from appraisal_flow.core.yamlio import FieldError, Located, load_model
 
@@ -267,5 +267,5 @@ class RobotSpec(Spec, Located):
 
 
 def load_robot(path: Path | str | None = None) -> RobotSpec:
-    """The robot file at ``path``, by default the bundled ``sims/robots/khepera.yaml``."""
-    return load_model(RobotSpec, path or data_dir("sims") / "robots" / "khepera.yaml", "robot")
+    """The robot file at ``path``, by default the default robot's (``core.defaults``)."""
+    return load_model(RobotSpec, path or find_robot(None), "robot")

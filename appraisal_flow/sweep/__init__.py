@@ -13,7 +13,6 @@ or shorter) ones from their last checkpoint, and redoes the rest. See docs/sweep
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import tempfile
@@ -23,28 +22,12 @@ from pathlib import Path
 from typing import Any
 
 from appraisal_flow import exits, rundir
+from appraisal_flow.core.assembly import Assembly, assemble
 from appraisal_flow.core.errors import Problem, UserError
-from appraisal_flow.core.files import find_given, output_path
-from appraisal_flow.core.validate import check_steps
 from appraisal_flow.sweep.execute import Tally, Task, run_local, run_ray
-from appraisal_flow.sweep.spec import (
-    HERE,
-    MAX_STEPS,
-    Sweep,
-    build_graph,
-    combine,
-    is_sweep_file,
-    load_sweep,
-    parse_seeds,
-    parse_set_values,
-    resolve_target,
-    robot_file,
-)
+from appraisal_flow.sweep.spec import HERE, Sweep, load_sweep, robot_text
 
-DEFAULT_STEPS = 1000
-MAX_WORKERS = 256  # parallel members on one machine
-
-__all__ = ["Sweep", "add_sweep_commands", "check_variants", "load_sweep", "run_sweep"]
+__all__ = ["Sweep", "check_variants", "load_sweep", "run_sweep"]
 
 
 def run_sweep(
@@ -136,42 +119,40 @@ def check_variants(sweep: Sweep) -> tuple[dict[str, dict[str, Any]], dict[str, s
 def _checked(sweep: Sweep, scratch: Path) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
     problems: list[Problem] = []
     expected, robots = {}, {}
-    environments = {}  # world -> a variant's graph that runs on it
+    environments: dict[str, Assembly] = {}  # world -> a variant's run on it
     for i, variant in enumerate(sweep.variants):
         try:
             robot = sweep.robot
             if variant.robot_set:
-                robots[variant.label] = robot_file(sweep.graph_of(variant), variant, robot)
+                robots[variant.label] = robot_text(sweep.graph_of(variant), variant, robot)
                 robot = str(scratch / f"{i}.yaml")
                 Path(robot).write_text(robots[variant.label], encoding="utf-8")
-            spec, graph = build_graph(sweep.graph_of(variant), variant, robot)
-            check_steps(graph, sweep.steps)
+            run = assemble(
+                sweep.graph_of(variant),
+                robot,
+                sweep.world,
+                variant.overrides,
+                where=HERE,
+                overrides_where=variant.where,
+                steps=sweep.steps,
+            )
         except UserError as exc:
             problems += [p for p in exc.problems if p not in problems]
             continue
-        world = sweep.world or spec.world
-        if graph.environment and world is None:
-            problems.append(
-                Problem(
-                    HERE,
-                    f"{sweep.graph_of(variant)}: the graph wires the robot (env) but "
-                    "names no world: add 'world:' or pass --world",
-                )
-            )
-        if graph.environment and world is not None:
-            environments.setdefault(world, (spec, graph))
+        if run.world is not None:
+            environments.setdefault(run.world, run)
         expected[variant.label] = {
-            "graph_hash": rundir.graph_hash(spec),
-            "world": world if graph.environment else None,
+            "graph_hash": rundir.graph_hash(run.spec),
+            "world": run.world,
             "robot_set": variant.robot_set,
         }
     if problems:
         raise UserError(problems)
-    from appraisal_flow.run import open_environment
-
-    for world, (spec, graph) in sorted(environments.items()):
+    for _, run in sorted(environments.items()):
         # a bad world file is bad input, found before any member runs
-        open_environment(spec, graph, world).close()
+        env = run.open()
+        if env is not None:
+            env.close()
     return expected, robots
 
 
@@ -230,142 +211,3 @@ def _progress(total: int, quiet: bool) -> Iterator[Tally]:
             )
 
         yield Tally(total, update)
-
-
-# -- command line ---------------------------------------------------------------------------
-
-
-def cmd_sweep(args: argparse.Namespace) -> int:
-    find_given(args.robot, args.world)  # before the sweep's graphs are checked
-    cli_grid = parse_set_values(args.set)
-    target = resolve_target(args.target)
-    if is_sweep_file(target):
-        sweep = load_sweep(target, cli_grid)
-    else:
-        sweep = Sweep(target, DEFAULT_STEPS, [0], combine([], cli_grid))
-    for flag, value, high in (
-        ("--steps", args.steps, MAX_STEPS),
-        ("--checkpoint-every", args.checkpoint_every, MAX_STEPS),
-        ("--workers", args.workers, MAX_WORKERS),
-    ):
-        if value is not None and not 1 <= value <= high:
-            raise UserError(Problem(HERE, f"{flag} must be in 1..{high:,}, got {value}"))
-    if args.steps is not None:
-        sweep.steps = args.steps
-    if args.seeds is not None:
-        try:
-            sweep.seeds = parse_seeds(args.seeds)
-        except ValueError as exc:
-            raise UserError(Problem(HERE, f"--seeds: {exc}")) from None
-    if args.checkpoint_every is not None:
-        sweep.checkpoint_every = args.checkpoint_every
-    if args.address and args.executor != "ray":
-        raise UserError(Problem(HERE, "--address names a Ray cluster: use it with --executor ray"))
-    sweep.world = args.world or sweep.world
-    if args.robot is not None:
-        from appraisal_flow.core.files import resolve
-
-        sweep.robot = str(resolve(args.robot, "robot").resolve())
-    if args.out is not None:
-        sweep.out = output_path(args.out, "--out", folder=True)
-    elif sweep.out is not None:
-        sweep.out = output_path(sweep.out, "out", folder=True)
-    return run_sweep(sweep, args.executor, args.workers, args.address, args.quiet, args.band)
-
-
-def cmd_sweep_report(args: argparse.Namespace) -> int:
-    from appraisal_flow.reports.figure3 import sweep_claims, write_claims
-    from appraisal_flow.sweep.report import describe, write_report
-
-    page = output_path(args.markdown, "--markdown") if args.markdown is not None else None
-    if not 1 <= args.golden_steps <= MAX_STEPS:
-        message = f"--golden-steps must be in 1..{MAX_STEPS:,}, got {args.golden_steps}"
-        raise UserError(Problem(HERE, message))
-    if page is None and args.allow_dirty:
-        raise UserError(Problem(HERE, "--allow-dirty goes with --markdown PAGE (a page's figures)"))
-    if page is not None:  # members from uncommitted or unknown code: refused before writing
-        from appraisal_flow.sweep.report import checked_code
-
-        checked_code(args.directory, args.allow_dirty)
-    claims = sweep_claims(args.directory)  # checked before anything is written
-    summary = write_report(args.directory, args.band)
-    print(describe(summary, args.directory))
-    if page is not None:
-        from appraisal_flow.sweep.report import write_markdown
-
-        write_markdown(args.directory, page, args.golden_steps, allow_dirty=args.allow_dirty)
-        if claims is not None:  # Figure 3's claims, when the sweep file asks for them
-            write_claims(args.directory, page, claims)
-        print(f"-> {page}")
-    return exits.OK
-
-
-def add_sweep_commands(subparsers: Any) -> None:
-    """Add ``sweep`` and ``sweep-report`` to the CLI's argparse subparsers."""
-    p = subparsers.add_parser("sweep", help="run a graph over seeds and param values in parallel")
-    p.add_argument(
-        "target",
-        metavar="GRAPH_OR_SWEEP_FILE",
-        help="a graph (file or bundled name) or a sweep file (graphs/sweeps/*.yaml)",
-    )
-    p.add_argument("--seeds", metavar="SEEDS", help="0-9, or 0,3,7 (default: 0)")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="BLOCK.PARAM=V1,V2",
-        help="a grid axis: commas separate values, a YAML list [1,2] is one value",
-    )
-    p.add_argument("--steps", type=int, help=f"steps per member (default {DEFAULT_STEPS})")
-    p.add_argument("--world", metavar="NAME|FILE", help="overrides the graph's world")
-    p.add_argument("--robot", metavar="NAME|FILE", help="overrides the graph's robot")
-    p.add_argument(
-        "--checkpoint-every",
-        type=int,
-        metavar="N",
-        help="each member checkpoints every N steps, so a stopped sweep resumes members "
-        "where they were (default 10000)",
-    )
-    p.add_argument(
-        "--executor",
-        choices=["local", "ray"],
-        default="local",
-        help="local processes, or Ray tasks (pip install 'appraisal-flow[ray]')",
-    )
-    p.add_argument("--workers", type=int, metavar="K", help="parallel members (default: cores)")
-    p.add_argument("--address", metavar="ADDR", help="an existing Ray cluster (--executor ray)")
-    p.add_argument("--out", type=Path, metavar="DIR", help="default: sweeps/<graph or sweep>")
-    p.add_argument(
-        "--band",
-        choices=["sd", "minmax"],
-        default="sd",
-        help="plot band: mean +- 1 sd (default) or min to max over seeds",
-    )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_sweep)
-
-    p = subparsers.add_parser("sweep-report", help="rebuild a sweep's tables and plots from DIR")
-    p.add_argument("directory", type=Path, metavar="DIR")
-    p.add_argument(
-        "--band", choices=["sd", "minmax"], default="sd", help="plot band: +- 1 sd or min to max"
-    )
-    p.add_argument(
-        "--markdown",
-        type=Path,
-        metavar="PAGE",
-        help="also write the sweep's tables and figure into PAGE (a reproduction page)",
-    )
-    p.add_argument(
-        "--golden-steps",
-        type=int,
-        default=100_000,
-        metavar="N",
-        help="steps of the first member the page states for the golden test",
-    )
-    p.add_argument(
-        "--allow-dirty",
-        action="store_true",
-        help="write the page even from members whose code is uncommitted (+dirty) or not a "
-        "commit of this checkout's history; the page names them",
-    )
-    p.set_defaults(func=cmd_sweep_report)

@@ -32,7 +32,7 @@ from typing import Any
 from appraisal_flow import rundir
 from appraisal_flow.core.errors import Problem, UserError
 from appraisal_flow.exits import Signals
-from appraisal_flow.sweep.spec import HERE, Variant, build_graph
+from appraisal_flow.sweep.spec import HERE
 
 RETRIES = 2  # extra attempts for a member whose worker died
 # One thread per member: BLAS pools of parallel members would fight over the cores (on 2
@@ -60,6 +60,7 @@ class Task:
 def run_member(task: Task) -> dict[str, Any]:
     """Run one member here (or continue it from its checkpoint); a failure of the member's
     own is returned, not raised."""
+    from appraisal_flow.core.assembly import assemble
     from appraisal_flow.run import RunSettings, resume_run, run_graph
 
     out = Path(task.out)
@@ -73,19 +74,16 @@ def run_member(task: Task) -> dict[str, Any]:
             # an earlier attempt's run.json (its worker died before its first checkpoint):
             # the sweep owns this folder and runs the member again from scratch
             (out / rundir.RUN_JSON).unlink(missing_ok=True)
-            variant = Variant(task.member, task.overrides)
-            spec, graph = build_graph(Path(task.graph), variant, task.robot)
+            run = assemble(task.graph, task.robot, task.world, task.overrides)
             settings = RunSettings(
                 steps=task.steps,
                 seed=task.seed,
-                world=task.world,
                 out=out,
                 progress=False,
                 checkpoint_every=task.checkpoint_every,
-                overrides=dict(task.overrides),
                 robot_set=dict(task.robot_set),
             )
-            result = run_graph(spec, graph, settings)
+            result = run_graph(run, settings)
     except Exception as exc:  # bad input seen only here (a world file) or a bug: the member failed
         error = (
             str(exc)

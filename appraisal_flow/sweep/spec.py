@@ -38,14 +38,13 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from appraisal_flow.core.block import find_blocks_beside
+from appraisal_flow.core.defaults import MAX_SEED, MAX_STEPS, find_robot
 from appraisal_flow.core.environment import robot_with
 from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.overrides import parse_key, parse_value, split_assignment
 from appraisal_flow.core.ports import index_of
-from appraisal_flow.core.spec import GraphSpec, load_graph
-from appraisal_flow.core.validate import Graph, validate
+from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.yamlio import YamlMap, load_yaml, problems_of
 from appraisal_flow.reports.figure3 import Claims
 
@@ -53,8 +52,6 @@ HERE = COMMAND_LINE
 SAFE = re.compile(r"[^A-Za-z0-9._=,+-]")
 DEFAULT_CHECKPOINT_EVERY = 10_000  # steps between a member's checkpoints
 MAX_MEMBERS = 10_000  # members of one sweep (variants x seeds), checked before any runs
-MAX_SEED = 2**63 - 1  # seeds are whole numbers that fit in 64 bits
-MAX_STEPS = 10**12  # steps of one member, as for one run
 
 
 # -- the sweep file schema ----------------------------------------------------------
@@ -221,28 +218,10 @@ def member_id(variant: Variant, seed: int) -> str:
     return f"{label}-s{seed}"
 
 
-def build_graph(
-    graph_file: Path, variant: Variant, robot: str | None = None
-) -> tuple[GraphSpec, Graph]:
-    """Load the graph, apply the variant's overrides, validate against the robot file (else
-    the graph's robot): what one member runs. A variant's ``robot_set`` is not applied
-    here: ``robot`` is the file ``robot_file`` made for it. Blocks by import path are found
-    beside the graph, as ``run`` finds them."""
-    find_blocks_beside(graph_file)
-    spec = load_graph(graph_file)
-    spec.set_params((k, v, variant.where.get(k, HERE)) for k, v in variant.overrides.items())
-    return spec, validate(spec, robot)
-
-
-def robot_file(graph_file: Path, variant: Variant, robot: str | None = None) -> str:
+def robot_text(graph_file: Path, variant: Variant, robot: str | None = None) -> str:
     """The text of the robot file a variant with ``robot_set`` runs on: ``robot`` (else the
     graph's robot) with its keys set, checked; each problem at its key in the sweep file."""
-    if robot is not None:
-        base = resolve(robot, "robot")
-    else:
-        spec = load_graph(graph_file)
-        where = spec.where.get("robot", Location(spec.source, 1, 1))
-        base = resolve(spec.robot or "khepera", "robot", where)
+    base = find_robot(robot, None if robot is not None else load_graph(graph_file))
     return robot_with(base, variant.robot_set, variant.robot_where)
 
 

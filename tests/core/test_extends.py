@@ -5,10 +5,11 @@ from pathlib import Path
 
 import pytest
 
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.errors import UserError
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
-from appraisal_flow.run import check_run_metrics, open_environment
+from appraisal_flow.run import check_run_metrics
 from tests.support import cli
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -31,11 +32,10 @@ connections:
 
 def metrics_of(path: Path) -> dict:
     """The graph's metrics as run checks them, against the simulator's own columns."""
-    spec = load_graph(path)
-    graph = validate(spec)
-    env = open_environment(spec, graph, None)
+    run = assemble(path)
+    env = run.open()
     try:
-        return check_run_metrics(spec, graph, env)
+        return check_run_metrics(run.spec, run.graph, env)
     finally:
         env.close()
 

@@ -20,7 +20,8 @@ from support import ROOT, cli
 
 import appraisal_flow.run as run_module
 from appraisal_flow import exits, rundir
-from appraisal_flow.cli import load, main
+from appraisal_flow.cli import main
+from appraisal_flow.core.assembly import Assembly, assemble
 from appraisal_flow.core.files import data_dir
 from appraisal_flow.run import RunSettings, resume_run, run_graph
 
@@ -99,8 +100,7 @@ def same_trace(a: Path, b: Path) -> None:
 def whole(graph, tmp_path) -> Path:
     """The run as it goes uninterrupted."""
     out = tmp_path / "whole"
-    spec, g = load(str(graph))
-    assert run_graph(spec, g, settings(out)).status == "completed"
+    assert run_graph(assemble(str(graph)), settings(out)).status == "completed"
     return out
 
 
@@ -109,8 +109,7 @@ def test_a_signal_at_every_write_leaves_a_valid_directory_that_resumes(
     graph, whole, tmp_path, monkeypatch, signals
 ):
     names = writes(monkeypatch, lambda n, path: None)
-    spec, g = load(str(graph))
-    run_graph(spec, g, settings(tmp_path / "counting"))
+    run_graph(assemble(str(graph)), settings(tmp_path / "counting"))
     total = len(names)
     assert total >= 12  # start, pieces, checkpoints, heartbeats, the last writes
     for at in range(total):
@@ -122,8 +121,7 @@ def test_a_signal_at_every_write_leaves_a_valid_directory_that_resumes(
                     os.kill(os.getpid(), signal.SIGINT)
 
         writes(monkeypatch, on_write)
-        spec, g = load(str(graph))
-        result = run_graph(spec, g, settings(out))
+        result = run_graph(assemble(str(graph)), settings(out))
         info = assert_valid(out)
         assert result.status == info["status"] != "failed"
         assert result.signalled
@@ -147,8 +145,7 @@ def test_a_signal_while_report_html_is_written_stops_the_page_not_the_run(
             os.kill(os.getpid(), signal.SIGINT)
 
     writes(monkeypatch, on_write)
-    spec, g = load(str(graph))
-    result = run_graph(spec, g, settings(out, report=True))
+    result = run_graph(assemble(str(graph)), settings(out, report=True))
     assert result.status == "completed" and result.signalled
     assert assert_valid(out)["status"] == "completed"
     assert not (out / "report.html").exists()
@@ -157,16 +154,15 @@ def test_a_signal_while_report_html_is_written_stops_the_page_not_the_run(
 
 def test_a_signal_during_start_up_stops_before_any_file_is_written(graph, tmp_path, monkeypatch):
     out = tmp_path / "run"
-    opened = run_module.open_environment
+    opened = Assembly.open
 
-    def interrupted(*args, **kwargs):
+    def interrupted(self, *args, **kwargs):
         os.kill(os.getpid(), signal.SIGINT)  # as building the simulator takes its time
-        return opened(*args, **kwargs)
+        return opened(self, *args, **kwargs)
 
-    monkeypatch.setattr(run_module, "open_environment", interrupted)
-    spec, g = load(str(graph))
+    monkeypatch.setattr(Assembly, "open", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        run_graph(spec, g, settings(out))
+        run_graph(assemble(str(graph)), settings(out))
     assert not (out / "run.json").exists()
 
 
@@ -351,9 +347,8 @@ def test_a_run_failing_at_its_first_step_keeps_the_blocks_error_first(tmp_path, 
         raise ValueError("the block's own error")
 
     monkeypatch.setattr("appraisal_flow.blocks.stores.InternalState.step", refuse)
-    spec, graph = load("exp2")
-    settings = RunSettings(steps=200, world="city", out=tmp_path / "run", progress=False)
-    result = run_graph(spec, graph, settings)
+    settings = RunSettings(steps=200, out=tmp_path / "run", progress=False)
+    result = run_graph(assemble("exp2", world="city"), settings)
     assert result.status == "failed" and result.steps_done == 0
     error = rundir.read_run(result.directory).error
     assert error.startswith("block 'state' failed at step 0: ValueError: the block's own error")

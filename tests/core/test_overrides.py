@@ -10,14 +10,15 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pydantic import BaseModel, ConfigDict, Field
 
-from appraisal_flow.cli import load, main
+from appraisal_flow.cli import main
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.block import Block, BlockParams, Out
 from appraisal_flow.core.errors import Location, UserError
 from appraisal_flow.core.overrides import parse_set
 from appraisal_flow.core.ports import Scalar
 from appraisal_flow.core.spec import GraphSpec, load_graph, parse_graph
 from appraisal_flow.core.validate import validate
-from appraisal_flow.sweep.spec import build_graph, load_sweep, parse_set_values
+from appraisal_flow.sweep.spec import load_sweep, parse_set_values
 from tests.support import cli
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -99,7 +100,7 @@ def test_later_overrides_build_on_earlier_ones_of_the_same_param():
 
 
 def test_an_override_reaches_a_block_inside_a_subgraph():
-    _, graph = load(str(TWO_STAGES), ["high.mix.wa=0.2"])
+    graph = assemble(str(TWO_STAGES), overrides={"high.mix.wa": 0.2}).graph
     assert graph.blocks["high.mix"].params.wa == 0.2
     assert graph.blocks["low.mix"].params.wa == 0.2  # stage.yaml's own value, untouched
     assert graph.blocks["high.mix"].params.wb == 0.5  # the include's value, kept
@@ -200,7 +201,7 @@ def test_every_bad_override_of_a_graph_is_reported_at_once():
 
 def test_a_subgraph_named_without_an_inner_block_lists_its_blocks():
     with pytest.raises(UserError, match=r"'high' is a subgraph: name one of its blocks \(high.mix"):
-        load(str(TWO_STAGES), ["high.wa=0.2"])
+        assemble(str(TWO_STAGES), overrides={"high.wa": 0.2})
 
 
 def test_a_nested_override_into_an_invalid_value_asks_to_fix_the_graph_first():
@@ -255,7 +256,9 @@ def test_sweep_file_keys_reach_nested_params_and_report_errors_at_their_lines(tm
     tables, errors = [], []
     for variant in sweep.variants:
         try:
-            _, graph = build_graph(sweep.graph, variant)
+            graph = assemble(
+                sweep.graph, overrides=variant.overrides, overrides_where=variant.where
+            ).graph
         except UserError as exc:
             errors += [str(p) for p in exc.problems]
             continue

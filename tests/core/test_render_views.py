@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from appraisal_flow.cli import load
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.render import parts, render
 from tests.support import cli
 
 
 def test_the_second_model_reads_as_the_paper_draws_it():
-    _, graph = load("exp2")
+    graph = assemble("exp2").graph
     found = parts(graph)
     assert {"appraisal", "conceptual", "stores", "schemes", "goals"} <= set(found)
     assert found["appraisal"][:5] == [
@@ -19,7 +19,7 @@ def test_the_second_model_reads_as_the_paper_draws_it():
 
 
 def test_the_overview_has_one_node_per_part_and_a_part_its_own_blocks():
-    _, graph = load("exp2")
+    graph = assemble("exp2").graph
     overview = render(graph, "mermaid", overview=True)
     assert "part__goals" in overview and "focus[" not in overview
     goals = render(graph, "mermaid", part="goals")

@@ -97,8 +97,8 @@ class Tree:
 # -- the checks, one per file kind -------------------------------------------------------------
 
 
-def check_graph(path: Path) -> tuple:
-    """``validate PATH``, in this process: (spec, graph)."""
+def check_graph(path: Path):
+    """``validate PATH``, in this process: the run assembled."""
     from appraisal_flow.cli import check
 
     return check(str(path))
@@ -119,13 +119,11 @@ def check_world(path: Path):
 def check_robot(path: Path):
     """A robot file as ``run exp2 --robot PATH`` takes it: its backend named, the graph
     validated against its ports, then the robot built in the arena."""
-    from appraisal_flow.cli import load
-    from appraisal_flow.core.environment import open_environment
+    from appraisal_flow.core.assembly import assemble
 
-    _, graph = load("exp2", robot=str(path))
-    env = open_environment(path, "arena", dt=0.032)
-    env.close()
-    return graph.environment
+    run = assemble("exp2", str(path), "arena")
+    run.open().close()
+    return run.graph.environment
 
 
 def check_sweep(path: Path):

@@ -128,21 +128,18 @@ def runs_50_steps(kind: str, path: Path, out: Path) -> None:
             drive(env, 50)
         finally:
             env.close()
-        spec, graph = check("exp1", robot=str(path))  # and a graph runs on it
-        world = None
+        run = check("exp1", robot=str(path))  # and a graph runs on it
     elif kind == "graph":
-        spec, graph = check(str(path))
-        world = None
+        run = check(str(path))
     else:
-        world = str(path)
-        spec, graph = check("braitenberg", world)
+        run = check("braitenberg", str(path))
     try:  # a graph may need more steps than 50 (a scheme window of 150): refused at its line
-        check_steps(graph, 50)
+        check_steps(run.graph, 50)
     except GraphError as error:
         assert re.match(r"\S+\.yaml:\d+:\d+: block '", str(error)), str(error)
         return
-    settings_ = RunSettings(steps=50, world=world, out=out, progress=False, report=False)
-    result = run_graph(spec, graph, settings_)
+    settings_ = RunSettings(steps=50, out=out, progress=False, report=False)
+    result = run_graph(run, settings_)
     assert result.status == "completed", result.summary
 
 

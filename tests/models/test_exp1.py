@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from appraisal_flow.cli import graph_path
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.runner import Runner
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
@@ -69,9 +70,7 @@ def test_reflex_frees_the_robot_from_every_corner_and_wall(place):
 def test_exp1_short_run_leaves_a_complete_run_directory(tmp_path):
     spec = load_graph(graph_path("exp1"))
     spec.metrics["window"] = 100
-    result = run_graph(
-        spec, validate(spec), RunSettings(steps=600, seed=2, out=tmp_path, progress=False)
-    )
+    result = run_graph(assemble(spec), RunSettings(steps=600, seed=2, out=tmp_path, progress=False))
     assert result.status == "completed"
     metrics = pd.read_csv(tmp_path / "metrics.csv")
     assert len(metrics) == 12  # 600 steps are too few for 10 windows of 100: windows of 50
@@ -128,10 +127,8 @@ def test_exp1_learning_makes_hits_fall(seed, tmp_path):
     without having learned anything."""
     spec = load_graph(graph_path("exp1"))
     spec.metrics["window"] = 50_000
-    settings = RunSettings(
-        steps=400_000, seed=seed, world="arena", out=tmp_path, progress=False, report=False
-    )
-    result = run_graph(spec, validate(spec), settings)
+    settings = RunSettings(steps=400_000, seed=seed, out=tmp_path, progress=False, report=False)
+    result = run_graph(assemble(spec, world="arena"), settings)
     hits = result.metrics["hit_onsets"]
     assert hits.iloc[-1] < 0.75 * hits.iloc[0], hits.tolist()
 
@@ -139,12 +136,12 @@ def test_exp1_learning_makes_hits_fall(seed, tmp_path):
 def test_a_run_continues_from_the_learned_state_of_an_earlier_run(tmp_path):
     first, second = tmp_path / "first", tmp_path / "second"
     spec = load_graph(graph_path("exp1"))
-    run_graph(spec, validate(spec), RunSettings(steps=3000, out=first, progress=False))
+    run_graph(assemble(spec), RunSettings(steps=3000, out=first, progress=False))
     learned = np.load(first / "state.npz")["matrix.weights"]
     assert learned.sum() > 0
     spec = load_graph(graph_path("exp1"))
     settings = RunSettings(steps=1, out=second, progress=False, initial_state=first / "state.npz")
-    run_graph(spec, validate(spec), settings)
+    run_graph(assemble(spec), settings)
     assert (np.load(second / "state.npz")["matrix.weights"] >= learned).all()
 
 
@@ -157,4 +154,4 @@ def test_a_state_file_of_another_graph_is_a_user_error(tmp_path):
         steps=1, out=tmp_path / "r", progress=False, initial_state=tmp_path / "other.npz"
     )
     with pytest.raises(UserError, match="shape"):
-        run_graph(spec, validate(spec), settings)
+        run_graph(assemble(spec), settings)

@@ -12,6 +12,7 @@ import pytest
 
 from appraisal_flow.blocks.colour import default_classes
 from appraisal_flow.cli import graph_path
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.runner import Runner
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
@@ -32,7 +33,7 @@ def colour_class(hex_colour: str) -> str:
 def test_exp2_no_schemes_leaves_a_whole_run_directory(tmp_path):
     out = tmp_path / "run"
     spec = load_graph(graph_path("exp2-no-schemes"))
-    result = run_graph(spec, validate(spec), RunSettings(steps=600, out=out, progress=False))
+    result = run_graph(assemble(spec), RunSettings(steps=600, out=out, progress=False))
     assert result.status == "completed"
     for name in ("run.json", "graph.yaml", "metrics.csv", "trace.parquet", "checkpoint.npz"):
         assert (out / name).is_file(), name
@@ -121,7 +122,7 @@ def test_crossing_a_narrow_river_raw_schemes_learn_the_floor_colour():
 def test_each_scheme_variant_runs_on_the_city(tmp_path, name):
     out = tmp_path / name
     spec = load_graph(graph_path(name))
-    result = run_graph(spec, validate(spec), RunSettings(steps=300, out=out, progress=False))
+    result = run_graph(assemble(spec), RunSettings(steps=300, out=out, progress=False))
     assert result.status == "completed"
     left = json.loads((out / "schemes.json").read_text())
     assert left["block"] == "schemes" and left["left"]["store"]["kind"] == "colour_patterns"

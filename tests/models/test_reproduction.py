@@ -9,9 +9,11 @@ import re
 
 import pytest
 
-from appraisal_flow.cli import load
+from appraisal_flow.cli import graph_path
+from appraisal_flow.core.assembly import assemble
+from appraisal_flow.core.defaults import find_robot
 from appraisal_flow.core.environment import robot_with
-from appraisal_flow.core.files import resolve
+from appraisal_flow.core.spec import load_graph
 from appraisal_flow.run import RunSettings, run_graph
 from tests.support import ROOT
 
@@ -59,24 +61,21 @@ def window_of(command, table) -> int:
 
 def check_golden(command, table, tmp_path) -> None:
     """A fresh run of the golden command gives the table's windows, to the digits shown."""
-    sets = [f"{key}={json.dumps(value)}" for key, value in command["set"].items()]
     robot = None
     if command.get("robot_set"):  # the member ran on the graph's robot with these keys set
-        spec, _ = load(command["graph"], sets)
-        base = resolve(spec.robot or "khepera", "robot")
+        base = find_robot(None, load_graph(graph_path(command["graph"])))
         robot = tmp_path / "robot.yaml"
         robot.write_text(robot_with(base, command["robot_set"], {}), encoding="utf-8")
-    spec, graph = load(command["graph"], sets, None if robot is None else str(robot))
+    run = assemble(command["graph"], robot, command["world"], command["set"])
     settings = RunSettings(
         steps=command["steps"],
         seed=command["seed"],
-        world=command["world"],
         out=tmp_path / "run",
         progress=False,
         report=False,
         window=window_of(command, table),
     )
-    result = run_graph(spec, graph, settings)
+    result = run_graph(run, settings)
     assert result.status == "completed"
     metrics = result.metrics.set_index("step_start")
     assert sorted(table) == sorted(metrics.index)
