@@ -95,23 +95,6 @@ def test_a_block_cannot_leave_what_it_does_not_declare():
             leaves = {"memory": "numbers"}
 
 
-@pytest.mark.parametrize("command", ["validate", "run", "sweep"])
-def test_a_block_module_beside_the_graph_is_found_by_every_command(command, tmp_path):
-    """docs/write-a-block.md: the module beside the graph, the command run from elsewhere
-    (the checkout's top); sweep said 'cannot import module my_blocks' where run did not."""
-    from tests.support import cli
-
-    graph = EXAMPLE / "leaky.yaml"
-    given = {
-        "validate": [],
-        "run": ["--steps", "20", "--out", tmp_path / "run", "--no-report"],
-        "sweep": ["--steps", "20", "--seeds", "0", "--workers", "1", "--out", tmp_path / "s"],
-    }
-    done = cli(command, graph, *given[command])
-    assert done.returncode == 0, done.stderr
-    assert "cannot import" not in done.stderr
-
-
 class Forgetful(Block):
     """A pass-through whose output takes its shape from nothing it declares, without the
     ``resolve_outputs`` that would say it is its input's."""

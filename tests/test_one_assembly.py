@@ -6,6 +6,7 @@ checked against it."""
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -17,34 +18,16 @@ from tests.support import ROOT, cli
 
 BROKEN = ROOT / "tests" / "graphs" / "invalid" / "many_errors.yaml"  # three problems of its own
 
-BESIDE = '''"""A user's block kept beside their graph (docs/write-a-block.md)."""
-
-from appraisal_flow.core.block import Block, In, Out
-from appraisal_flow.core.ports import Signal
-
-
-class Through(Block):
-    """Its input, passed on."""
-
-    in_ = In(Signal())
-    out = Out(Signal())
-
-    def resolve_outputs(self, inputs):
-        return {"out": inputs["in"]}
-
-    def step(self, in_):
-        return in_
-'''
-
+EXAMPLE = ROOT / "tests" / "custom_blocks_example" / "my_blocks.py"  # the page's Leaky
 GRAPH = """name: beside
 dt: 0.032
 world: arena
 blocks:
   driver: {type: commands, params: {low: -20, high: 20}}
-  through: {type: "wheels_beside:Through"}
+  leaky: {type: "blocks_beside:Leaky", params: {leak: 0.5}}
 connections:
-  - driver.left -> through.in
-  - through.out -> env.left
+  - env.ir -> leaky.in
+  - driver.left -> env.left
   - driver.right -> env.right
 """
 
@@ -54,7 +37,7 @@ def beside(tmp_path) -> Path:
     """A graph whose block module sits beside it, in a folder nobody put on the path."""
     folder = tmp_path / "project"
     folder.mkdir()
-    (folder / "wheels_beside.py").write_text(BESIDE, encoding="utf-8")
+    shutil.copy(EXAMPLE, folder / "blocks_beside.py")  # a name no test has imported
     graph = folder / "beside.yaml"
     graph.write_text(GRAPH, encoding="utf-8")
     return graph
@@ -85,11 +68,12 @@ def test_a_block_module_beside_the_graph_loads_in_graph_v0(beside):
     gym = pytest.importorskip("gymnasium")
     import appraisal_flow.gym  # noqa: F401  (registers the ids)
 
-    env = gym.make("appraisal_flow/Graph-v0", graph=str(beside), observe=["ir", "through.out"])
+    env = gym.make("appraisal_flow/Graph-v0", graph=str(beside), observe=["ir", "leaky.out"])
     try:
         env.reset(seed=0)
         observation, *_ = env.step(env.action_space.high)
-        assert observation["through_out"] == 20.0  # the action, through the user's block
+        assert observation["leaky_out"].shape == (8,)  # the IR readings, integrated
+        assert type(env.unwrapped.runner.blocks["leaky"]).__module__ == "blocks_beside"
     finally:
         env.close()
 
