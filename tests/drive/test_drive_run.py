@@ -171,9 +171,7 @@ def test_a_driver_gone_for_good_ends_the_drive_interrupted_with_a_checkpoint(tmp
     out = tmp_path / "drive"
     settings = DriveSettings(steps=100_000, world="arena", out=out, left_after_s=0.5, report=False)
     urls, results = [], []
-    worker = threading.Thread(
-        target=lambda: results.append(drive(settings, announce=urls.append))
-    )
+    worker = threading.Thread(target=lambda: results.append(drive(settings, announce=urls.append)))
     worker.start()
     try:
         for _ in range(600):
