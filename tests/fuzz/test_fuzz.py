@@ -47,11 +47,11 @@ def tree(tmp_path_factory) -> Tree:
 def quick_environments(monkeypatch):
     """One simulator per bundled world for ``validate``'s checks (building one costs more
     than validating a graph); other worlds are built as usual."""
-    import appraisal_flow.run as run_module
+    import appraisal_flow.core.assembly as assembly
     from appraisal_flow.core.files import bundled_of
 
     built: dict = {}
-    make = run_module.open_robot
+    make = assembly.open_environment
     bundled = {str(p) for p in bundled_of("world").values()}  # run passes worlds as paths
     robots = {str(p) for p in bundled_of("robot").values()}
 
@@ -65,7 +65,7 @@ def quick_environments(monkeypatch):
             env.close, env.real_close = (lambda: None), env.close
         return built[key]
 
-    monkeypatch.setattr(run_module, "open_robot", cached)
+    monkeypatch.setattr(assembly, "open_environment", cached)
     yield
     for env in built.values():
         env.real_close()
