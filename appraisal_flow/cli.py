@@ -501,7 +501,13 @@ class Command:
 
 
 def _commands() -> list[Command]:
-    from appraisal_flow.core.defaults import DEFAULT_STEPS, MAX_SEED, MAX_STEPS, MAX_WORKERS
+    from appraisal_flow.core.defaults import (
+        DEFAULT_STEPS,
+        MAX_SEED,
+        MAX_STEPS,
+        MAX_WORKERS,
+        SEED_RANGE,
+    )
 
     steps = (1, MAX_STEPS, f"1..{MAX_STEPS:,}")
 
@@ -529,7 +535,7 @@ def _commands() -> list[Command]:
         type=int,
         default=0,
         help="the run's random seed",
-        within=(0, MAX_SEED, "0..2**63-1"),
+        within=(0, MAX_SEED, SEED_RANGE),
     )
     no_report = flag("--no-report", "do not write report.html")
     quiet = flag("--quiet", "no progress bar")

@@ -23,6 +23,7 @@ DEFAULT_DT = 0.032  # s: a control period where neither a graph nor the robot fi
 DEFAULT_STEPS = 1000  # control steps of a run (and of each sweep member) without --steps
 MAX_STEPS = 10**12  # control steps of one run (a million simulated years at 32 ms)
 MAX_SEED = 2**63 - 1  # seeds are whole numbers that fit in 64 bits
+SEED_RANGE = "0..2**63-1"  # the seeds, as messages say them
 MAX_WORKERS = 256  # members of a sweep run at once on one machine
 
 

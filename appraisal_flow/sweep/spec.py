@@ -38,7 +38,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from appraisal_flow.core.defaults import MAX_SEED, MAX_STEPS, find_robot
+from appraisal_flow.core.defaults import MAX_SEED, MAX_STEPS, SEED_RANGE, find_robot
 from appraisal_flow.core.environment import robot_with
 from appraisal_flow.core.errors import COMMAND_LINE, Location, Problem, UserError
 from appraisal_flow.core.files import resolve
@@ -240,7 +240,7 @@ def parse_seeds(value: Any) -> list[int]:
             ranges.append((int(low), int(high if sep else low)))
         for low, high in ranges:
             if high > MAX_SEED:
-                raise ValueError(f"seed {high} is out of range (0..2**63-1)")
+                raise ValueError(f"seed {high} is out of range ({SEED_RANGE})")
             if high < low:
                 raise ValueError(f"seeds {low}-{high}: a range runs from low to high")
         count = sum(high - low + 1 for low, high in ranges)
@@ -259,7 +259,7 @@ def parse_seeds(value: Any) -> list[int]:
         raise ValueError("seeds names no seed")
     for seed in seeds:
         if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
-            raise ValueError(f"seed {seed!r} must be a whole number in 0..2**63-1")
+            raise ValueError(f"seed {seed!r} must be a whole number in {SEED_RANGE}")
     if len(set(seeds)) != len(seeds):
         raise ValueError("seeds repeat a seed")
     return seeds
