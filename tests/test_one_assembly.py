@@ -5,6 +5,7 @@ checked against it."""
 
 from __future__ import annotations
 
+import ast
 import json
 import shutil
 from pathlib import Path
@@ -160,3 +161,21 @@ def test_the_assembly_finds_the_files_before_it_reads_the_graph_against_them(tmp
     with pytest.raises(UserError) as caught:
         assemble(BROKEN, robot="nowhere.yaml", overrides={"ghost.k": 1})
     assert [str(p) for p in caught.value.problems] == [MISSING]
+
+
+def test_no_edge_puts_a_run_together_but_the_assembly():
+    """Outside core/, no module validates a graph, puts its folder on the import path or
+    opens a simulator itself (the Gymnasium robot without a graph opens its backend: there
+    is no graph to assemble)."""
+    package = ROOT / "appraisal_flow"
+    own = {"validate", "find_blocks_beside", "open_environment"}
+    calls: dict[str, list[str]] = {}
+    for path in sorted(package.rglob("*.py")):
+        if path.relative_to(package).parts[0] == "core":
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Call):
+                name = getattr(node.func, "id", None) or getattr(node.func, "attr", None)
+                if name in own:
+                    calls.setdefault(name, []).append(path.relative_to(ROOT).as_posix())
+    assert calls == {"open_environment": ["appraisal_flow/gym/env.py"]}
