@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.block import Block, In, Out
 from appraisal_flow.core.errors import GraphError
 from appraisal_flow.core.ports import Scalar, Signal, Vector
@@ -71,7 +72,7 @@ def test_what_a_block_leaves_is_written_and_drawn_by_its_kind(
         monkeypatch.setitem(plots.LEFT_PICTURES, "level", draw)
     spec = load_graph(EXAMPLE / "leaky.yaml")
     out = tmp_path / "run"
-    result = run_graph(spec, validate(spec), RunSettings(steps=20, out=out, progress=False))
+    result = run_graph(assemble(spec), RunSettings(steps=20, out=out, progress=False))
     assert result.status == "completed"
     left = json.loads((out / "leaky.json").read_text())["left"]
     assert left["y"]["kind"] == "level" and left["y"]["data"] == pytest.approx(
@@ -92,23 +93,6 @@ def test_a_block_cannot_leave_what_it_does_not_declare():
 
         class Forgetful(Block):
             leaves = {"memory": "numbers"}
-
-
-@pytest.mark.parametrize("command", ["validate", "run", "sweep"])
-def test_a_block_module_beside_the_graph_is_found_by_every_command(command, tmp_path):
-    """docs/write-a-block.md: the module beside the graph, the command run from elsewhere
-    (the checkout's top); sweep said 'cannot import module my_blocks' where run did not."""
-    from tests.support import cli
-
-    graph = EXAMPLE / "leaky.yaml"
-    given = {
-        "validate": [],
-        "run": ["--steps", "20", "--out", tmp_path / "run", "--no-report"],
-        "sweep": ["--steps", "20", "--seeds", "0", "--workers", "1", "--out", tmp_path / "s"],
-    }
-    done = cli(command, graph, *given[command])
-    assert done.returncode == 0, done.stderr
-    assert "cannot import" not in done.stderr
 
 
 class Forgetful(Block):

@@ -47,11 +47,11 @@ def tree(tmp_path_factory) -> Tree:
 def quick_environments(monkeypatch):
     """One simulator per bundled world for ``validate``'s checks (building one costs more
     than validating a graph); other worlds are built as usual."""
-    import appraisal_flow.run as run_module
+    import appraisal_flow.core.assembly as assembly
     from appraisal_flow.core.files import bundled_of
 
     built: dict = {}
-    make = run_module.open_robot
+    make = assembly.open_environment
     bundled = {str(p) for p in bundled_of("world").values()}  # run passes worlds as paths
     robots = {str(p) for p in bundled_of("robot").values()}
 
@@ -65,7 +65,7 @@ def quick_environments(monkeypatch):
             env.close, env.real_close = (lambda: None), env.close
         return built[key]
 
-    monkeypatch.setattr(run_module, "open_robot", cached)
+    monkeypatch.setattr(assembly, "open_environment", cached)
     yield
     for env in built.values():
         env.real_close()
@@ -128,21 +128,18 @@ def runs_50_steps(kind: str, path: Path, out: Path) -> None:
             drive(env, 50)
         finally:
             env.close()
-        spec, graph = check("exp1", robot=str(path))  # and a graph runs on it
-        world = None
+        run = check("exp1", robot=str(path))  # and a graph runs on it
     elif kind == "graph":
-        spec, graph = check(str(path))
-        world = None
+        run = check(str(path))
     else:
-        world = str(path)
-        spec, graph = check("braitenberg", world)
+        run = check("braitenberg", str(path))
     try:  # a graph may need more steps than 50 (a scheme window of 150): refused at its line
-        check_steps(graph, 50)
+        check_steps(run.graph, 50)
     except GraphError as error:
         assert re.match(r"\S+\.yaml:\d+:\d+: block '", str(error)), str(error)
         return
-    settings_ = RunSettings(steps=50, world=world, out=out, progress=False, report=False)
-    result = run_graph(spec, graph, settings_)
+    settings_ = RunSettings(steps=50, out=out, progress=False, report=False)
+    result = run_graph(run, settings_)
     assert result.status == "completed", result.summary
 
 
