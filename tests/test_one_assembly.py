@@ -165,8 +165,8 @@ def test_the_assembly_finds_the_files_before_it_reads_the_graph_against_them(tmp
 
 def test_no_edge_puts_a_run_together_but_the_assembly():
     """Outside core/, no module validates a graph, puts its folder on the import path or
-    opens a simulator itself (the Gymnasium robot without a graph opens its backend: there
-    is no graph to assemble)."""
+    opens a simulator itself (the Gymnasium robot without a graph and `world show` open a
+    backend: there is no graph to assemble)."""
     package = ROOT / "appraisal_flow"
     own = {"validate", "find_blocks_beside", "open_environment"}
     calls: dict[str, list[str]] = {}
@@ -178,4 +178,4 @@ def test_no_edge_puts_a_run_together_but_the_assembly():
                 name = getattr(node.func, "id", None) or getattr(node.func, "attr", None)
                 if name in own:
                     calls.setdefault(name, []).append(path.relative_to(ROOT).as_posix())
-    assert calls == {"open_environment": ["appraisal_flow/gym/env.py"]}
+    assert calls == {"open_environment": ["appraisal_flow/cli.py", "appraisal_flow/gym/env.py"]}
