@@ -51,9 +51,9 @@ def settings(out: Path, steps: int = STEPS, report: bool = False) -> RunSettings
 
 def writes(monkeypatch, on_write) -> list[str]:
     """Call ``on_write(n, path)`` before each file a run writes (every write goes through
-    ``rundir.atomic``, the plots through ``run._plots``); returns the names written."""
+    ``rundir.files.atomic``, the plots through ``run._plots``); returns the names written."""
     names: list[str] = []
-    atomic, plots = rundir.atomic, run_module._plots
+    atomic, plots = rundir.files.atomic, run_module._plots
 
     def counted(path, write):
         names.append(Path(path).name)
@@ -65,7 +65,9 @@ def writes(monkeypatch, on_write) -> list[str]:
         on_write(len(names) - 1, out / "plots")
         return plots(out, *args)
 
-    monkeypatch.setattr(rundir, "atomic", counted)
+    for name, module in list(sys.modules.items()):  # every module of the package that writes
+        if name.startswith("appraisal_flow.") and vars(module).get("atomic") is atomic:
+            monkeypatch.setattr(module, "atomic", counted)
     monkeypatch.setattr(run_module, "_plots", counted_plots)
     return names
 

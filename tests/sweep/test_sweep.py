@@ -546,7 +546,7 @@ def copy_of(sweep_dir: Path, tmp_path: Path, commits: dict[str, str | None]) -> 
 
 
 def head() -> str:
-    commit = rundir._git("rev-parse", "--short=12", "HEAD")
+    commit = rundir.provenance._git("rev-parse", "--short=12", "HEAD")
     if commit is None:
         pytest.skip("the package does not run from a git checkout")
     return commit
@@ -578,7 +578,7 @@ def test_a_page_reads_obstacles_near_against_the_free_floor_for_each_variant(avo
 
 def not_an_ancestor() -> str:
     """A commit of the repository that is not in HEAD's history (another branch's)."""
-    found = rundir._git("rev-list", "--all", "--not", "HEAD", "--max-count=1")
+    found = rundir.provenance._git("rev-list", "--all", "--not", "HEAD", "--max-count=1")
     if not found:
         pytest.skip("every commit of this repository is in HEAD's history")
     return found[:12]
