@@ -93,7 +93,8 @@ def check(
     """Everything ``run`` checks before its first step: the graph with its overrides, its
     metrics against the simulator's own columns, the world file and the start pose.
     Returns (spec, graph); ``structure_only`` as in ``load``."""
-    from appraisal_flow.run import check_run_metrics, open_environment
+    from appraisal_flow.reports.metric_checks import check_run_metrics
+    from appraisal_flow.run import open_environment
 
     spec, graph = load(name, sets, robot, structure_only)
     env = open_environment(spec, graph, world)
@@ -354,8 +355,7 @@ def cmd_report(args) -> int:
     from appraisal_flow.core.errors import Location
     from appraisal_flow.core.files import output_path
     from appraisal_flow.reports.explorer import write_run_report
-    from appraisal_flow.run import killed, run_is_live
-    from appraisal_flow.rundir import given_folder, read_run
+    from appraisal_flow.rundir import given_folder, killed, read_run, run_is_live
 
     where = Location(str(args.directory))
     target = output_path(args.output, "-o") if args.output is not None else None

@@ -24,7 +24,6 @@ from appraisal_flow import rundir
 from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.reports.explorer import RunView
 from appraisal_flow.reports.metrics import window_metrics
-from appraisal_flow.run import killed, run_is_live
 from appraisal_flow.sweep.report import spread
 
 KIND = "supervisor.contact_kind"
@@ -69,10 +68,10 @@ def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
     where = Location(str(directory))
     rundir.given_folder(directory, "a run's folder")
     info = rundir.read_run(directory)
-    if run_is_live(info):
+    if rundir.run_is_live(info):
         raise UserError(Problem(where, f"the run is still running (pid {info.pid})"))
     if info.status == "running":
-        print(f"{directory}: {killed(info)}; compared as far as it ran", file=sys.stderr)
+        print(f"{directory}: {rundir.killed(info)}; compared as far as it ran", file=sys.stderr)
     if info.dt is None:
         raise UserError(Problem(Location(str(Path(directory) / rundir.RUN_JSON)), "has no dt"))
     files = RunView(directory)

@@ -12,7 +12,7 @@ renamed; while files are written, signals wait (``exits.Signals.held``) and then
 run; before the directory exists a signal stops the command at once. However a run ends,
 ``run.json`` says completed, interrupted or failed (with the error: a block raising, or a
 write failing on a full disk), or it says running with the pid and heartbeat of a process
-that is gone (``run_is_live`` tells). ``report.html`` comes after the final ``run.json``:
+that is gone (``rundir.run_is_live`` tells). ``report.html`` comes after the final ``run.json``:
 a signal then stops the page, not the run.
 """
 
@@ -32,16 +32,16 @@ import numpy as np
 from appraisal_flow import rundir
 from appraisal_flow.core.environment import Environment
 from appraisal_flow.core.environment import open_environment as open_robot
-from appraisal_flow.core.errors import GraphError, Location, Problem, UserError
+from appraisal_flow.core.errors import Location, Problem, UserError
 from appraisal_flow.core.files import resolve
 from appraisal_flow.core.runner import BlockFailure, Runner, StateMismatch
 from appraisal_flow.core.spec import GraphSpec, load_graph
 from appraisal_flow.core.state import readable
 from appraisal_flow.core.validate import Graph, check_steps, validate
-from appraisal_flow.core.yamlio import YamlList, YamlMap
 from appraisal_flow.exits import Signals, describe
+from appraisal_flow.progress import StepProgress
+from appraisal_flow.reports.metric_checks import check_run_metrics, series_types
 from appraisal_flow.reports.metrics import (
-    check_metrics,
     column_info,
     metric_sources,
     partial_note,
@@ -51,7 +51,6 @@ from appraisal_flow.reports.metrics import (
 )
 
 FLUSH_EVERY = 10_000  # steps between pieces of the trace (memory stays flat on long runs)
-STALE_AFTER_S = 120.0  # a "running" run whose heartbeat is older than this is not running
 HEARTBEAT_S = 20.0  # the longest a running run goes without a heartbeat in run.json
 
 
@@ -236,89 +235,6 @@ def open_environment(spec: GraphSpec, graph: Graph, world: str | None, gui: bool
     return open_robot(graph.environment.robot, path, dt=spec.dt, gui=gui)
 
 
-def check_run_metrics(spec: GraphSpec, graph: Graph, env: Environment | None) -> dict[str, Any]:
-    """The graph's metrics, checked and resolved, with the backend's own added."""
-    _names_are_text(spec)
-    defaults = env.default_metrics() if env is not None else {}
-    types = series_types(graph, env)
-    try:
-        metrics = check_metrics(spec.metrics, types, spec.source, graph.endpoint, defaults)
-    except UserError as exc:
-        raise UserError([_in_derived_file(spec, p) for p in exc.problems]) from None
-    _plotted_columns_are_scalar(spec, metrics)
-    return metrics
-
-
-def _in_derived_file(spec: GraphSpec, problem: Problem) -> Problem:
-    """A problem in a metrics entry a derived graph inherited, at the derived file's line
-    (its ``metrics:``, else its ``extends:``), saying where the entry came from: the file
-    to fix (drop the entry or bring back what it names) is the one being validated."""
-    if problem.location.file == spec.source:
-        return problem
-    where = spec.where.get("metrics") or spec.where.get("extends") or Location(spec.source, 1, 1)
-    hint = "drop it here with 'NAME: null' under metrics"
-    return Problem(where, f"{problem.message} (inherited from {problem.location}; {hint})")
-
-
-def series_types(graph: Graph, env: Environment | None) -> dict[str, Any]:
-    """Every series a run can record: the graph's output ports and the supervisor's columns."""
-    types = dict(graph.port_types)
-    if env is not None:
-        types.update({f"supervisor.{k}": t for k, t in env.records().items()})
-    return types
-
-
-# The two checks below belong in appraisal_flow.reports.metrics.check_metrics, whose
-# results they complete; until it makes them, run and validate make them here.
-
-
-def _names_are_text(spec: GraphSpec) -> None:
-    """The column names a metrics section lists (plots' ``columns``, ``summary``) are text,
-    each at its line (``check_metrics`` looks each name up: a list there would raise)."""
-    metrics = spec.metrics
-    where = spec.where.get("metrics", Location(spec.source, 1, 1))
-    lists = [("summary", metrics.get("summary"))]
-    plots = metrics.get("plots")
-    if isinstance(plots, dict):
-        lists += [
-            (f"plot {name!r}: columns", plot.get("columns"))
-            for name, plot in plots.items()
-            if isinstance(plot, dict)
-        ]
-    problems = [
-        Problem(
-            items.at(i) if isinstance(items, YamlList) else where,
-            f"{what}: {item!r} is not a column name",
-        )
-        for what, items in lists
-        if isinstance(items, list)
-        for i, item in enumerate(items)
-        if not isinstance(item, str)
-    ]
-    if problems:
-        raise GraphError(problems)
-
-
-def _plotted_columns_are_scalar(spec: GraphSpec, metrics: dict[str, Any]) -> None:
-    """A plot draws one line per column: a column of a vector port (``--set`` made a
-    constant a vector, say) gives one column per entry, which the plot must name."""
-    plots = spec.metrics.get("plots")
-    if not isinstance(plots, YamlMap):
-        return
-    problems = []
-    for name, plot in plots.items():
-        for column in plot.get("columns") or [] if isinstance(plot, dict) else []:
-            names = metrics["columns"].get(column, {}).get("names")
-            if names:
-                message = (
-                    f"plot {name!r}: column {column!r} is a vector ({', '.join(names)}): "
-                    "pick an entry with 'index' for a line"
-                )
-                problems.append(Problem(plots.at(name), message))
-    if problems:
-        raise GraphError(problems)
-
-
 def graph_of_run(directory: Path, info: rundir.RunInfo) -> tuple[GraphSpec, Graph]:
     """The run's graph, loaded again from its file with its overrides; refused when it no
     longer resolves to the graph the run started with (its ``graph.yaml``)."""
@@ -344,37 +260,10 @@ def graph_of_run(directory: Path, info: rundir.RunInfo) -> tuple[GraphSpec, Grap
     return spec, graph
 
 
-def run_is_live(info: rundir.RunInfo) -> bool:
-    """Whether a run.json that says "running" belongs to a process still at work."""
-    if info.status != "running":
-        return False
-    heartbeat = info.heartbeat
-    if info.host != socket.gethostname():
-        return heartbeat is not None and time.time() - heartbeat < STALE_AFTER_S
-    if info.pid is None or not _alive(info.pid):
-        return False
-    return heartbeat is None or time.time() - heartbeat < STALE_AFTER_S
-
-
-def _alive(pid: int) -> bool:
-    """Whether process ``pid`` exists and is not a zombie (dead, not yet reaped)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return True  # no /proc here: the signal test is all there is
-    return stat.rpartition(")")[2].split()[:1] != ["Z"]
-
-
 def _resumable(directory: Path) -> rundir.RunInfo:
     where = Location(str(directory))
     info = rundir.read_run(directory)
-    if run_is_live(info):
+    if rundir.run_is_live(info):
         raise UserError(Problem(where, f"the run is still running (pid {info.pid})"))
     if not rundir.has(directory / rundir.CHECKPOINT):
         raise UserError(Problem(where, "holds no checkpoint.npz to continue from"))
@@ -382,7 +271,10 @@ def _resumable(directory: Path) -> rundir.RunInfo:
         if getattr(info, key) is None:
             raise UserError(Problem(Location(str(directory / rundir.RUN_JSON)), f"no {key!r}"))
     if info.status == "running":  # and not live: its process is gone
-        print(f"{directory}: {killed(info)}; it goes on from its last checkpoint", file=sys.stderr)
+        print(
+            f"{directory}: {rundir.killed(info)}; it goes on from its last checkpoint",
+            file=sys.stderr,
+        )
     return info
 
 
@@ -405,16 +297,6 @@ def _continues(directory: Path, info: rundir.RunInfo, spec: GraphSpec, meta: dic
     if faults:
         raise UserError([Problem(where, f"{fault}: it cannot be continued") for fault in faults])
     return step
-
-
-def killed(info: rundir.RunInfo) -> str:
-    """How a run.json that says running, of a process that is gone, reads to a user."""
-    beat, done = info.heartbeat, info.steps_done
-    when = "never"
-    if beat is not None and beat < 2**40:
-        when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(beat))
-    at = f", at step {done:,}" if done is not None else ""
-    return f"the run was killed (pid {info.pid} on {info.host} is gone; last heartbeat {when}{at})"
 
 
 def _new_info(spec: GraphSpec, graph: Graph, settings: RunSettings, env) -> dict[str, Any]:
@@ -568,7 +450,7 @@ class _Run:
         runner, target = self.runner, self.settings.steps
         every = self.settings.checkpoint_every
         tick = max(1, min(FLUSH_EVERY, target // 100 or 1))
-        progress = _Progress(self.spec.name, target, runner.steps_done, self.settings.progress)
+        progress = StepProgress(self.spec.name, target, runner.steps_done, self.settings.progress)
         with progress:
             while runner.steps_done < target and not runner.stopped:
                 done = runner.steps_done
@@ -695,41 +577,6 @@ def _then(error: str | None, later: str) -> str:
     """A fault while finishing, after the error that ended the run (which stays first: it is
     the one to fix)."""
     return later if error is None else f"{error}\nthen, {later}"
-
-
-class _Progress:
-    """A rich progress bar over the steps, or nothing (``--quiet``, sweeps)."""
-
-    def __init__(self, name: str, total: int, done: int, show: bool):
-        self.name, self.total, self.first, self.show = name, total, done, show
-
-    def __enter__(self) -> _Progress:
-        if self.show:
-            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-            self.bar = Progress(
-                TextColumn("[bold]{task.description}"),
-                BarColumn(),
-                TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"),
-                TextColumn("{task.fields[rate]:,.0f} steps/s"),
-                TimeRemainingColumn(),
-                transient=True,
-            )
-            self.bar.__enter__()
-            self.task = self.bar.add_task(
-                self.name, total=self.total, completed=self.first, rate=0.0
-            )
-        self.start = time.perf_counter()
-        return self
-
-    def update(self, done: int) -> None:
-        if self.show:
-            rate = (done - self.first) / max(time.perf_counter() - self.start, 1e-9)
-            self.bar.update(self.task, completed=done, rate=rate)
-
-    def __exit__(self, *exc) -> None:
-        if self.show:
-            self.bar.__exit__(*exc)
 
 
 def _plots(out, table, metrics, spec, world, series) -> None:

@@ -11,6 +11,7 @@ files.py        one file read (bounded) and written (atomically)
 folders.py      run and sweep directories: found, made, their run.json and metrics.csv
 checkpoints.py  named arrays: the blocks' state and the run's checkpoints
 trace.py        the trace, written piece by piece
+liveness.py     whether a run that says running is still at work (pid, heartbeat)
 provenance.py   the graph's hash, the package versions and the git commit
 
 What a run directory holds:
@@ -82,6 +83,7 @@ from appraisal_flow.rundir.folders import (
     sweep_members,
     write_run,
 )
+from appraisal_flow.rundir.liveness import killed, run_is_live
 from appraisal_flow.rundir.names import (
     CHECKPOINT,
     GRAPH,
@@ -148,6 +150,7 @@ __all__ = [
     "given_folder",
     "graph_hash",
     "has",
+    "killed",
     "make_run_dir",
     "maybe_run",
     "member_folders",
@@ -164,6 +167,7 @@ __all__ = [
     "remove_tree",
     "run_dir_path",
     "run_folders",
+    "run_is_live",
     "source_commit",
     "sweep_members",
     "versions",

@@ -178,8 +178,6 @@ def _checked(sweep: Sweep, scratch: Path) -> tuple[dict[str, dict[str, Any]], di
 def _member_state(run: Path, expected: dict[str, Any], steps: int) -> str:
     """completed (nothing to do), resumable (go on from its checkpoint to ``steps``) or stale
     (start again: another graph or world, or no checkpoint)."""
-    from appraisal_flow.run import run_is_live
-
     try:
         info = rundir.maybe_run(run)
     except UserError:  # not a run.json a run wrote: the member starts again
@@ -190,7 +188,7 @@ def _member_state(run: Path, expected: dict[str, Any], steps: int) -> str:
         return "completed"
     done = info.steps_done
     if (
-        not run_is_live(info)
+        not rundir.run_is_live(info)
         and rundir.has(run / rundir.CHECKPOINT)
         and done is not None
         and done < steps

@@ -8,7 +8,8 @@ import pytest
 from appraisal_flow.core.errors import UserError
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
-from appraisal_flow.run import check_run_metrics, open_environment
+from appraisal_flow.reports.metric_checks import check_run_metrics
+from appraisal_flow.run import open_environment
 from tests.support import cli
 
 ROOT = Path(__file__).resolve().parents[2]
