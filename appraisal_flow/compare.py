@@ -7,9 +7,10 @@ records whoever drove, as the backend's default metrics count them, and never fr
 graph's own metrics columns: any run compares with any other.
 
 A sweep gives one row per variant: the mean and the standard deviation over its completed
-members (as ``sweep-report`` gives them). Runs are read through ``rundir`` (and the
-explorer's ``RunView``) only; a folder that is no run, a run still running, a damaged
-run.json or a trace without the supervisor's columns is a ``UserError`` naming it.
+members (as ``sweep-report`` gives them). Runs are read through ``rundir`` (its
+``RunView``, as the explorer reads them) only; a folder that is no run, a run still
+running, a damaged run.json or a trace without the supervisor's columns is a ``UserError``
+naming it.
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ import numpy as np
 
 from appraisal_flow import rundir
 from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.reports.explorer import RunView
 from appraisal_flow.reports.metrics import window_metrics
 from appraisal_flow.sweep.report import spread
 
@@ -74,7 +74,7 @@ def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
         print(f"{directory}: {rundir.killed(info)}; compared as far as it ran", file=sys.stderr)
     if info.dt is None:
         raise UserError(Problem(Location(str(Path(directory) / rundir.RUN_JSON)), "has no dt"))
-    files = RunView(directory)
+    files = rundir.RunView(directory)
     missing = [c for c in SOURCES if c not in files.columns]
     if missing:
         message = (

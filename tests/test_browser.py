@@ -325,7 +325,7 @@ def test_a_million_steps_read_as_steps_on_the_sweep_page(tmp_path):
     browser_or_skip()
     import pandas as pd
 
-    from appraisal_flow.reports.explorer import write_sweep_page
+    from appraisal_flow.reports.sweep_page import write_sweep_page
 
     starts = range(0, 1_000_000, 100_000)
     windows = pd.concat(

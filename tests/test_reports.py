@@ -489,7 +489,7 @@ def test_a_count_band_axis_starts_at_zero_and_other_axes_do_not():
 
 
 def test_the_explorer_starts_count_axes_at_zero(exp1_run, tmp_path):
-    from appraisal_flow.reports.explorer import write_sweep_page
+    from appraisal_flow.reports.sweep_page import write_sweep_page
 
     named = bokeh_named(exp1_run / "report.html")
     assert named["curve_hits"]["y_range"].get("start") == 0  # hit onsets, hits per side
@@ -538,7 +538,7 @@ def test_png_step_axes_write_steps_out_never_an_offset_or_a_power():
 
 
 def test_every_step_axis_of_the_explorer_writes_steps_out(exp1_run):
-    from appraisal_flow.reports.explorer import STEP_TICKS
+    from appraisal_flow.reports.explorer_figures import STEP_TICKS
 
     named = bokeh_named(exp1_run / "report.html")
     figures = [n for n, a in named.items() if "below" in a and n.startswith(("curve_", "trace_"))]

@@ -12,6 +12,7 @@ folders.py      run and sweep directories: found, made, their run.json and metri
 checkpoints.py  named arrays: the blocks' state and the run's checkpoints
 trace.py        the trace, written piece by piece
 liveness.py     whether a run that says running is still at work (pid, heartbeat)
+view.py         a run as its readers read it (``RunView``)
 provenance.py   the graph's hash, the package versions and the git commit
 
 What a run directory holds:
@@ -116,9 +117,8 @@ from appraisal_flow.rundir.schemas import (
     Shadow,
     SweepInfo,
 )
-from appraisal_flow.rundir.trace import (
-    Trace,
-)
+from appraisal_flow.rundir.trace import Trace
+from appraisal_flow.rundir.view import RunView
 
 __all__ = [
     "CHECKPOINT",
@@ -135,6 +135,7 @@ __all__ = [
     "RUNS",
     "RUN_JSON",
     "RunInfo",
+    "RunView",
     "STATE",
     "SUMMARY",
     "SWEEP_JSON",

@@ -96,7 +96,7 @@ def write_report(out: Path, band: str = "sd") -> pd.DataFrame:
                 completed, names, drawing, band=band, info=first.get("metrics")
             ),
         )
-    from appraisal_flow.reports.explorer import write_sweep_page
+    from appraisal_flow.reports.sweep_page import write_sweep_page
 
     write_sweep_page(out, summary, completed, first or member_info(out, members[0]), band)
     return summary
