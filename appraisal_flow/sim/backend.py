@@ -12,7 +12,7 @@ body back out (``substeps: 3`` in the robot file brings that under 1 mm).
 ``PyBulletEnvironment`` keeps the Environment protocol (reset, step, the records) and is
 made of one part per concern, each in its own module: ``building.WorldBuilding`` (the world
 and the robot as bodies), ``sensing.Sensing`` (IR, camera, motion and wheel sensors),
-``motors.Motors`` (commands, the physics substeps, encoders) and ``state.EnvironmentState``
+``motors.WheelMotors`` (commands, the physics substeps, encoders) and ``state.EnvironmentState``
 (checkpoints); ``bullet`` imports PyBullet quietly.
 """
 
@@ -29,7 +29,7 @@ from appraisal_flow.core.errors import Problem, UserError
 from appraisal_flow.core.ports import PortType
 from appraisal_flow.sim.building import WorldBuilding
 from appraisal_flow.sim.bullet import BulletClient, p, quiet_c_output
-from appraisal_flow.sim.motors import Motors, encoder_generator
+from appraisal_flow.sim.motors import WheelMotors, encoder_generator
 from appraisal_flow.sim.robot import RobotSpec, load_robot
 from appraisal_flow.sim.sensing import Readings, Sensing
 from appraisal_flow.sim.state import EnvironmentState
@@ -61,7 +61,7 @@ class Truth(Mapping):
         return dict(zip(self._index, self._supervisor.last))  # the index's keys: row order
 
 
-class PyBulletEnvironment(WorldBuilding, Sensing, Motors, EnvironmentState):
+class PyBulletEnvironment(WorldBuilding, Sensing, WheelMotors, EnvironmentState):
     """A simulated robot: IR rangers, a camera's bottom row, motion and wheel sensors, the
     supervisor's danger signal, and two wheel motors, as the robot file declares them.
 

@@ -25,7 +25,7 @@ def encoder_generator(rng: np.random.Generator) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed.entropy, spawn_key=key))
 
 
-class Motors:
+class WheelMotors:
     """How ``PyBulletEnvironment`` drives its wheels for one control period."""
 
     def _constants(self) -> None:
