@@ -73,7 +73,7 @@ def check(
     ``graph.notes`` (``core.validate.validate``), not a problem."""
     from appraisal_flow.core.assembly import assemble
     from appraisal_flow.core.overrides import parse_set
-    from appraisal_flow.run import check_run_metrics
+    from appraisal_flow.reports.metric_checks import check_run_metrics
 
     run = assemble(name, robot, world, dict(parse_set(sets or [])), structure_only=structure_only)
     env = run.open()
@@ -313,8 +313,7 @@ def cmd_report(args) -> int:
     from appraisal_flow.core.errors import Location
     from appraisal_flow.core.files import output_path
     from appraisal_flow.reports.explorer import write_run_report
-    from appraisal_flow.run import killed, run_is_live
-    from appraisal_flow.rundir import given_folder, read_run
+    from appraisal_flow.rundir import given_folder, killed, read_run, run_is_live
 
     where = Location(str(args.directory))
     target = output_path(args.output, "-o") if args.output is not None else None

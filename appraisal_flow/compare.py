@@ -7,11 +7,12 @@ records whoever drove, as the backend's default metrics count them, and never fr
 graph's own metrics columns: any run compares with any other.
 
 A sweep gives one row per variant: the mean and the standard deviation over its completed
-members (as ``sweep-report`` gives them). Runs are read through ``rundir`` (and the
-explorer's ``RunView``) only; a folder that is no run, a run still running, a damaged
-run.json or a trace without any of the ground truth counted is a ``UserError`` naming it.
-A measure whose ground truth a run's backend does not offer (``Truth``: the point robot
-tells no kinds of solid and has no zones) is ``-`` in its row, with a note on stderr.
+members (as ``sweep-report`` gives them). Runs are read through ``rundir`` (its
+``RunView``, as the explorer reads them) only; a folder that is no run, a run still
+running, a damaged run.json or a trace without any of the ground truth counted is a
+``UserError`` naming it. A measure whose ground truth a run's backend does not offer
+(``Truth``: the point robot tells no kinds of solid and has no zones) is ``-`` in its row,
+with a note on stderr.
 """
 
 from __future__ import annotations
@@ -32,9 +33,7 @@ from appraisal_flow.core.environment import (
     truth_metrics,
 )
 from appraisal_flow.core.errors import Location, Problem, UserError
-from appraisal_flow.reports.explorer import RunView
 from appraisal_flow.reports.metrics import metric_sources, window_metrics
-from appraisal_flow.run import killed, run_is_live
 from appraisal_flow.sweep.report import spread
 
 KIND, ONSET = Truth.CONTACT_KIND.column, Truth.CONTACT_ONSET.column
@@ -75,13 +74,13 @@ def measure(directory: Path) -> tuple[dict[str, float], tuple[str, str]]:
     where = Location(str(directory))
     rundir.given_folder(directory, "a run's folder")
     info = rundir.read_run(directory)
-    if run_is_live(info):
+    if rundir.run_is_live(info):
         raise UserError(Problem(where, f"the run is still running (pid {info.pid})"))
     if info.status == "running":
-        print(f"{directory}: {killed(info)}; compared as far as it ran", file=sys.stderr)
+        print(f"{directory}: {rundir.killed(info)}; compared as far as it ran", file=sys.stderr)
     if info.dt is None:
         raise UserError(Problem(Location(str(Path(directory) / rundir.RUN_JSON)), "has no dt"))
-    files = RunView(directory)
+    files = rundir.RunView(directory)
     prefix = f"{SUPERVISOR}."
     truth = truth_metrics([c.removeprefix(prefix) for c in files.columns if c.startswith(prefix)])
     columns = {name: truth[name] for name in MEASURED.values() if name in truth}

@@ -9,7 +9,7 @@ from appraisal_flow.core.assembly import assemble
 from appraisal_flow.core.errors import UserError
 from appraisal_flow.core.spec import load_graph
 from appraisal_flow.core.validate import validate
-from appraisal_flow.run import check_run_metrics
+from appraisal_flow.reports.metric_checks import check_run_metrics
 from tests.support import cli
 
 ROOT = Path(__file__).resolve().parents[2]
