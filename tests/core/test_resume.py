@@ -113,7 +113,8 @@ def test_exp1_killed_at_a_random_step_resumes_to_the_uninterrupted_run(tmp_path)
     assert run("exp1", "--steps", steps, "--seed", 2, "--out", whole).returncode == 0
     process = start("exp1", killed, steps, every)
     wait_running(killed, process)
-    time.sleep(random.uniform(0.5, 2.0))
+    # its first checkpoint is written; the rest takes about half a second on an idle core
+    time.sleep(random.uniform(0.0, 0.3))
     process.send_signal(signal.SIGKILL)
     process.wait(timeout=60)
     done = rundir.read_run(killed).plain().get("steps_done", steps)
